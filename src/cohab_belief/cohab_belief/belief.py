@@ -1,0 +1,185 @@
+"""The belief component (section 2.1): bel(α, φ), goal(α, φ), Ψ_α and observation progression.
+
+For each human α the robot instantiates π_α = <O_α, I_α, G_α>: I_α = {φ | bel(α, φ)},
+G_α = {φ | goal(α, φ)}, and O_α the objects mentioned in I_α ∪ G_α (typed as declared).
+Observed actions advance the believed state with δ; an action not applicable in the
+believed state is recorded as rejected and the state is left as it was.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from .errors import BeliefModelError
+from .hypotheses import Hypothesis, extend_goal, load_hypotheses, priors
+from .pddl import Domain, Problem, ground, load_domain, load_problem
+from .scenario import AgentSpec, Scenario
+from .task import Fact, Goal, GroundTask, State
+from .validate import unmet_preconditions
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """One observed action of a human: ``(move commander room8 room5)`` at ``step``."""
+
+    agent: str
+    action: str
+    args: tuple[str, ...]
+    step: int = 0
+
+    @property
+    def label(self) -> str:
+        """PDDL form of the observed action."""
+        return '(' + ' '.join((self.action, *self.args)) + ')'
+
+    @classmethod
+    def parse(cls, agent: str, text: str, step: int = 0) -> Observation:
+        """Read ``(action arg ...)`` as in obs.dat files."""
+        words = text.strip().strip('()').lower().split()
+        if not words:
+            raise BeliefModelError(f'empty observation {text!r}')
+        return cls(agent, words[0], tuple(words[1:]), step)
+
+
+@dataclass(frozen=True, slots=True)
+class Rejection:
+    """An observation the belief did not apply, and why."""
+
+    observation: Observation
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class ObservationResult:
+    """What ``HumanBelief.observe`` did with one observation."""
+
+    accepted: bool
+    duplicate: bool = False
+    reason: str = ''
+
+
+@dataclass
+class HumanBelief:
+    """The robot's model of one human α: task, believed state, Ψ_α, observations."""
+
+    agent: str
+    problem: Problem
+    objects: dict[str, str]
+    task: GroundTask
+    hypotheses: tuple[Hypothesis, ...]
+    priority: float = 1.0
+    zero_conflict: bool = False
+    state: State = 0
+    observations: list[Observation] = field(default_factory=list)
+    rejected: list[Rejection] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        if not self.state:
+            self.state = self.task.init
+
+    @property
+    def believed_goal(self) -> Goal:
+        """G_α."""
+        return self.task.goal
+
+    @property
+    def step(self) -> int:
+        """Number of accepted observations: the origin step of predictions."""
+        return len(self.observations)
+
+    def believed_facts(self) -> list[Fact]:
+        """The believed current state as fluent facts (statics left out)."""
+        return self.task.facts_of(self.state)
+
+    def check(self, obs: Observation) -> None:
+        """Raise BeliefModelError if the observation is malformed for this human's domain."""
+        domain = self.problem.domain
+        where = f'observation {obs.label} of {obs.agent!r}'
+        if obs.agent != self.agent:
+            raise BeliefModelError(f'{where}: belief is about {self.agent!r}')
+        schema = domain.actions.get(obs.action)
+        if schema is None:
+            known = ', '.join(sorted(domain.actions))
+            raise BeliefModelError(f'{where}: unknown action {obs.action!r} (domain '
+                                   f'{domain.name!r} has: {known})')
+        if len(obs.args) != len(schema.parameters):
+            raise BeliefModelError(f'{where}: action {obs.action!r} takes '
+                                   f'{len(schema.parameters)} argument(s), given {len(obs.args)}')
+        for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
+            otype = self.problem.object_type(arg)
+            if otype is None:
+                raise BeliefModelError(f'{where}: unknown object {arg!r}')
+            if not domain.is_subtype(otype, ptype):
+                raise BeliefModelError(f'{where}: {arg!r} is a {otype}, parameter {var} of '
+                                       f'{obs.action!r} needs a {ptype}')
+
+    def observe(self, obs: Observation) -> ObservationResult:
+        """Advance the believed state by an observed action (δ of section 2.1).
+
+        Malformed observations raise BeliefModelError and change nothing. A re-sent
+        observation (same step and action as one already accepted) is a duplicate and
+        ignored. An action not applicable in the believed state is recorded in
+        ``rejected`` and not applied.
+        """
+        self.check(obs)
+        if 0 < obs.step <= len(self.observations):
+            previous = self.observations[obs.step - 1]
+            if (previous.action, previous.args) == (obs.action, obs.args):
+                return ObservationResult(False, True, f'duplicate of step {obs.step}')
+        op = self.task.operator(obs.action, obs.args)
+        if op is None:
+            reason = f'{obs.label} can never apply from the believed initial state'
+        else:
+            missing = unmet_preconditions(self.task, op, self.state)
+            reason = ('not applicable in the believed state: unmet ' +
+                      ', '.join(str(m) for m in missing)) if missing else ''
+        if reason:
+            self.rejected.append(Rejection(obs, reason))
+            return ObservationResult(False, False, reason)
+        self.state = op.apply(self.state)
+        step = len(self.observations) + 1
+        self.observations.append(Observation(obs.agent, obs.action, obs.args, step))
+        return ObservationResult(True)
+
+    def reset(self) -> None:
+        """Forget all observations: back to the believed initial state."""
+        self.state = self.task.init
+        self.observations.clear()
+        self.rejected.clear()
+
+
+def mentioned_objects(problem: Problem, facts: Sequence[Fact], goal: Goal) -> dict[str, str]:
+    """O_α: objects mentioned in I_α ∪ G_α, with their declared types (section 2.1)."""
+    out: dict[str, str] = {}
+    for fact in (*facts, *(lit.fact for lit in goal)):
+        for arg in fact.args:
+            if arg not in problem.domain.constants:
+                out[arg] = problem.objects[arg]
+    return out
+
+
+def human_belief(domain: Domain, problem: Problem, spec: AgentSpec | None = None) -> HumanBelief:
+    """Instantiate π_α from a problem file and build Ψ_α with priors."""
+    agent = spec.agent if spec else problem.name
+    objects = mentioned_objects(problem, problem.init, problem.goal)
+    task = ground(domain, objects, problem.init, problem.goal, agent, problem.metric)
+    hspec = spec.hypotheses if spec else None
+    if hspec and hspec.file:
+        goals = load_hypotheses(hspec.file, problem)
+    else:
+        goals = extend_goal(task, problem.goal, hspec.filter if hspec else (),
+                            hspec.extra if hspec else ())
+    weights = priors(goals, hspec.priors if hspec else 'uniform')
+    hyps = tuple(Hypothesis(g, p) for g, p in zip(goals, weights, strict=True))
+    return HumanBelief(agent, problem, objects, task, hyps,
+                       spec.priority if spec else 1.0, spec.zero_conflict if spec else False)
+
+
+def load_beliefs(scenario: Scenario) -> dict[str, HumanBelief]:
+    """One HumanBelief per human of a scenario, keyed by agent name."""
+    beliefs = {}
+    for spec in scenario.humans:
+        domain = load_domain(spec.domain)
+        beliefs[spec.agent] = human_belief(domain, load_problem(spec.problem, domain), spec)
+    return beliefs

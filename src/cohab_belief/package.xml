@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>cohab_belief</name>
+  <version>0.1.0</version>
+  <description>Belief over a human agent: PDDL model, observed actions, believed state and goal hypotheses (section 2.1).</description>
+  <maintainer email="cohab-maintainers@example.com">cohab maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>cohab_msgs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,55 @@
+"""The shared resource profile type: validation and padding."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from cohab_belief.profile import (
+    ProfileError,
+    ProfileKind,
+    ProfileSet,
+    ResourceProfile,
+    make_set,
+)
+from cohab_belief.task import Fact
+
+AT = Fact('at', ('mk1', 'room1'))
+
+
+def usage(values, **kw):
+    return ResourceProfile('mk1', ProfileKind.USAGE, values, **kw)
+
+
+@pytest.mark.parametrize('values', [[0.5, math.nan], [1.2], [-0.1], []])
+def test_values_must_be_probabilities(values):
+    with pytest.raises(ProfileError):
+        usage(values)
+
+
+def test_kind_and_fluent_agree():
+    with pytest.raises(ProfileError, match='fluent profile needs a fluent'):
+        ResourceProfile('mk1', ProfileKind.FLUENT, [1.0])
+    with pytest.raises(ProfileError):
+        ResourceProfile('mk1', ProfileKind.USAGE, [1.0], AT)
+
+
+def test_last_value_persists():
+    p = usage([0.0, 1.0, 0.25])
+    assert p.at(2) == 0.25 and p.at(40) == 0.25
+    assert p.over(4) == (0.0, 1.0, 0.25, 0.25, 0.25)
+    with pytest.raises(ProfileError):
+        p.at(-1)
+
+
+def test_set_lengths_and_padding():
+    with pytest.raises(ProfileError, match='different lengths'):
+        ProfileSet(0, (usage([0.0]), ResourceProfile('mk1', ProfileKind.FLUENT, [0, 1], AT)))
+    s = make_set(3, [usage([0.0]), ResourceProfile('mk1', ProfileKind.FLUENT, [0, 1], AT)])
+    assert s.length == 2 and s.usage('mk1')[0].values == (0.0, 0.0)
+    assert s.fluent(AT)[0].values == (0.0, 1.0) and s.resources() == ['mk1']
+
+
+def test_duplicate_profiles_rejected():
+    with pytest.raises(ProfileError, match='duplicate'):
+        ProfileSet(0, (usage([0.0]), usage([1.0])))

@@ -1,0 +1,226 @@
+"""The robot's planning problem Π = <D_R, π_R, Λ, {G^λ}, {G^{f^λ}}> of section 2.4.
+
+This module fixes the *semantics* every encoding (factored CP-SAT, state-graph CP-SAT)
+and the oracle share; they differ only in how they search.
+
+Steps: the robot's action t (t = 1..T) leads from state y_{t-1} to y_t; profile step t
+is aligned with robot step t (step 0 = the profiles' origin = now).
+
+Resources. Λ are the shared resources; ξ the robot fluents some λ influences (Γ). The
+robot's *usage* of λ is its in-use atom u_λ (e.g. ``(has robot mk1)``): Ω^+_λ are the
+operators adding u_λ (they lock λ), Ω^-_λ those deleting it (they free it). The paper
+indexes g by fluent; a lock is a property of the resource, so there is one g_{λ,t}
+per resource, computed by (10) from Ω^±_λ, with g_{λ,0} = [u_λ ∈ I_R].
+
+Preconditions on ξ fluents are *demands* (5): they are read against the human's world,
+G^{f}(t-1) ≥ ε (11, read as "h = 1 ⇒ G^f ≥ ε"), not against y. The robot's own
+changes to ξ fluents are tracked in y (y_{f,0} = 0 for f ∈ ξ, (2)): a medkit the robot
+drops is where the robot dropped it, which is what goals (3) and restoration (5a) read.
+Every λ is locked at most once (9), so the robot never relies on the world for a
+resource it has moved itself. Negative preconditions on ξ fluents are not supported.
+
+Objective (real-valued; encodings scale it, see ``SCALE``)::
+
+    k1 Σ_t C_a x_{a,t}                     cost
+  + k2 Σ_λ Σ_{t=1..T} g_{λ,t} G^λ(t)         conflict   (H^λ(t) instead of G^λ(t) when negotiating)
+  - k3 Σ_{f∈ξ} Σ_{t=0..T-1} h_{f,t} G^f(t)   demand
+  + k4 Σ_λ Σ_{t=0..T} (G^λ(t) - H^λ(t))      deviation  (negotiation only; H ≤ G by (17))
+
+With several humans, G^λ(t) = Σ_i w_i G_i^λ(t) with w_i the normalised priorities
+(section 2.3, notes on usefulness) and G^f(t) the same weighted mean; a step where a
+``zero_conflict`` source has G_i^λ(t) > 0 forbids g_{λ,t} = 1 (a hard constraint).
+Negotiation: H^λ(t) ∈ [0, G^λ(t)] (16, 17) enters the objective linearly, so an optimum
+takes H^λ(t) ∈ {0, G^λ(t)}: encodings may use one boolean n_{λ,t} ("ask the human to
+leave λ at t") with H = G (1 - n); and (5a): every demanded ξ fluent holds at T.
+Ties are broken towards acting early: among optimal plans the one with the smallest
+Σ_t t·[action t is not NOOP] is preferred (a lexicographic second objective).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from cohab_belief.profile import ProfileSet
+from cohab_belief.scenario import ResourceSpec
+from cohab_belief.task import GroundTask, Operator, matches
+
+from .errors import PlanningError
+
+SCALE = 10_000
+"""Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
+
+
+@dataclass(frozen=True)
+class Weights:
+    """k1..k4 and ε of section 2.4 / 3.3, and whether H^λ variables exist."""
+
+    k1: float = 1.0
+    k2: float = 10.0
+    k3: float = 0.1
+    k4: float = 0.0
+    epsilon: float = 0.01
+    negotiate: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ('k1', 'k2', 'k3', 'k4', 'epsilon'):
+            value = getattr(self, name)
+            if not isinstance(value, int | float) or math.isnan(value) or value < 0:
+                raise PlanningError(f'weight {name} = {value!r} must be a number >= 0')
+        if self.epsilon > 1:
+            raise PlanningError(f'epsilon = {self.epsilon} must be in [0, 1]')
+
+
+PRESETS: dict[str, tuple[Weights, int]] = {
+    # compromise (3.1): conflicts cost more than a detour; default lookahead 12.
+    'compromise': (Weights(k1=1.0, k2=10.0, k3=0.1), 12),
+    # opportunism (3.2): the same weights, a longer horizon lets the robot wait.
+    'opportunism': (Weights(k1=1.0, k2=10.0, k3=0.1), 20),
+    # negotiation (3.3): asking costs less than a conflict but more than nothing.
+    'negotiation': (Weights(k1=1.0, k2=10.0, k3=0.1, k4=1.0, negotiate=True), 12),
+}
+
+
+def preset(name: str, **overrides: float | bool) -> tuple[Weights, int]:
+    """Weights and default horizon of a behaviour, with optional weight overrides."""
+    if name not in PRESETS:
+        raise PlanningError(f'unknown behaviour {name!r} (known: {", ".join(PRESETS)})')
+    weights, horizon = PRESETS[name]
+    return replace(weights, **overrides), horizon
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """A validated planning problem with the derived tables the encodings read."""
+
+    task: GroundTask
+    horizon: int
+    profiles: ProfileSet
+    resources: ResourceSpec
+    robot: str
+    weights: Weights = field(default_factory=Weights)
+    behaviour: str = 'custom'
+    # Derived in __post_init__:
+    xi: dict[int, str] = field(init=False)
+    """ξ: robot fact index -> resource λ it is influenced by."""
+    usage_atom: dict[str, int] = field(init=False)
+    """λ -> index of the robot's in-use atom u_λ (resources the robot can never use: absent)."""
+    lock: dict[str, frozenset[int]] = field(init=False)
+    """λ -> Ω^+_λ (operator indices adding u_λ)."""
+    free: dict[str, frozenset[int]] = field(init=False)
+    """λ -> Ω^-_λ (operator indices deleting u_λ)."""
+    usage: dict[str, tuple[float, ...]] = field(init=False)
+    """λ -> G^λ(0..T), priority-weighted over sources."""
+    fluent: dict[int, tuple[float, ...]] = field(init=False)
+    """ξ fact index -> G^f(0..T); fluents with no profile read 0 (never available)."""
+    forbidden: dict[str, frozenset[int]] = field(init=False)
+    """λ -> steps t where g_{λ,t} must be 0 (a zero-conflict source uses λ)."""
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        if not isinstance(self.horizon, int) or self.horizon < 1:
+            raise PlanningError(f'horizon T = {self.horizon!r} must be an integer >= 1')
+        declared = set(self.resources.objects)
+        for p in self.profiles.profiles:
+            if p.resource not in declared:
+                raise PlanningError(f'profile for {p.resource!r}, which is not a declared '
+                                    f'resource (Λ = {sorted(declared)})')
+        if self.profiles.profiles and self.profiles.length < 1:
+            raise PlanningError('profiles have no values')
+        xi: dict[int, str] = {}
+        for i, fact in enumerate(self.task.facts):
+            owner = self.resources.influenced(fact)
+            if owner is not None:
+                xi[i] = owner
+        set_(self, 'xi', xi)
+        usage_atom: dict[str, int] = {}
+        for lam in self.resources.objects:
+            pats = self.resources.usage_patterns(lam, self.robot)
+            hits = [i for i, f in enumerate(self.task.facts) if any(matches(p, f) for p in pats)]
+            if len(hits) > 1:
+                raise PlanningError(f'resource {lam!r}: several robot in-use atoms '
+                                    f'{[str(self.task.facts[i]) for i in hits]}')
+            if hits:
+                usage_atom[lam] = hits[0]
+        set_(self, 'usage_atom', usage_atom)
+        ops = self.task.operators
+        set_(self, 'lock', {lam: frozenset(k for k, op in enumerate(ops) if i in op.add)
+                            for lam, i in usage_atom.items()})
+        set_(self, 'free', {lam: frozenset(k for k, op in enumerate(ops) if i in op.delete)
+                            for lam, i in usage_atom.items()})
+        for k, op in enumerate(ops):
+            bad = [self.task.facts[i] for i in op.pre_neg if i in xi]
+            if bad:
+                raise PlanningError(f'{op.label}: negative precondition on resource fluent '
+                                    f'{bad[0]} is not supported')
+        T = self.horizon
+        usage, forbidden = {}, {}
+        for lam in self.resources.objects:
+            sources = self.profiles.usage(lam)
+            usage[lam] = _weighted(sources, T)
+            forbidden[lam] = frozenset(t for t in range(T + 1)
+                                       if any(p.zero_conflict and p.at(t) > 0 for p in sources))
+        set_(self, 'usage', usage)
+        set_(self, 'forbidden', forbidden)
+        set_(self, 'fluent', {i: _weighted(self.profiles.fluent(self.task.facts[i]), T)
+                              for i in xi})
+
+    # -- helpers shared by the encodings and the oracle -----------------------------------
+    @property
+    def operators(self) -> tuple[Operator, ...]:
+        """The robot's ground operators A_R (NOOP is implicit: index None)."""
+        return self.task.operators
+
+    def demands(self, k: int) -> frozenset[int]:
+        """ξ preconditions of operator k: the fluents it demands from the world (5)."""
+        return frozenset(i for i in self.task.operators[k].pre if i in self.xi)
+
+    def allowed(self, k: int, t: int) -> bool:
+        """(11): operator k may run at step t only if each demand has G^f(t-1) >= ε."""
+        eps = self.weights.epsilon
+        return all(self.fluent[i][t - 1] >= eps for i in self.demands(k))
+
+    def objective(self, plan: list[int | None]) -> dict[str, float]:
+        """The real-valued objective terms of a plan (operator indices, None = NOOP).
+
+        The plan is assumed valid; returns {'cost', 'conflict', 'demand', 'deviation',
+        'objective'} with negotiation choosing H optimally (H = 0 where the robot holds
+        λ and k4 < k2, else H = G).
+        """
+        w, T = self.weights, self.horizon
+        if len(plan) != T:
+            raise PlanningError(f'plan has {len(plan)} steps, horizon is {T}')
+        cost = sum(self.task.operators[k].cost for k in plan if k is not None)
+        demand = sum(self.fluent[i][t - 1] for t, k in enumerate(plan, start=1)
+                     if k is not None for i in self.demands(k))
+        conflict = deviation = 0.0
+        state = self.task.init
+        held = {lam: bool(state >> i & 1) for lam, i in self.usage_atom.items()}
+        for t, k in enumerate(plan, start=1):
+            if k is not None:
+                for lam in self.usage_atom:
+                    if k in self.lock[lam]:
+                        held[lam] = True
+                    elif k in self.free[lam]:
+                        held[lam] = False
+            for lam, g in held.items():
+                if g:
+                    G = self.usage[lam][t]
+                    if w.negotiate and w.k4 < w.k2:
+                        deviation += G
+                    else:
+                        conflict += G
+        total = w.k1 * cost + w.k2 * conflict - w.k3 * demand + w.k4 * deviation
+        return {'cost': float(cost), 'conflict': conflict, 'demand': demand,
+                'deviation': deviation, 'objective': total}
+
+
+def _weighted(sources: list, horizon: int) -> tuple[float, ...]:
+    """Σ_i w_i G_i(t) for t = 0..T with w_i the normalised priorities; zeros if none."""
+    if not sources:
+        return (0.0,) * (horizon + 1)
+    total = sum(p.priority for p in sources)
+    if total <= 0:
+        return (0.0,) * (horizon + 1)
+    return tuple(sum(p.priority * p.at(t) for p in sources) / total for t in range(horizon + 1))
+

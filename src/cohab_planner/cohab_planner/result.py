@@ -1,0 +1,76 @@
+"""A solved plan: steps, status, objective terms, and the negotiation request (section 3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from cohab_belief.task import Operator
+
+STATUSES = ('OPTIMAL', 'FEASIBLE', 'INFEASIBLE', 'UNKNOWN', 'MODEL_INVALID')
+
+
+@dataclass(frozen=True)
+class StepInterval:
+    """Inclusive range of plan steps."""
+
+    first: int
+    last: int
+
+
+@dataclass(frozen=True)
+class NegotiationRequest:
+    """What the robot asks of a human: leave ``resource`` alone during ``intervals``."""
+
+    resource: str
+    intervals: tuple[StepInterval, ...]
+    agent: str = ''
+
+    @property
+    def sentence(self) -> str:
+        """E.g. "Can you please not use mk1 from step 7 to 9?" (section 3.3)."""
+        spans = [f'at step {i.first}' if i.first == i.last else f'from step {i.first} to {i.last}'
+                 for i in self.intervals]
+        return f'Can you please not use {self.resource} {" and ".join(spans)}?'
+
+
+def intervals(steps: list[int]) -> tuple[StepInterval, ...]:
+    """Maximal runs of consecutive steps."""
+    out: list[StepInterval] = []
+    for t in sorted(set(steps)):
+        if out and out[-1].last == t - 1:
+            out[-1] = StepInterval(out[-1].first, t)
+        else:
+            out.append(StepInterval(t, t))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one solve. ``steps[t-1]`` is the action at step t (None = NOOP)."""
+
+    status: str
+    steps: tuple[Operator | None, ...] = ()
+    objective: float = float('nan')
+    terms: dict[str, float] = field(default_factory=dict)
+    seconds: float = 0.0
+    horizon: int = 0
+    behaviour: str = 'custom'
+    encoding: str = ''
+    reason: str = ''
+    requests: tuple[NegotiationRequest, ...] = ()
+
+    @property
+    def cost(self) -> float:
+        """Σ C_a over the plan's actions."""
+        return float(sum(op.cost for op in self.steps if op is not None))
+
+    @property
+    def solved(self) -> bool:
+        """Whether a plan was found."""
+        return self.status in ('OPTIMAL', 'FEASIBLE')
+
+    def listing(self) -> list[str]:
+        """The paper's listing: ``01 MOVE_ROBOT_ROOM1_HALL1``, NOOP as ``NOOP``."""
+        width = max(2, len(str(len(self.steps))))
+        return [f'{t:0{width}d} {"NOOP" if op is None else op.listing_name}'
+                for t, op in enumerate(self.steps, start=1)]

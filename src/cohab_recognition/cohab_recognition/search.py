@@ -1,0 +1,370 @@
+"""Cost-optimal planning for the human's tasks: A* with h_max (sections 2.1, 2.2.2).
+
+``astar`` finds C(π*) for a goal (a conjunction of positive and negative literals) from
+a state, optionally over the observation-compiled task of ``compile`` (G+θ, G−θ), and
+can enumerate several optimal plans (the spread of section 2.2.1).
+
+Speed comes from three things:
+
+- *backward relevance*: only facts in the goal or in a precondition of an operator that
+  can affect them (closing backwards) are kept; the rest are projected away together
+  with the operators that touch none of the kept facts (observed operators are always
+  kept: they move the counter). In USAR the ``conducted_triage`` atoms of the other
+  locations go, which divides the state space by 2^12;
+- bit-set states and a successor generator that files each operator under one of its
+  positive preconditions, so expanding a node looks only at operators whose filed fact
+  holds;
+- a per-task cache of h_max fact-cost tables keyed by the state's precondition facts,
+  shared by every goal and every search of a recognizer (h_max ignores deletes and
+  negative preconditions, so the table depends on nothing else).
+
+h_max is admissible and consistent, so the first goal node popped is optimal; with
+θ the heuristic is max(h_max(G), h_max(pre(o_{k+1})) + cost(o_{k+1..n})), also
+consistent. Unsolvable tasks end with cost ``math.inf`` when the open list runs dry;
+the node and time limits end a search with ``complete=False`` and cost ``math.inf``.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cohab_belief.task import Goal, GroundTask, Operator, State, bits, indices
+
+from .compile import ObservationMode
+
+INF = math.inf
+
+
+@dataclass(frozen=True, slots=True)
+class SearchLimits:
+    """Bounds on one search; hitting one ends it with ``complete=False``."""
+
+    max_nodes: int = 1_000_000
+    max_seconds: float = 30.0
+
+
+@dataclass(frozen=True, slots=True)
+class SearchResult:
+    """Optimal cost (``math.inf``: no plan), up to ``max_plans`` optimal plans, effort."""
+
+    cost: float
+    plans: tuple[tuple[Operator, ...], ...]
+    expanded: int
+    complete: bool = True
+
+    @property
+    def solved(self) -> bool:
+        """Whether a plan was found."""
+        return self.cost < INF
+
+
+class HmaxCache:
+    """h_max fact-cost tables of one task, cached by the state's precondition facts."""
+
+    def __init__(self, task: GroundTask, max_entries: int = 200_000) -> None:
+        self.task = task
+        self.max_entries = max_entries
+        ops = task.operators
+        nf = len(task.facts)
+        self.pre_mask = 0
+        for op in ops:
+            self.pre_mask |= op.pre_mask
+        self._pre = [tuple(op.pre) for op in ops]
+        self._add = [tuple(op.add) for op in ops]
+        self._cost = [op.cost for op in ops]
+        self._pre_of: list[list[int]] = [[] for _ in range(nf)]
+        for j, op in enumerate(ops):
+            for i in op.pre:
+                self._pre_of[i].append(j)
+        self._free = [j for j, op in enumerate(ops) if not op.pre]
+        self._deleters: list[list[int]] = [[] for _ in range(nf)]
+        for j, op in enumerate(ops):
+            for i in op.delete:
+                self._deleters[i].append(j)
+        self._tables: dict[int, list[float]] = {}
+
+    def table(self, state: State) -> list[float]:
+        """h_max cost of every fact from ``state`` (facts of the state cost 0)."""
+        key = state & self.pre_mask
+        found = self._tables.get(key)
+        if found is None:
+            found = self._compute(key)
+            if len(self._tables) >= self.max_entries:
+                self._tables.clear()
+            self._tables[key] = found
+        return found
+
+    def _compute(self, key: State) -> list[float]:
+        cost = [INF] * len(self.task.facts)
+        heap: list[tuple[float, int]] = []
+        for i in indices(key):
+            cost[i] = 0.0
+            heap.append((0.0, i))
+        waiting = [len(p) for p in self._pre]
+        reach = [0.0] * len(waiting)
+        pre_of, add, op_cost = self._pre_of, self._add, self._cost
+        for j in self._free:
+            c = op_cost[j]
+            for i in add[j]:
+                if c < cost[i]:
+                    cost[i] = c
+                    heapq.heappush(heap, (c, i))
+        while heap:
+            c, i = heapq.heappop(heap)
+            if c > cost[i]:
+                continue
+            for j in pre_of[i]:
+                waiting[j] -= 1
+                if c > reach[j]:
+                    reach[j] = c
+                if not waiting[j]:
+                    nc = reach[j] + op_cost[j]
+                    for a in add[j]:
+                        if nc < cost[a]:
+                            cost[a] = nc
+                            heapq.heappush(heap, (nc, a))
+        return cost
+
+    def literal_cost(self, table: list[float], state: State, fact: int, positive: bool) -> float:
+        """h_max cost of one goal literal: reach a fact, or run an operator deleting it."""
+        if bool(state >> fact & 1) == positive:
+            return 0.0
+        if positive:
+            return table[fact]
+        best = INF
+        for j in self._deleters[fact]:
+            c = self._cost[j] + max((table[i] for i in self._pre[j]), default=0.0)
+            best = min(best, c)
+        return best
+
+
+def relevant_facts(task: GroundTask, goal_mask: int, keep: Sequence[Operator] = ()) -> int:
+    """Backward relevance: goal facts and preconditions of operators that can affect them."""
+    relevant = goal_mask
+    for op in keep:
+        relevant |= op.pre_mask | op.neg_mask
+    changed = True
+    done: set[int] = set()
+    while changed:
+        changed = False
+        for j, op in enumerate(task.operators):
+            if j not in done and (op.add_mask | op.del_mask) & relevant:
+                done.add(j)
+                new = relevant | op.pre_mask | op.neg_mask
+                if new != relevant:
+                    relevant = new
+                    changed = True
+    return relevant
+
+
+@dataclass
+class _Space:
+    """The projected task a search runs on."""
+
+    mask: int
+    ops: list[Operator]
+    pre: list[int]
+    neg: list[int]
+    add: list[int]
+    dele: list[int]
+    cost: list[int]
+    buckets: dict[int, list[int]]
+    free: list[int]
+
+
+def _space(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> _Space:
+    mask = relevant_facts(task, goal_mask, keep)
+    kept = set(keep)
+    ops = [op for op in task.operators
+           if (op.add_mask | op.del_mask) & mask or op in kept]
+    count: dict[int, int] = {}
+    for op in ops:
+        for i in op.pre:
+            count[i] = count.get(i, 0) + 1
+    buckets: dict[int, list[int]] = {}
+    free: list[int] = []
+    for j, op in enumerate(ops):
+        if op.pre:
+            i = min(op.pre, key=lambda f: (count[f], f))
+            buckets.setdefault(1 << i, []).append(j)
+        else:
+            free.append(j)
+    return _Space(mask, ops, [op.pre_mask for op in ops], [op.neg_mask for op in ops],
+                  [op.add_mask & mask for op in ops], [op.del_mask & mask for op in ops],
+                  [op.cost for op in ops], buckets, free)
+
+
+def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = (),
+          mode: ObservationMode = ObservationMode.ANY, *, init: State | None = None,
+          limits: SearchLimits = SearchLimits(), max_plans: int = 1,
+          cache: HmaxCache | None = None) -> SearchResult:
+    """Optimal plans for ``goal`` from ``init`` (default: the task's), w.r.t. θ and mode.
+
+    ``observed`` is θ as operators (None: an action the task cannot contain). With
+    ``max_plans`` > 1 the search goes on through the f = C* plateau and returns up to
+    that many distinct optimal plans, in a deterministic order.
+    """
+    masks = task.goal_masks(goal)
+    n = len(observed) if mode is not ObservationMode.ANY else 0
+    if masks is None:
+        return SearchResult(INF, (), 0)
+    if mode is ObservationMode.AVOID and n == 0:
+        return SearchResult(INF, (), 0)  # every plan embeds the empty sequence
+    if mode is ObservationMode.EMBED and any(o is None for o in observed):
+        return SearchResult(INF, (), 0)
+    obs_ops: list[Operator] = [o for o in observed if o is not None] if n else []
+    pos, neg = masks
+    space = _space(task, pos | neg, obs_ops)
+    cache = cache if cache is not None else HmaxCache(task)
+    index = {op: j for j, op in enumerate(space.ops)}
+    obs_idx = [index[o] for o in obs_ops]
+    remaining = [0.0] * (n + 1)
+    for k in range(n - 1, -1, -1):
+        remaining[k] = remaining[k + 1] + space.cost[obs_idx[k]]
+    obs_pre = [tuple(space.ops[j].pre) for j in obs_idx]
+    goal_lits = [(i, True) for i in indices(pos)] + [(i, False) for i in indices(neg)]
+    embed = mode is ObservationMode.EMBED
+    avoid = mode is ObservationMode.AVOID
+    shift = len(task.facts)
+    full = (1 << shift) - 1
+    literal_cost = cache.literal_cost
+
+    def heuristic(s: State, k: int) -> float:
+        table = cache.table(s)
+        h = 0.0
+        for i, positive in goal_lits:
+            c = literal_cost(table, s, i, positive)
+            if c > h:
+                h = c
+        if embed and k < n:
+            c = remaining[k] + max((table[i] for i in obs_pre[k]), default=0.0)
+            if c > h:
+                h = c
+        return h
+
+    def is_goal(s: State, k: int) -> bool:
+        if s & pos != pos or s & neg:
+            return False
+        return k == n if embed else (k < n if avoid else True)
+
+    start = (task.init if init is None else init) & space.mask
+    h0 = heuristic(start, 0)
+    if h0 == INF:
+        return SearchResult(INF, (), 0)
+    g: dict[int, float] = {start: 0.0}
+    parents: dict[int, list[tuple[int, int]]] = {start: []}
+    heap: list[tuple[float, float, int, int]] = [(h0, h0, 0, start)]
+    tie = 0
+    closed: set[int] = set()
+    goals: list[int] = []
+    best = INF
+    expanded = 0
+    deadline = time.monotonic() + limits.max_seconds
+    buckets, free = space.buckets, space.free
+    pre_l, neg_l, add_l, del_l, cost_l = space.pre, space.neg, space.add, space.dele, space.cost
+    while heap:
+        f, _, _, key = heapq.heappop(heap)
+        if f > best:
+            break
+        if key in closed:
+            continue
+        s, k = key & full, key >> shift
+        gs = g[key]
+        if is_goal(s, k):
+            if gs < best:
+                best = gs
+            goals.append(key)
+            closed.add(key)
+            if max_plans <= 1:
+                break
+            continue
+        closed.add(key)
+        expanded += 1
+        if expanded >= limits.max_nodes or (not expanded & 1023
+                                            and time.monotonic() > deadline):
+            return SearchResult(INF, (), expanded, complete=False)
+        candidates: list[int] = list(free)
+        m = s
+        while m:
+            low = m & -m
+            bucket = buckets.get(low)
+            if bucket:
+                candidates.extend(bucket)
+            m ^= low
+        for j in candidates:
+            p = pre_l[j]
+            if s & p != p or s & neg_l[j]:
+                continue
+            t = (s & ~del_l[j]) | add_l[j]
+            kk = k + 1 if k < n and obs_idx[k] == j else k
+            child = t | kk << shift
+            gc = gs + cost_l[j]
+            old = g.get(child)
+            if old is not None and gc > old:
+                continue
+            if old is not None and gc == old:
+                if max_plans > 1 and (key, j) not in parents[child]:
+                    parents[child].append((key, j))
+                continue
+            hc = heuristic(t, kk)
+            if hc == INF:
+                continue
+            g[child] = gc
+            parents[child] = [(key, j)]
+            closed.discard(child)
+            tie += 1
+            heapq.heappush(heap, (gc + hc, hc, tie, child))
+    if best == INF:
+        return SearchResult(INF, (), expanded)
+    plans = _plans(goals, parents, space.ops, max(1, max_plans), g, best)
+    return SearchResult(best, plans, expanded)
+
+
+def _plans(goals: list[int], parents: dict[int, list[tuple[int, int]]], ops: list[Operator],
+           limit: int, g: dict[int, float], best: float) -> tuple[tuple[Operator, ...], ...]:
+    """Up to ``limit`` distinct optimal plans, read backwards through the parent graph."""
+    out: list[tuple[Operator, ...]] = []
+    seen: set[tuple[int, ...]] = set()
+    for goal in sorted(k for k in goals if g[k] == best):
+        stack: list[tuple[int, tuple[int, ...], frozenset[int]]] = [(goal, (), frozenset())]
+        while stack and len(out) < limit:
+            node, suffix, on_path = stack.pop()
+            links = parents[node]
+            if not links:
+                if suffix not in seen:
+                    seen.add(suffix)
+                    out.append(tuple(ops[j] for j in suffix))
+                continue
+            for parent, j in sorted(links, reverse=True):
+                if parent in on_path or g[parent] + ops[j].cost != g[node]:
+                    continue
+                stack.append((parent, (j, *suffix), on_path | {node}))
+        if len(out) >= limit:
+            break
+    return tuple(out)
+
+
+def plan_cost(plan: Sequence[Operator]) -> int:
+    """C(π) = sum of action costs (section 2.1)."""
+    return sum(op.cost for op in plan)
+
+
+def simulate(task: GroundTask, plan: Sequence[Operator], state: State | None = None,
+             ) -> list[State]:
+    """States s_0..s_m along a plan; an inapplicable action is a ValueError."""
+    s = task.init if state is None else state
+    out = [s]
+    for op in plan:
+        if not op.applicable(s):
+            raise ValueError(f'{op.label} is not applicable')
+        s = op.apply(s)
+        out.append(s)
+    return out
+
+
+__all__ = ['HmaxCache', 'SearchLimits', 'SearchResult', 'astar', 'bits', 'plan_cost',
+           'relevant_facts', 'simulate']
