@@ -2,7 +2,7 @@
 #
 #   make bootstrap   .venv from requirements.txt, patch the wheels' CMake files, colcon build
 #   make test        bootstrap, then pytest over src/*/test and tests/
-#   make demo        bootstrap, then ./cohab belief usar
+#   make demo        bootstrap, then the USAR graph + bag replay (scripts/demo.py), < 60 s
 #   make lint        ruff check
 #   make clean       remove build/ install/ log/ (keeps .venv); make distclean also removes .venv
 #
@@ -68,6 +68,8 @@ $(STAMPS)/src-files: FORCE
 # overlay leaks in. When only files inside existing packages changed ($$? = the newer
 # prerequisites), only those packages are rebuilt (--packages-select); a new venv, a file
 # added or removed anywhere under src/, or a missing install/ rebuild everything.
+# With --symlink-install, changing which source file a data_files entry installs to an
+# existing destination fails with 'File exists': run make clean once.
 $(STAMPS)/build: $(STAMPS)/venv $(STAMPS)/src-files $(SRC_FILES)
 	@select=''; \
 	if [ -f $@ ] && [ -f install/setup.bash ]; then \
@@ -88,8 +90,10 @@ $(STAMPS)/build: $(STAMPS)/venv $(STAMPS)/src-files $(SRC_FILES)
 test: bootstrap
 	$(IN_FREE_DOMAIN) ./cohab pytest $(TEST_DIRS)
 
+# The graph (./cohab graph usar --print) + replay of the shipped USAR bag, until the final plan.
+DEMO_ARGS ?=
 demo: bootstrap
-	$(IN_FREE_DOMAIN) ./cohab belief usar
+	$(IN_FREE_DOMAIN) ./cohab python scripts/demo.py $(DEMO_ARGS)
 
 lint: $(STAMPS)/venv
 	$(VENV)/bin/ruff check $(LINT_DIRS)

@@ -64,7 +64,8 @@ def random_selector() -> Callable[[], int]:
 def run(command: list[str]) -> int:
     """Run command in a reserved free domain, localhost-only; return its exit code."""
     with domain_id(random_selector()) as free_id:
-        env = dict(os.environ, ROS_DOMAIN_ID=str(free_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+        env = dict(os.environ, ROS_DOMAIN_ID=str(free_id),
+                   ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
         try:
             child = subprocess.Popen(command, env=env)
         except OSError as err:

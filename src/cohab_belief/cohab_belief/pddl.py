@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import BeliefModelError
-from .sexpr import SExpr, SList, Token, line_of, parse_file
+from .sexpr import SExpr, SList, Token, line_of, parse, parse_file
 from .task import Fact, Goal, GroundTask, Literal, Operator
 
 SUPPORTED_REQUIREMENTS = frozenset({
@@ -254,10 +254,14 @@ def _check_terms(domain: Domain, node: SList, terms: Sequence[SExpr], scope: dic
 
 
 # -- problem ----------------------------------------------------------------------------
-def load_problem(path: str | Path, domain: Domain) -> Problem:
-    """Read and check a problem against its domain (objects, types, arities, goal form)."""
+def load_problem(path: str | Path, domain: Domain, text: str | None = None) -> Problem:
+    """Read and check a problem against its domain (objects, types, arities, goal form).
+
+    With ``text`` the problem is read from that string; ``path`` then only names it in
+    error messages (e.g. a benchmark template after placeholder substitution).
+    """
     path = str(path)
-    root = parse_file(path)
+    root = parse_file(path) if text is None else parse(text, path)
     name, sections = _sections(root, path, 'problem')
     allowed = {':domain', ':objects', ':init', ':goal', ':metric', ':requirements'}
     for key, sec in sections.items():
@@ -369,7 +373,7 @@ def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: 
 
     Without an action-cost metric every action costs 1.
     """
-    from fast_downward.translate import instantiate, normalize, options
+    from fast_downward.translate import instantiate, normalize, options, pddl
     from fast_downward.translate.pddl_parser import parsing_functions
 
     init = tuple(dict.fromkeys(init))
@@ -380,6 +384,8 @@ def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: 
         with contextlib.redirect_stdout(sink):
             options.set_options([domain.path, '<problem>'])
             fd_task = parsing_functions.parse_task(domain.sexpr, problem)
+            if not goal:  # FD reads (and) as Truth, which normalize turns into an axiom
+                fd_task.goal = pddl.Conjunction([])
             normalize.normalize(fd_task)
             _, atoms, actions, _, axioms, _ = instantiate.explore(fd_task)
     except (SystemExit, AssertionError, ValueError, KeyError, TypeError) as err:

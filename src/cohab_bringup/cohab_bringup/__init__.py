@@ -1,0 +1,1 @@
+"""cohab_bringup: launch files, configuration, scenarios and graph tools."""

@@ -1,0 +1,1 @@
+"""cohab_planner: the IP planner over resource profiles (section 2.4)."""

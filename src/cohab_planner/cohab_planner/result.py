@@ -58,6 +58,8 @@ class PlanResult:
     encoding: str = ''
     reason: str = ''
     requests: tuple[NegotiationRequest, ...] = ()
+    origin: int = 0
+    """Profiles' origin step the plan was made at (step t of the plan = origin + t)."""
 
     @property
     def cost(self) -> float:

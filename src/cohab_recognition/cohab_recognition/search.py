@@ -32,7 +32,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cohab_belief.task import Goal, GroundTask, Operator, State, bits, indices
+from cohab_belief.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode
 
@@ -45,6 +45,9 @@ class SearchLimits:
 
     max_nodes: int = 1_000_000
     max_seconds: float = 30.0
+
+
+DEFAULT_LIMITS = SearchLimits()
 
 
 @dataclass(frozen=True, slots=True)
@@ -200,7 +203,7 @@ def _space(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> _Space
 
 def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = (),
           mode: ObservationMode = ObservationMode.ANY, *, init: State | None = None,
-          limits: SearchLimits = SearchLimits(), max_plans: int = 1,
+          limits: SearchLimits = DEFAULT_LIMITS, max_plans: int = 1,
           cache: HmaxCache | None = None) -> SearchResult:
     """Optimal plans for ``goal`` from ``init`` (default: the task's), w.r.t. θ and mode.
 
@@ -214,8 +217,10 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
         return SearchResult(INF, (), 0)
     if mode is ObservationMode.AVOID and n == 0:
         return SearchResult(INF, (), 0)  # every plan embeds the empty sequence
-    if mode is ObservationMode.EMBED and any(o is None for o in observed):
-        return SearchResult(INF, (), 0)
+    if n and any(o is None for o in observed):
+        if mode is ObservationMode.EMBED:
+            return SearchResult(INF, (), 0)
+        mode, n = ObservationMode.ANY, 0  # θ can never be embedded: avoiding it is free
     obs_ops: list[Operator] = [o for o in observed if o is not None] if n else []
     pos, neg = masks
     space = _space(task, pos | neg, obs_ops)
@@ -301,6 +306,8 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
                 continue
             t = (s & ~del_l[j]) | add_l[j]
             kk = k + 1 if k < n and obs_idx[k] == j else k
+            if avoid and kk == n:
+                continue  # θ fully embedded: no plan through here avoids it
             child = t | kk << shift
             gc = gs + cost_l[j]
             old = g.get(child)
@@ -366,5 +373,5 @@ def simulate(task: GroundTask, plan: Sequence[Operator], state: State | None = N
     return out
 
 
-__all__ = ['HmaxCache', 'SearchLimits', 'SearchResult', 'astar', 'bits', 'plan_cost',
+__all__ = ['DEFAULT_LIMITS', 'HmaxCache', 'SearchLimits', 'SearchResult', 'astar', 'plan_cost',
            'relevant_facts', 'simulate']

@@ -1,0 +1,202 @@
+"""belief_node: the robot's belief about one human (section 2.1) as a lifecycle node.
+
+Subscribes ``human/observations`` (HumanAction), keeps the HumanBelief of its agent and
+publishes ``belief/state`` (BeliefState, latched) after activation, after every accepted
+or rejected observation and after a reset. Serves ``~/reset`` (ResetBelief).
+
+Topic names are relative: in the root namespace they are ``/human/observations`` and
+``/belief/state``. Several humans = several belief nodes, one per namespace, each with
+``belief/state:=/belief/state`` (and ``human/observations:=/human/observations``)
+remapped, feeding one recognition node; actions of other agents are ignored.
+"""
+
+from __future__ import annotations
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from cohab_msgs.msg import BeliefState, HumanAction
+from cohab_msgs.srv import ResetBelief
+
+from .belief import HumanBelief, load_beliefs
+from .errors import BeliefModelError
+from .msg_convert import belief_to_msg, observation_from_msg
+from .scenario import load_scenario, resolve
+
+STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+OBSERVATION_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
+"""Events, deep enough that a replay at 10x the recorded rate loses nothing."""
+
+RECONFIGURE = 'set while inactive or unconfigured (takes effect on the next configure)'
+
+
+class BeliefNode(LifecycleNode):
+    """Lifecycle node holding one HumanBelief and publishing it as BeliefState."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('belief_node', **kwargs)
+        self.declare_parameter('scenario', 'usar', ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING,
+            description='scenario: path to scenario.yaml or its folder, or a bundled name; '
+                        + RECONFIGURE))
+        self.declare_parameter('agent', '', ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING,
+            description="human this belief is about; '' = the scenario's first human; "
+                        + RECONFIGURE))
+        self.add_on_set_parameters_callback(self._check_params)
+        self._belief: HumanBelief | None = None
+        self._active = False
+        self._pub = None
+        self._sub = None
+        self._srv = None
+
+    # -- parameters ---------------------------------------------------------------------
+    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            if p.name not in ('scenario', 'agent'):
+                continue
+            if self._active:
+                return SetParametersResult(
+                    successful=False, reason=f'{p.name}: cannot change while active; '
+                    'deactivate and clean up, then configure again')
+            if p.name == 'scenario':
+                try:
+                    resolve(p.value)
+                except BeliefModelError as err:
+                    return SetParametersResult(successful=False, reason=f'scenario: {err}')
+        return SetParametersResult(successful=True)
+
+    # -- lifecycle ----------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load the scenario and the belief of the agent; create publisher and service."""
+        name = self.get_parameter('scenario').value
+        agent = self.get_parameter('agent').value.strip().lower()
+        try:
+            scenario = load_scenario(name)
+            beliefs = load_beliefs(scenario)
+            if not agent:
+                agent = scenario.humans[0].agent
+            scenario.human(agent)
+        except BeliefModelError as err:
+            self.get_logger().error(f'configure: scenario {name!r}: {err}')
+            return TransitionCallbackReturn.FAILURE
+        self._belief = beliefs[agent]
+        self._pub = self.create_lifecycle_publisher(BeliefState, 'belief/state', STATE_QOS)
+        self._sub = self.create_subscription(HumanAction, 'human/observations',
+                                             self._on_observation, OBSERVATION_QOS)
+        self._srv = self.create_service(ResetBelief, '~/reset', self._on_reset)
+        self.get_logger().info(
+            f'configured: scenario {scenario.name!r}, agent {agent!r}, '
+            f'{len(self._belief.hypotheses)} goal hypotheses')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start publishing; publish the current belief."""
+        result = super().on_activate(state)
+        self._active = True
+        self._publish()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop accepting observations and publishing."""
+        self._active = False
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Forget the belief and destroy the entities made by configure."""
+        self._destroy()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy everything."""
+        self._active = False
+        self._destroy()
+        return TransitionCallbackReturn.SUCCESS
+
+    def _destroy(self) -> None:
+        if self._pub is not None:
+            self.destroy_lifecycle_publisher(self._pub)
+        if self._sub is not None:
+            self.destroy_subscription(self._sub)
+        if self._srv is not None:
+            self.destroy_service(self._srv)
+        self._pub = self._sub = self._srv = None
+        self._belief = None
+
+    # -- callbacks ----------------------------------------------------------------------
+    def _on_observation(self, msg: HumanAction) -> None:
+        topic = self._sub.topic_name if self._sub else 'human/observations'
+        belief = self._belief
+        if belief is None:
+            return
+        if not self._active:
+            self.get_logger().warning(f'{topic}: inactive, observation {msg.action!r} '
+                                      f'step {msg.step} dropped', throttle_duration_sec=5.0)
+            return
+        if msg.agent.strip().lower() != belief.agent:
+            self.get_logger().debug(f'{topic}: ignored action of agent {msg.agent!r}')
+            return
+        try:
+            obs = observation_from_msg(msg)
+            belief.check(obs)
+        except BeliefModelError as err:
+            field = 'action' if msg.action.strip().lower() not in \
+                belief.problem.domain.actions else 'arguments'
+            value = msg.action if field == 'action' else list(msg.arguments)
+            self.get_logger().error(f'{topic}: {field} {value!r} of HumanAction step '
+                                    f'{msg.step} rejected: {err}')
+            return
+        result = belief.observe(obs)
+        if result.duplicate:
+            self.get_logger().debug(f'{topic}: {obs.label} {result.reason}')
+            return
+        if result.accepted:
+            self.get_logger().info(f'{topic}: accepted {obs.label} as step {belief.step}')
+        else:
+            self.get_logger().warning(f'{topic}: {obs.label} not applied: {result.reason}')
+        self._publish()
+
+    def _on_reset(self, request: ResetBelief.Request,
+                  response: ResetBelief.Response) -> ResetBelief.Response:
+        belief = self._belief
+        agent = request.agent.strip().lower()
+        if belief is None:
+            response.success, response.message = False, 'not configured'
+        elif agent and agent != belief.agent:
+            response.success = False
+            response.message = f'this node holds the belief about {belief.agent!r}, not {agent!r}'
+        else:
+            dropped = belief.step
+            belief.reset()
+            self._publish()
+            response.success = True
+            response.message = f'belief about {belief.agent!r} reset ({dropped} observations ' \
+                               'forgotten)'
+            self.get_logger().info(response.message)
+        return response
+
+    def _publish(self) -> None:
+        if self._belief is None or self._pub is None or not self._active:
+            return
+        msg = belief_to_msg(self._belief)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the belief node."""
+    rclpy.init(args=args)
+    node = BeliefNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

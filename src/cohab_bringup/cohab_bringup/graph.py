@@ -1,0 +1,351 @@
+"""graph: run the cohab node graph without the ros2 CLI (``./cohab graph SCENARIO``).
+
+Starts belief_node, recognition_node and planner_node as separate processes, each with
+``--ros-args --params-file FILE -p scenario:=SCENARIO``, brings them through configure
+and activate via their lifecycle services, prints ``graph active`` (flushed) when all are
+active, and on Ctrl-C, SIGTERM, an error, ``--exit-after-plans`` or ``--timeout``
+deactivates and shuts them down, then ends their processes (SIGINT, SIGTERM, SIGKILL, in
+that order, as needed). The children die with the runner even if it is killed.
+
+With ``--print`` it subscribes to the graph's outputs and prints every goal posterior,
+a compact view of every profile set and every robot plan in the paper's listing format.
+
+Exit status: 0 after a clean stop (signal, --exit-after-plans reached, --timeout without
+--exit-after-plans), 1 if a node failed, died or too few plans arrived, 2 on bad usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TextIO
+
+# Node name, package, executable; in data-flow order (activation order).
+NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognition'),
+         ('planner_node', 'cohab_planner'))
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Child side (before exec): get SIGTERM when the runner dies, however it dies."""
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL('libc.so.6', use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def default_params_file() -> Path | None:
+    """share/cohab_bringup/config/params.yaml of the installed package, if any."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        path = Path(get_package_share_directory('cohab_bringup')) / 'config' / 'params.yaml'
+    except (ImportError, LookupError):
+        return None
+    return path if path.is_file() else None
+
+
+def executable(package: str, name: str) -> Path:
+    """install/<package>/lib/<package>/<name> (where ``ros2 run`` looks)."""
+    from ament_index_python.packages import get_package_prefix
+    path = Path(get_package_prefix(package)) / 'lib' / package / name
+    if not os.access(path, os.X_OK):
+        raise FileNotFoundError(f'{path}: no such executable (run make bootstrap)')
+    return path
+
+
+@dataclass
+class Child:
+    """One node process."""
+
+    name: str
+    process: subprocess.Popen
+
+    def alive(self) -> bool:
+        """Whether the process still runs."""
+        return self.process.poll() is None
+
+
+def spawn(args: argparse.Namespace, log: TextIO | None) -> list[Child]:
+    """Start the node processes (before rclpy.init: no threads exist at fork time)."""
+    ros_args = ['--ros-args']
+    if args.params:
+        ros_args += ['--params-file', str(args.params)]
+    ros_args += ['-p', f'scenario:={args.scenario}']
+    for assignment in args.param:
+        ros_args += ['-p', assignment]
+    if args.log_level:
+        ros_args += ['--log-level', args.log_level]
+    children = []
+    for name, package in NODES:
+        cmd = [str(executable(package, name)), *ros_args]
+        process = subprocess.Popen(
+            cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT if log else None,
+            start_new_session=True,  # Ctrl-C reaches only the runner, which shuts them down
+            preexec_fn=_die_with_parent)
+        children.append(Child(name, process))
+    return children
+
+
+def terminate(children: list[Child], grace: float = 5.0) -> None:
+    """End the processes: SIGINT, then SIGTERM, then SIGKILL, waiting ``grace`` each."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        running = [c for c in children if c.alive()]
+        if not running:
+            return
+        for child in running:
+            with contextlib.suppress(ProcessLookupError):
+                child.process.send_signal(sig)
+        deadline = time.monotonic() + grace
+        for child in running:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                child.process.wait(timeout=max(0.0, deadline - time.monotonic()))
+
+
+# -- printing -------------------------------------------------------------------------------
+def _bar(values: list[float]) -> str:
+    """One character a step: '.' ~0, '1'..'9' tenths, '#' ~1."""
+    out = []
+    for v in values:
+        tenth = round(v * 10)
+        out.append('.' if tenth <= 0 else '#' if tenth >= 10 else str(tenth))
+    return ''.join(out)
+
+
+def format_goals(msg: object, top: int = 5) -> str:
+    """GoalDistribution -> a header line and the ``top`` most probable goals."""
+    goals = sorted(msg.goals, key=lambda g: -g.probability)
+    lines = [f'goals {msg.agent} after {msg.observation_count} observations '
+             f'({msg.method}, beta {msg.beta:g}):']
+    lines += [f'  {g.probability:6.3f}  {g.name}' for g in goals[:top]]
+    if len(goals) > top:
+        lines.append(f'  ({len(goals) - top} more, each <= {goals[top].probability:.3f})')
+    return '\n'.join(lines)
+
+
+def format_profiles(msg: object) -> str:
+    """ResourceProfiles -> one line per profile with a character per step (zero rows left out)."""
+    n = max((len(p.probability) for p in msg.profiles), default=0)
+    shown = [p for p in msg.profiles if any(v > 0.0 for v in p.probability)]
+    lines = [f'profiles at step {msg.origin_step} (steps 0..{max(0, n - 1)}; . = 0, 1-9 = '
+             f'tenths, # = 1; {len(msg.profiles) - len(shown)} all-zero profiles not shown):']
+    for p in shown:
+        what = ('usage ' + p.resource if p.kind == p.USAGE else
+                '(' + ' '.join((p.fluent.predicate, *p.fluent.arguments)) + ')')
+        lines.append(f'  {p.source_agent:<10} {what:<22} {_bar(list(p.probability))}')
+    return '\n'.join(lines)
+
+
+def format_plan(msg: object) -> str:
+    """RobotPlan -> a header line and the paper's listing (``01 MOVE_ROBOT_ROOM1_HALL1``)."""
+    width = max(2, len(str(len(msg.steps))))
+    head = (f'plan at step {msg.origin_step}: {msg.status} {msg.behaviour} T={msg.horizon} '
+            f'cost {msg.total_cost:g} objective {msg.objective:.3f} ({msg.solve_time:.3f} s)')
+    if msg.reason:
+        head += f' reason: {msg.reason}'
+    return '\n'.join([head, *(f'{s.index:0{width}d} {s.name}' for s in msg.steps)])
+
+
+# -- runner ---------------------------------------------------------------------------------
+class Runner:
+    """The runner's own (plain) node: lifecycle clients and the --print subscriptions."""
+
+    def __init__(self, args: argparse.Namespace, children: list[Child]) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        from .lifecycle_client import LifecycleClient
+
+        self.args = args
+        self.children = children
+        self.node = rclpy.create_node('cohab_graph')
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self.clients = {c.name: LifecycleClient(self.node, self.executor, '/' + c.name)
+                        for c in children}
+        self.plans = 0
+        self.stop_reason = ''
+        self.stopping: list[str] = []  # names of the signals received (set by main)
+
+    def out(self, text: str) -> None:
+        """Print a block to stdout, flushed (scripts wait for lines)."""
+        print(text, flush=True)
+
+    def bring_up(self) -> None:
+        """Wait for the lifecycle services, configure all, activate all (data-flow order)."""
+        by_name = {c.name: c for c in self.children}
+        for name, client in self.clients.items():
+            child = by_name[name]
+            client.wait(self.args.wait, alive=lambda c=child: c.alive() and not self.stopping)
+        for client in self.clients.values():
+            client.configure()
+        for client in self.clients.values():
+            client.activate()
+
+    def subscribe(self) -> None:
+        """Subscriptions for --print and --exit-after-plans."""
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        from cohab_msgs.msg import (
+            GoalDistribution,
+            NegotiationRequest,
+            ResourceProfiles,
+            RobotPlan,
+        )
+
+        latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        events = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.VOLATILE)
+        self.node.create_subscription(RobotPlan, '/robot/plan', self._on_plan, latched)
+        if self.args.print:
+            self.node.create_subscription(GoalDistribution, '/recognition/goals',
+                                          lambda m: self.out(format_goals(m)), latched)
+            self.node.create_subscription(ResourceProfiles, '/recognition/profiles',
+                                          lambda m: self.out(format_profiles(m)), latched)
+            self.node.create_subscription(NegotiationRequest, '/robot/negotiation',
+                                          lambda m: self.out(f'negotiation: {m.sentence}'),
+                                          events)
+
+    def _on_plan(self, msg: object) -> None:
+        self.plans += 1
+        if self.args.print:
+            self.out(format_plan(msg))
+        if self.args.exit_after_plans and self.plans >= self.args.exit_after_plans:
+            self.stop_reason = f'{self.plans} plans received'
+
+    def run(self, stopping: list[str]) -> int:
+        """Spin until a signal, a stop condition or a dead child; the exit status."""
+        deadline = time.monotonic() + self.args.timeout if self.args.timeout else None
+        while True:
+            self.executor.spin_once(timeout_sec=0.1)
+            if stopping:
+                self.log(f'{stopping[0]}: shutting down')
+                return 0
+            if self.stop_reason:
+                self.log(f'{self.stop_reason}: shutting down')
+                return 0
+            dead = [c for c in self.children if not c.alive()]
+            if dead:
+                self.log(f'{dead[0].name} exited with status {dead[0].process.returncode}')
+                return 1
+            if deadline is not None and time.monotonic() > deadline:
+                if self.args.exit_after_plans:
+                    self.log(f'timeout after {self.args.timeout:g} s with {self.plans} of '
+                             f'{self.args.exit_after_plans} plans')
+                    return 1
+                self.log(f'timeout after {self.args.timeout:g} s: shutting down')
+                return 0
+
+    def bring_down(self) -> None:
+        """Deactivate and shut down every live node; failures are reported, not raised."""
+        from .lifecycle_client import LifecycleError
+        live = [c.name for c in self.children if c.alive()]
+        for name in live:
+            try:
+                self.clients[name].shutdown(timeout=self.args.wait)
+            except LifecycleError as err:
+                self.log(f'shutdown: {err}')
+
+    def log(self, text: str) -> None:
+        """A runner message on stderr."""
+        print(f'graph: {text}', file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """Destroy the runner's node."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """Command line of ``graph``."""
+    parser = argparse.ArgumentParser(
+        prog='graph', description='Run belief_node, recognition_node and planner_node as '
+        'processes and bring them through their lifecycle.')
+    parser.add_argument('scenario', help='scenario name (e.g. usar) or path to scenario.yaml')
+    parser.add_argument('--params', type=Path, default=None,
+                        help='ROS 2 parameters file for all nodes (default: the installed '
+                        'cohab_bringup config/params.yaml)')
+    parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
+                        help='parameter override passed to every node (repeatable)')
+    parser.add_argument('--print', action='store_true',
+                        help='print goal posteriors, profiles and robot plans')
+    parser.add_argument('--exit-after-plans', type=int, default=0, metavar='N',
+                        help='stop after N robot plans were received')
+    parser.add_argument('--timeout', type=float, default=0.0, metavar='S',
+                        help='stop after S seconds (status 1 if --exit-after-plans is unmet)')
+    parser.add_argument('--wait', type=float, default=10.0, metavar='S',
+                        help='how long to wait for lifecycle services and transitions')
+    parser.add_argument('--log', type=Path, default=None, metavar='FILE',
+                        help="append the nodes' output to FILE instead of this terminal")
+    parser.add_argument('--log-level', default='', help='ROS log level of the nodes')
+    args = parser.parse_args(argv)
+    if args.params is None:
+        args.params = default_params_file()
+    elif not args.params.is_file():
+        parser.error(f'--params: no such file: {args.params}')
+    for assignment in args.param:
+        if ':=' not in assignment:
+            parser.error(f'--param {assignment!r}: expected NAME:=VALUE')
+    if args.exit_after_plans < 0 or args.timeout < 0:
+        parser.error('--exit-after-plans and --timeout must be >= 0')
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the graph; see the module docstring."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    stopping: list[str] = []
+
+    def on_signal(signum: int, frame: object) -> None:
+        stopping.append(signal.Signals(signum).name)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    log = open(args.log, 'a') if args.log else None  # noqa: SIM115 - closed in finally
+    children: list[Child] = []
+    runner = None
+    status = 1
+    try:
+        children = spawn(args, log)
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+
+        from .lifecycle_client import LifecycleError
+        rclpy.init(args=None, signal_handler_options=SignalHandlerOptions.NO)
+        runner = Runner(args, children)
+        runner.stopping = stopping
+        try:
+            runner.subscribe()
+            runner.bring_up()
+            if stopping:
+                raise LifecycleError(f'{stopping[0]} during bring-up')
+            runner.out('graph active')
+            status = runner.run(stopping)
+        except LifecycleError as err:
+            runner.log(f'{stopping[0]}: shutting down' if stopping else str(err))
+            status = 0 if stopping else 1
+        finally:
+            runner.bring_down()
+    except FileNotFoundError as err:
+        print(f'graph: {err}', file=sys.stderr)
+        status = 1
+    finally:
+        terminate(children)
+        if runner is not None:
+            runner.close()
+        with contextlib.suppress(Exception):
+            import rclpy
+            rclpy.try_shutdown()
+        if log is not None:
+            log.close()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

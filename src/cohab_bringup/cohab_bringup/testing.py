@@ -1,0 +1,422 @@
+"""Helpers for tests (and benchmarks) that run cohab nodes as separate processes.
+
+The discipline of launch_testing without launch: every process runs in a ROS domain of its
+own (``free_domain``: domain_coordinator's scheme, a TCP port 32768 + id held while the id is
+in use) with localhost-only discovery, in its own process group with the ``./cohab``
+environment; a test waits for readiness (a line of output, lifecycle services, a message)
+and tears everything down even when it fails (``Proc.stop`` ends the whole process group,
+SIGINT first, SIGKILL last; an atexit hook catches what a crashed test left behind).
+
+    with free_domain() as domain, Probe(domain) as probe, NodeGraph(domain, probe) as graph:
+        graph.start_all()
+        plans = probe.inbox('/robot/plan', RobotPlan)
+        ...
+
+``Probe`` is an rclpy node of the test process in that domain; it never spins in the
+background: ``spin_until`` runs its executor in the caller's thread until a condition holds.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import os
+import random
+import re
+import signal
+import socket
+import subprocess
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+PORT_BASE = 32768
+"""domain_coordinator's scheme: domain id N is taken while TCP port PORT_BASE + N is bound."""
+
+NODES = {'belief': 'belief_node', 'recognition': 'recognition_node', 'planner': 'planner_node'}
+"""Graph role -> executable = node name."""
+
+
+def repo_root() -> Path | None:
+    """The workspace root holding ``./cohab`` (COHAB_ROOT, else found above this file)."""
+    env = os.environ.get('COHAB_ROOT')
+    candidates = [Path(env)] if env else []
+    candidates += list(Path(__file__).resolve().parents)
+    for path in candidates:
+        if (path / 'cohab').is_file() and (path / 'src').is_dir():
+            return path
+    return None
+
+
+def cohab_argv(command: str, *args: str) -> list[str]:
+    """argv running a workspace executable as ``./cohab command args`` does."""
+    root = repo_root()
+    if root is not None:
+        return [str(root / 'cohab'), command, *args]
+    return [command, *args]  # an installed workspace: executables are on PATH
+
+
+@contextlib.contextmanager
+def free_domain() -> Iterator[int]:
+    """Reserve a free ROS_DOMAIN_ID (1..100) for the duration of the block."""
+    start = random.randrange(100)
+    for i in range(100):
+        candidate = (start + i) % 100 + 1
+        sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        try:
+            sock.bind(('', PORT_BASE + candidate))
+        except OSError:
+            sock.close()
+            continue
+        try:
+            yield candidate
+        finally:
+            sock.close()
+        return
+    raise RuntimeError('no free ROS domain id (ports 32769..32868 all taken)')
+
+
+def ros_env(domain: int, **extra: str) -> dict[str, str]:
+    """Environment of a child process: this one's, in ``domain``, localhost-only, unbuffered."""
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
+    env.pop('ROS_STATIC_PEERS', None)
+    env.update(extra)
+    return env
+
+
+# -- processes -------------------------------------------------------------------------------
+_LIVE: set[Proc] = set()
+
+
+@atexit.register
+def _kill_leftovers() -> None:
+    for proc in list(_LIVE):
+        proc.kill()
+
+
+class Proc:
+    """A child process in its own process group; its output is collected line by line."""
+
+    def __init__(self, name: str, argv: Sequence[str], env: dict[str, str],
+                 echo: bool = False) -> None:
+        self.name = name
+        self.argv = list(argv)
+        self.lines: list[str] = []
+        self._cond = threading.Condition()
+        self._echo = echo
+        self.popen = subprocess.Popen(
+            self.argv, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True, bufsize=1, start_new_session=True)
+        self.pgid = self.popen.pid  # start_new_session: the child leads its group
+        _LIVE.add(self)
+        self._reader = threading.Thread(target=self._read, name=f'{name}-output', daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.popen.stdout is not None
+        for line in self.popen.stdout:
+            line = line.rstrip('\n')
+            if self._echo:
+                print(line, flush=True)
+            with self._cond:
+                self.lines.append(line)
+                self._cond.notify_all()
+        with self._cond:
+            self._cond.notify_all()
+
+    @property
+    def alive(self) -> bool:
+        """Whether the process is still running."""
+        return self.popen.poll() is None
+
+    @property
+    def output(self) -> str:
+        """Everything the process printed so far."""
+        with self._cond:
+            return '\n'.join(self.lines)
+
+    def tail(self, n: int = 40) -> str:
+        """The last n lines of output, for failure messages."""
+        with self._cond:
+            return '\n'.join(self.lines[-n:])
+
+    def wait_for_line(self, pattern: str, timeout: float, start: int = 0) -> str:
+        """The first line (from index ``start``) matching the regex; TimeoutError otherwise."""
+        regex = re.compile(pattern)
+        deadline = time.monotonic() + timeout
+        seen = start
+        with self._cond:
+            while True:
+                for line in self.lines[seen:]:
+                    if regex.search(line):
+                        return line
+                seen = len(self.lines)
+                left = deadline - time.monotonic()
+                if left <= 0 or (not self.alive and not self._reader.is_alive()):
+                    state = 'running' if self.alive else f'exited {self.popen.returncode}'
+                    raise TimeoutError(f'{self.name} ({state}): no line matching {pattern!r} '
+                                       f'within {timeout:g} s; output:\n{self.tail()}')
+                self._cond.wait(min(left, 0.2))
+
+    def wait(self, timeout: float) -> int:
+        """Wait for exit; return the exit code (TimeoutError if still running)."""
+        try:
+            code = self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise TimeoutError(f'{self.name} still running after {timeout:g} s; output:\n'
+                               f'{self.tail()}') from None
+        self._reader.join(timeout=2.0)
+        return code
+
+    def signal_group(self, signum: int) -> None:
+        """Send a signal to the whole process group (ignored if it is gone)."""
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(self.pgid, signum)
+
+    def stop(self, timeout: float = 8.0) -> int | None:
+        """Ctrl-C (SIGINT to the leader), then SIGTERM to the group, then SIGKILL to the group.
+
+        The leader gets SIGINT alone first so a runner can shut its children down in
+        order; whatever is left of the group is killed in the end, always.
+        """
+        code = None
+        try:
+            for signum, wait in ((signal.SIGINT, timeout), (signal.SIGTERM, 3.0)):
+                if not self.alive:
+                    break
+                if signum == signal.SIGINT:
+                    with contextlib.suppress(ProcessLookupError):
+                        self.popen.send_signal(signum)
+                else:
+                    self.signal_group(signum)
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    self.popen.wait(wait)
+            code = self.popen.poll()
+        finally:
+            self.kill()
+        return code
+
+    def kill(self) -> None:
+        """SIGKILL the whole group at once (children included) and reap the leader."""
+        self.signal_group(signal.SIGKILL)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            self.popen.wait(5.0)
+        if self.popen.stdout is not None:
+            self._reader.join(timeout=2.0)
+        _LIVE.discard(self)
+
+    def __enter__(self) -> Proc:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+def spawn(name: str, command: str, *args: str, domain: int, echo: bool = False,
+          env: dict[str, str] | None = None) -> Proc:
+    """Start ``./cohab command args`` in ``domain`` (own process group, localhost-only)."""
+    return Proc(name, cohab_argv(command, *args), env or ros_env(domain), echo)
+
+
+# -- the test process's own node ---------------------------------------------------------------
+@dataclass
+class Inbox:
+    """Messages received on one topic, each with its receive time (time.monotonic())."""
+
+    topic: str
+    items: list[tuple[float, Any]] = field(default_factory=list)
+
+    @property
+    def messages(self) -> list[Any]:
+        """The messages, oldest first."""
+        return [m for _, m in self.items]
+
+    @property
+    def last(self) -> Any:
+        """The newest message (None if nothing arrived)."""
+        return self.items[-1][1] if self.items else None
+
+    def clear(self) -> None:
+        """Forget what arrived so far."""
+        self.items.clear()
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+
+class Probe:
+    """An rclpy node in a given domain, in a context of its own, spun by the caller."""
+
+    def __init__(self, domain: int, name: str = 'probe') -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        self.domain = domain
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def close(self) -> None:
+        """Destroy the node and shut the context down."""
+        import rclpy
+
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> Probe:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def spin_for(self, seconds: float) -> None:
+        """Process callbacks for a while."""
+        deadline = time.monotonic() + seconds
+        while (left := deadline - time.monotonic()) > 0:
+            self.executor.spin_once(timeout_sec=min(left, 0.05))
+
+    def spin_until(self, condition: Callable[[], object], timeout: float,
+                   what: str = 'condition') -> Any:
+        """Spin until condition() is truthy; return its value, TimeoutError after timeout."""
+        deadline = time.monotonic() + timeout
+        while True:
+            value = condition()
+            if value:
+                return value
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError(f'{what}: not reached within {timeout:g} s')
+            self.executor.spin_once(timeout_sec=min(left, 0.05))
+
+    def inbox(self, topic: str, msg_type: type, latched: bool = True, depth: int = 100) -> Inbox:
+        """Subscribe a topic (reliable; transient_local when latched) and collect messages."""
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        box = Inbox(topic)
+        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
+                                     else DurabilityPolicy.VOLATILE))
+        self.node.create_subscription(
+            msg_type, topic, lambda msg: box.items.append((time.monotonic(), msg)), qos)
+        return box
+
+    def call(self, srv_type: type, name: str, request: Any, timeout: float = 10.0) -> Any:
+        """Call a service (waiting for it to appear first); TimeoutError on no answer."""
+        client = self.node.create_client(srv_type, name)
+        try:
+            self.spin_until(client.service_is_ready, timeout, f'service {name}')
+            future = client.call_async(request)
+            self.spin_until(future.done, timeout, f'answer of {name}')
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+    def lifecycle(self, node_name: str):
+        """A LifecycleClient of ``/node_name`` driven by this probe's executor."""
+        from .lifecycle_client import LifecycleClient
+
+        return LifecycleClient(self.node, self.executor, '/' + node_name.lstrip('/'))
+
+    def wait_for_publishers(self, topic: str, count: int = 1, timeout: float = 10.0) -> int:
+        """Wait until a topic has ``count`` publishers (discovery done)."""
+        return self.spin_until(lambda: self.node.count_publishers(topic) >= count and
+                               self.node.count_publishers(topic), timeout,
+                               f'{count} publisher(s) on {topic}')
+
+
+# -- the node graph as separate processes -------------------------------------------------------
+class NodeGraph:
+    """belief, recognition and planner nodes as separate processes, activated by a Probe."""
+
+    def __init__(self, domain: int, probe: Probe, params: dict[str, dict[str, Any]] | None = None,
+                 echo: bool = False) -> None:
+        self.domain = domain
+        self.probe = probe
+        self.echo = echo
+        self.procs: dict[str, Proc] = {}
+        self._tmp = tempfile.TemporaryDirectory(prefix='cohab-graph-')
+        self.params_file = Path(self._tmp.name) / 'params.yaml'
+        self.params_file.write_text(params_yaml(params or {}))
+
+    def start(self, role: str, name: str | None = None, *ros_args: str,
+              timeout: float = 30.0) -> Proc:
+        """Start one node (role: belief/recognition/planner) and bring it to active.
+
+        ``name`` (default: the executable) renames the node; ``ros_args`` are extra ROS
+        arguments such as ``-r`` remappings.
+        """
+        exe = NODES[role]
+        node_name = name or exe
+        args = ['--ros-args', '--params-file', str(self.params_file)]
+        if name:
+            args += ['-r', f'__node:={name}']
+        proc = spawn(node_name, exe, *args, *ros_args, domain=self.domain, echo=self.echo)
+        self.procs[node_name] = proc
+        try:
+            client = self.probe.lifecycle(node_name)
+            client.wait(timeout, alive=lambda: proc.alive)
+            client.configure(timeout)
+            client.activate(timeout)
+        except Exception as err:
+            raise RuntimeError(f'{node_name} did not become active: {err}\n'
+                               f'output:\n{proc.tail()}') from err
+        return proc
+
+    def start_all(self, timeout: float = 30.0) -> None:
+        """Start belief, recognition and planner (downstream first: nothing published is lost)."""
+        for role in ('planner', 'recognition', 'belief'):
+            self.start(role, timeout=timeout)
+
+    def kill(self, node_name: str) -> None:
+        """SIGKILL one node's process (no clean shutdown: a crash)."""
+        proc = self.procs.pop(node_name)
+        proc.kill()
+
+    def stop(self, node_name: str) -> int | None:
+        """Stop one node's process cleanly."""
+        return self.procs.pop(node_name).stop()
+
+    def close(self) -> None:
+        """Stop every process (always), then remove the parameters file."""
+        try:
+            for name in list(self.procs):
+                self.procs.pop(name).stop()
+        finally:
+            self._tmp.cleanup()
+
+    def __enter__(self) -> NodeGraph:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def params_yaml(params: dict[str, dict[str, Any]]) -> str:
+    """A ROS parameters file: ``{node_name: {param: value}}``, plus ``/**`` for all nodes."""
+    import yaml
+
+    doc = {node: {'ros__parameters': values} for node, values in params.items()}
+    if not doc:
+        doc = {'/**': {'ros__parameters': {'scenario': 'usar'}}}
+    return yaml.safe_dump(doc, sort_keys=True)
+
+
+def run(command: str, *args: str, domain: int, timeout: float = 60.0) -> subprocess.CompletedProcess:
+    """Run ``./cohab command args`` to completion in ``domain``; output captured as text."""
+    proc = Proc(command, cohab_argv(command, *args), ros_env(domain))
+    try:
+        code = proc.wait(timeout)
+    finally:
+        proc.stop()
+    return subprocess.CompletedProcess(proc.argv, code, proc.output, '')

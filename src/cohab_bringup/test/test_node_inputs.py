@@ -1,0 +1,196 @@
+"""Bad messages never kill a node nor lose accepted data (in-process, real topics).
+
+Nodes and a probe node share one rclpy context in a free ROS domain (localhost only); the
+probe publishes on the real topics with the nodes' QoS and collects their outputs.
+"""
+
+import math
+import os
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+import rclpy
+from cohab_belief.belief import Observation, load_beliefs
+from cohab_belief.belief_node import OBSERVATION_QOS, STATE_QOS, BeliefNode
+from cohab_belief.msg_convert import belief_to_msg, profiles_to_msg
+from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_belief.scenario import load_scenario
+from cohab_belief.task import Fact
+from domain_coordinator import domain_id
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.parameter import Parameter
+
+from cohab_msgs.msg import BeliefState, GoalDistribution, HumanAction, ResourceProfiles, RobotPlan
+
+USAR = str(Path(__file__).resolve().parents[1] / 'scenarios' / 'usar')
+SUCCESS = TransitionCallbackReturn.SUCCESS
+
+
+@pytest.fixture
+def graph() -> Iterator:
+    """(context, executor, probe node, start(cls, **params) -> active node)."""
+    with domain_id() as free:
+        os.environ['ROS_DOMAIN_ID'] = str(free)
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx)
+        executor = SingleThreadedExecutor(context=ctx)
+        probe = rclpy.create_node('probe', context=ctx)
+        executor.add_node(probe)
+        nodes = [probe]
+
+        def start(cls: type, **params: object):
+            node = cls(context=ctx, parameter_overrides=[
+                Parameter(k, value=v) for k, v in {'scenario': USAR, **params}.items()])
+            nodes.append(node)
+            executor.add_node(node)
+            assert node.trigger_configure() == SUCCESS
+            assert node.trigger_activate() == SUCCESS
+            return node
+
+        try:
+            yield ctx, executor, probe, start
+        finally:
+            executor.shutdown()
+            for node in nodes:
+                node.destroy_node()
+            rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor: SingleThreadedExecutor, done: Callable[[], bool],
+               timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return done()
+
+
+def spin_for(executor: SingleThreadedExecutor, seconds: float) -> None:
+    spin_until(executor, lambda: False, seconds)
+
+
+def test_belief_node_survives_bad_actions(graph, capfd) -> None:
+    _, executor, probe, start = graph
+    states: list[BeliefState] = []
+    probe.create_subscription(BeliefState, '/belief/state', states.append, STATE_QOS)
+    pub = probe.create_publisher(HumanAction, '/human/observations', OBSERVATION_QOS)
+    node = start(BeliefNode)
+    assert spin_until(executor, lambda: states and pub.get_subscription_count() > 0)
+    assert states[-1].step == 0 and states[-1].agent == 'commander'
+
+    def send(action: str, *args: str, agent: str = 'commander', step: int = 0) -> None:
+        pub.publish(HumanAction(agent=agent, action=action, arguments=list(args), step=step))
+
+    send('fly', 'commander')
+    send('move', 'commander', 'room8', 'atlantis')
+    send('move', 'commander')
+    send('move', 'medic', 'room8', 'room5', agent='medic')  # another human: ignored
+    send('move', 'commander', 'room8', 'room5', step=1)
+    assert spin_until(executor, lambda: states[-1].step == 1)
+    send('move', 'commander', 'room8', 'room5', step=1)  # re-sent: duplicate, ignored
+    send('move', 'commander', 'room1', 'hall1', step=2)  # not applicable: rejected
+    assert spin_until(executor, lambda: len(states[-1].rejected) == 1)
+    spin_for(executor, 0.3)
+    final = states[-1]
+    assert final.step == 1 and len(final.observations) == 1
+    assert [s.step for s in states] == [0, 1, 1]
+    err = capfd.readouterr().err
+    assert "/human/observations: action 'fly'" in err
+    assert "/human/observations: arguments ['commander', 'room8', 'atlantis']" in err
+    assert 'unknown object' in err and 'takes 3 argument(s)' in err
+    assert node._belief.step == 1
+
+
+def test_recognition_node_publishes_goals_and_profiles(graph) -> None:
+    pytest.importorskip('cohab_recognition.pipeline')
+    from cohab_recognition.recognition_node import RecognitionNode
+
+    _, executor, probe, start = graph
+    goals: list[GoalDistribution] = []
+    profiles: list[ResourceProfiles] = []
+    probe.create_subscription(GoalDistribution, '/recognition/goals', goals.append, STATE_QOS)
+    probe.create_subscription(ResourceProfiles, '/recognition/profiles', profiles.append,
+                              STATE_QOS)
+    pub = probe.create_publisher(BeliefState, '/belief/state', STATE_QOS)
+    start(RecognitionNode)
+    bad = BeliefState(agent='commander', step=3)  # no hypotheses, step != observations
+    pub.publish(bad)
+    spin_for(executor, 0.5)
+    assert not goals
+    belief = load_beliefs(load_scenario(USAR))['commander']
+    pub.publish(belief_to_msg(belief))
+    assert spin_until(executor, lambda: goals and profiles, timeout=30.0)
+    assert goals[-1].agent == 'commander' and goals[-1].observation_count == 0
+    assert math.isclose(sum(g.probability for g in goals[-1].goals), 1.0, rel_tol=1e-6)
+    assert profiles[-1].origin_step == 0 and profiles[-1].profiles
+    assert {p.source_agent for p in profiles[-1].profiles} == {'commander'}
+
+
+def test_planner_node_keeps_last_plan_on_bad_profiles(graph, capfd) -> None:
+    pytest.importorskip('cohab_planner.solve')
+    from cohab_planner.planner_node import PlannerNode
+
+    _, executor, probe, start = graph
+    plans: list[RobotPlan] = []
+    probe.create_subscription(RobotPlan, '/robot/plan', plans.append, STATE_QOS)
+    pub = probe.create_publisher(ResourceProfiles, '/recognition/profiles', STATE_QOS)
+    start(PlannerNode, horizon=12)
+    good = profiles_to_msg(ProfileSet(0, (  # medkits where they start, never used
+        ResourceProfile('mk1', ProfileKind.USAGE, (0.0,) * 13, None, 'commander'),
+        ResourceProfile('mk1', ProfileKind.FLUENT, (1.0,) * 13, Fact('at', ('mk1', 'room2')),
+                        'commander'),
+        ResourceProfile('mk2', ProfileKind.FLUENT, (1.0,) * 13, Fact('at', ('mk2', 'room3')),
+                        'commander'))))
+    pub.publish(good)
+    assert spin_until(executor, lambda: plans, timeout=30.0)
+    assert plans[-1].status in ('OPTIMAL', 'FEASIBLE'), plans[-1].reason
+    assert len(plans[-1].steps) == 12 and plans[-1].steps[0].name
+    bad = profiles_to_msg(ProfileSet(1, (
+        ResourceProfile('mk1', ProfileKind.USAGE, (0.0,) * 13, None, 'commander'),)))
+    bad.profiles[0].probability[4] = math.nan
+    pub.publish(bad)
+    spin_for(executor, 0.5)  # the publisher keeps one sample: let it be delivered
+    wrong = profiles_to_msg(ProfileSet(2, (
+        ResourceProfile('mk9', ProfileKind.USAGE, (0.0,) * 13, None, 'commander'),)))
+    pub.publish(wrong)
+    spin_for(executor, 1.0)
+    assert len(plans) == 1
+    err = capfd.readouterr().err
+    assert '/recognition/profiles: rejected, last plan kept: ResourceProfiles.profiles[0]' \
+           '.probability[4]: nan' in err
+    assert "'mk9' is not a resource of the scenario" in err
+
+
+def call(executor: SingleThreadedExecutor, client: object, request: object) -> object:
+    assert spin_until(executor, client.service_is_ready)
+    future = client.call_async(request)
+    assert spin_until(executor, future.done, timeout=30.0)
+    return future.result()
+
+
+def test_services(graph) -> None:
+    pytest.importorskip('cohab_planner.solve')
+    from cohab_planner.planner_node import PlannerNode
+
+    from cohab_msgs.srv import PlanRequest, ResetBelief
+
+    _, executor, probe, start = graph
+    belief = start(BeliefNode)
+    start(PlannerNode)
+    seed = Observation('commander', 'move', ('commander', 'room8', 'room5'))
+    assert belief._belief.observe(seed).accepted
+    reset = probe.create_client(ResetBelief, '/belief_node/reset')
+    answer = call(executor, reset, ResetBelief.Request(agent='someone_else'))
+    assert not answer.success and 'commander' in answer.message
+    answer = call(executor, reset, ResetBelief.Request())
+    assert answer.success and belief._belief.step == 0
+    plan = probe.create_client(PlanRequest, '/robot/plan_request')
+    answer = call(executor, plan, PlanRequest.Request(horizon=5, behaviour='greed'))
+    assert not answer.success and 'greed' in answer.message
+    answer = call(executor, plan, PlanRequest.Request(horizon=5))
+    # No profiles yet: no medkit is known to be anywhere, so the robot cannot do triage.
+    assert not answer.success and answer.plan.horizon == 5
+    assert answer.plan.status == 'INFEASIBLE' and answer.message == answer.plan.reason

@@ -1,0 +1,147 @@
+"""``plan SCENARIO``: the robot's plan for a scenario in the paper's listing (section 3).
+
+Prints one step a line (``01 MOVE_ROBOT_ROOM1_HALL1``, ``NOOP``), then the cost, the
+objective terms, the status and the solve time, and in negotiation the request sentence;
+``--json`` prints one JSON object instead. Profiles come from ``--profiles FILE`` (YAML,
+see :mod:`cohab_planner.profiles_io`) or else from the recognition pipeline with each
+human's believed goal as the singleton Ψ (as section 3 does). Exit codes: 0 a plan,
+1 no plan (INFEASIBLE / UNKNOWN, with the reason), 2 bad input (one line on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from cohab_belief.errors import BeliefModelError
+from cohab_belief.pddl import load_task
+from cohab_belief.profile import ProfileError, ProfileSet, make_set
+from cohab_belief.scenario import Scenario, load_scenario
+
+from .errors import PlanningError
+from .problem import PRESETS, PlanningProblem, preset
+from .profiles_io import read_profiles
+from .result import PlanResult
+from .solve import ENCODINGS, solve
+
+PROG = 'plan'
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command line of ``plan``."""
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p.add_argument('scenario', help='scenario file or folder, or a bundled name such as usar')
+    p.add_argument('--behaviour', choices=list(PRESETS),
+                   help="weights preset (default: the scenario's 'behaviour' parameter, "
+                        'else compromise)')
+    p.add_argument('--horizon', type=int, metavar='T',
+                   help="plan length (default: the scenario's 'horizon' parameter when "
+                        "--behaviour is not given, else the preset's)")
+    p.add_argument('--profiles', metavar='FILE', help='profiles YAML instead of recognition')
+    p.add_argument('--encoding', choices=ENCODINGS, default='auto')
+    p.add_argument('--time-limit', type=float, default=10.0, metavar='S')
+    p.add_argument('--workers', type=int, default=2)
+    for name in ('k1', 'k2', 'k3', 'k4', 'epsilon'):
+        p.add_argument(f'--{name}', type=float, help=f'override the preset weight {name}')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``plan`` executable."""
+    args = parser().parse_args(argv)
+    try:
+        problem = build_problem(args)
+        result = solve(problem, encoding=args.encoding, time_limit=args.time_limit,
+                       workers=args.workers)
+    except (PlanningError, BeliefModelError, ProfileError, OSError,
+            *_recognition_errors()) as err:
+        return _fail(str(err))
+    print(json.dumps(as_json(result)) if args.json else '\n'.join(as_text(result)))
+    return 0 if result.solved else 1
+
+
+def _recognition_errors() -> tuple[type[Exception], ...]:
+    """The recognition layer's exception type, if that package is installed."""
+    try:
+        from cohab_recognition.errors import RecognitionError
+    except ImportError:
+        return ()
+    return (RecognitionError,)
+
+
+def build_problem(args: argparse.Namespace) -> PlanningProblem:
+    """The planning problem for parsed arguments."""
+    scenario = load_scenario(args.scenario)
+    if scenario.robot is None:
+        raise PlanningError(f'{scenario.path}: the scenario has no robot')
+    behaviour = args.behaviour or str(scenario.parameters.get('behaviour', 'compromise'))
+    overrides = {n: getattr(args, n) for n in ('k1', 'k2', 'k3', 'k4', 'epsilon')
+                 if getattr(args, n) is not None}
+    weights, horizon = preset(behaviour, **overrides)
+    if args.horizon is not None:
+        horizon = args.horizon
+    elif args.behaviour is None and 'horizon' in scenario.parameters:
+        horizon = scenario.parameters['horizon']
+    task = load_task(scenario.robot.domain, scenario.robot.problem)
+    profiles = read_profiles(args.profiles) if args.profiles else recognised(scenario)
+    return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
+                           weights, behaviour)
+
+
+def recognised(scenario: Scenario) -> ProfileSet:
+    """Profiles of every human's predicted plans for his believed goal (section 3)."""
+    from cohab_belief.belief import load_beliefs
+    from cohab_belief.hypotheses import Hypothesis
+    from cohab_recognition.pipeline import RecognitionPipeline
+
+    params = scenario.parameters
+    profiles = []
+    for agent, belief in load_beliefs(scenario).items():
+        spec = scenario.human(agent)
+        pipeline = RecognitionPipeline(belief.task, scenario.resources, agent,
+                                       method=str(params.get('method', 'exact')),
+                                       beta=float(params.get('beta', 1.0)),
+                                       priority=spec.priority, zero_conflict=spec.zero_conflict)
+        out = pipeline.run([Hypothesis(belief.task.goal, 1.0)], [])
+        profiles += out.profiles.profiles
+    return make_set(0, profiles)
+
+
+def as_text(result: PlanResult) -> list[str]:
+    """The listing, then cost, objective terms, status, time and the request."""
+    lines = result.listing() if result.solved else []
+    terms = result.terms
+    if result.solved:
+        lines.append(f'cost: {result.cost:g}')
+    if terms:
+        lines.append(f'objective: {terms["objective"]:g} (cost {terms["cost"]:g}, conflict '
+                     f'{terms["conflict"]:g}, demand {terms["demand"]:g}, deviation '
+                     f'{terms["deviation"]:g})')
+    lines.append(f'status: {result.status}' + (f' ({result.reason})' if result.reason else ''))
+    lines.append(f'time: {result.seconds:.3f} s ({result.encoding})')
+    lines += [f'request: {r.sentence}' for r in result.requests]
+    return lines
+
+
+def as_json(result: PlanResult) -> dict[str, Any]:
+    """The ``--json`` object: steps, cost, status, seconds, request, and details."""
+    names = [line.split(' ', 1)[1] for line in result.listing()]
+    return {'steps': [{'index': i, 'name': n} for i, n in enumerate(names, start=1)],
+            'cost': result.cost if result.solved else None, 'status': result.status, 'seconds': result.seconds,
+            'request': ' '.join(r.sentence for r in result.requests) or None,
+            'objective': result.objective if result.solved else None,
+            'terms': result.terms, 'horizon': result.horizon, 'behaviour': result.behaviour,
+            'encoding': result.encoding, 'reason': result.reason}
+
+
+def _fail(message: str) -> int:
+    print(f'{PROG}: error: {message}', file=sys.stderr)
+    return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,62 @@
+"""Negotiation requests of section 3.3 and the fall-back to compromise.
+
+The robot asks a human to leave λ alone at the steps t where H^λ(t) < G^λ(t), i.e.
+n_{λ,t} = 1 in the encodings (see :mod:`cohab_planner.problem`). Steps are plan steps,
+relative to the profiles' origin, as in the paper's "from step 7 to 9". A request is
+addressed to each source agent whose usage profile of λ is positive at an asked step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+
+from .problem import PlanningProblem
+from .result import NegotiationRequest, intervals
+
+
+def requests(problem: PlanningProblem,
+             asked: Mapping[str, Sequence[int]]) -> tuple[NegotiationRequest, ...]:
+    """One request per resource and source agent from the asked steps {λ: [t, ...]}."""
+    out = []
+    for lam in sorted(asked):
+        steps = sorted(set(asked[lam]))
+        if not steps:
+            continue
+        sources = problem.profiles.usage(lam)
+        agents = sorted({p.source_agent for p in sources if any(p.at(t) > 0 for t in steps)})
+        for agent in agents or ['']:
+            mine = [t for t in steps
+                    if not sources or any(p.source_agent == agent and p.at(t) > 0
+                                          for p in sources)]
+            out.append(NegotiationRequest(lam, intervals(mine), agent))
+    return tuple(out)
+
+
+def asked_steps(problem: PlanningProblem, plan: Sequence[int | None]) -> dict[str, list[int]]:
+    """The steps H^λ(t) < G^λ(t) of an optimal negotiation plan, derived from the plan.
+
+    At an optimum n_{λ,t} = 1 exactly where the robot holds λ (g_{λ,t} = 1), G^λ(t) > 0
+    and asking costs less than the conflict (k4 < k2); encodings that do not expose n use
+    this.
+    """
+    w = problem.weights
+    if not w.negotiate or w.k4 >= w.k2:
+        return {}
+    held = {lam: bool(problem.task.init >> i & 1) for lam, i in problem.usage_atom.items()}
+    asked: dict[str, list[int]] = {}
+    for t, k in enumerate(plan, start=1):
+        for lam in held:
+            if k is not None and k in problem.lock[lam]:
+                held[lam] = True
+            elif k is not None and k in problem.free[lam]:
+                held[lam] = False
+            if held[lam] and problem.usage[lam][t] > 0:
+                asked.setdefault(lam, []).append(t)
+    return asked
+
+
+def without_negotiation(problem: PlanningProblem) -> PlanningProblem:
+    """The compromise problem to fall back on when the human refuses (section 3.3 notes)."""
+    weights = replace(problem.weights, negotiate=False, k4=0.0)
+    return replace(problem, weights=weights, behaviour='compromise')

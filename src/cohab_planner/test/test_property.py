@@ -1,0 +1,82 @@
+"""Property tests (issue 4 section 3): every CP-SAT encoding agrees with the exact oracle.
+
+Random small USAR maps, profiles, horizons and weights from ``random_tasks``; for each
+case the encoding's status must match the oracle's feasibility, its optimum must equal
+the oracle's (to 1e-6: the generated coefficients are exact multiples of 1/SCALE), its
+plan must be valid under the robot's model (``plan_violations``: the foundation's
+validator for non-ξ preconditions and the goal, then (11), (9), zero-conflict, (5a)) and
+``problem.objective`` of the plan must be the reported objective. Hypothesis runs
+derandomised without an example database, so the cases are the same on every run.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import random
+
+import pytest
+from cohab_planner.oracle import plan_violations, solve_oracle
+from cohab_planner.problem import PlanningProblem
+from cohab_planner.random_tasks import random_problem, rounding_bound
+from cohab_planner.result import PlanResult
+from cohab_planner.stategraph import solve_stategraph
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+
+
+def _settings(examples: int) -> settings:
+    return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+
+HAVE_FACTORED = importlib.util.find_spec('cohab_planner.factored') is not None
+
+
+def _check(problem: PlanningProblem, result: PlanResult, tolerance: float = 1e-6) -> None:
+    oracle = solve_oracle(problem)
+    assert result.solved == oracle.feasible, (result.status, result.reason)
+    if not oracle.feasible:
+        assert result.status == 'INFEASIBLE' and result.reason
+        return
+    assert result.status == 'OPTIMAL'
+    assert abs(result.objective - oracle.objective) <= tolerance, (result.objective,
+                                                                   oracle.objective)
+    index = {op: k for k, op in enumerate(problem.operators)}
+    plan = [None if op is None else index[op] for op in result.steps]
+    assert plan_violations(problem, plan) == []
+    assert abs(problem.objective(plan)['objective'] - result.objective) <= 1e-9
+
+
+@_settings(200)
+@given(st.randoms(use_true_random=False))
+def test_stategraph_equals_oracle(rng: random.Random):
+    problem = random_problem(rng)
+    _check(problem, solve_stategraph(problem, workers=1))
+
+
+@_settings(100)
+@given(st.randoms(use_true_random=False))
+def test_stategraph_without_pruning_equals_oracle(rng: random.Random):
+    # The CP-SAT flow model over every reachable edge, side constraints (9) included.
+    problem = random_problem(rng)
+    _check(problem, solve_stategraph(problem, workers=1, prune=False))
+
+
+@pytest.mark.skipif(not HAVE_FACTORED, reason='cohab_planner.factored (helper 4a) not present')
+@_settings(200)
+@given(st.randoms(use_true_random=False))
+def test_factored_equals_oracle(rng: random.Random):
+    from cohab_planner.factored import solve_factored
+    problem = random_problem(rng)
+    _check(problem, solve_factored(problem, time_limit=30.0, workers=2))
+
+
+@_settings(40)
+@given(st.randoms(use_true_random=False))
+def test_rounded_profiles_within_the_scaling_bound(rng: random.Random):
+    # Profile values on a 0.01 grid: SCALE rounding may pick a plan whose real objective
+    # is worse, but by no more than the rounding bound.
+    problem = random_problem(rng, exact=False)
+    _check(problem, solve_stategraph(problem, workers=1), rounding_bound(problem))

@@ -1,0 +1,253 @@
+"""The public goal-recognition benchmark format (Ramirez & Geffner; Pereira et al.).
+
+An instance is a folder with
+
+- ``domain.pddl``;
+- ``template.pddl``: a problem whose goal holds the placeholder ``<HYPOTHESIS>``;
+- ``hyps.dat``: Ψ, one goal a line, comma-separated literals;
+- ``obs.dat``: θ, one action a line, e.g. ``(move commander room7 hall5)``;
+- ``real_hyp.dat`` (optional): the real goal, same format as a line of hyps.dat;
+- ``resources.yaml`` (optional, ours): Λ and Γ in the shape of a scenario's
+  ``resources:`` block, plus ``agent:`` (the human's name in ``in_use`` patterns; default:
+  the problem's name). Without it Λ is empty and no profiles are produced.
+
+Every input problem is a RecognitionError that leads with ``file:line:``. This module
+also writes instances, and makes them by simulating an optimal plan toward a real goal
+(the evaluation of section 4: 1-5 observations, |Ψ| = 2..11).
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import re
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+from cohab_belief.belief import Observation
+from cohab_belief.errors import BeliefModelError
+from cohab_belief.hypotheses import Hypothesis, load_hypotheses, priors
+from cohab_belief.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
+from cohab_belief.scenario import ResourceSpec
+from cohab_belief.task import Goal, GroundTask, goal_name, parse_goal, parse_pattern
+
+from .errors import RecognitionError
+from .search import astar
+
+PLACEHOLDER = '<HYPOTHESIS>'
+
+
+@dataclass(frozen=True)
+class Instance:
+    """A loaded benchmark instance."""
+
+    folder: Path
+    domain: Domain
+    problem: Problem
+    task: GroundTask
+    hypotheses: tuple[Hypothesis, ...]
+    observations: tuple[Observation, ...]
+    real_goal: Goal | None
+    resources: ResourceSpec
+    agent: str
+
+
+def _relocate(err: BeliefModelError, tmp: str, path: Path) -> RecognitionError:
+    where = str(path) if err.path == tmp else err.path
+    return RecognitionError(err.reason, where, err.line)
+
+
+def load_template(path: Path, domain: Domain) -> Problem:
+    """The template problem with an empty goal in place of ``<HYPOTHESIS>``."""
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise RecognitionError(f'cannot read template: {err.strerror}', str(path)) from err
+    if PLACEHOLDER not in text:
+        raise RecognitionError(f'no {PLACEHOLDER} placeholder in the goal', str(path))
+    fd, tmp = tempfile.mkstemp(suffix='.pddl', prefix='template-')
+    try:
+        with os.fdopen(fd, 'w') as out:
+            out.write(text.replace(PLACEHOLDER, ''))
+        try:
+            return load_problem(tmp, domain)
+        except BeliefModelError as err:
+            raise _relocate(err, tmp, path) from err
+    finally:
+        os.unlink(tmp)
+
+
+def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observation, ...]:
+    """θ from obs.dat, each action checked against the domain (name, arity, object types)."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as err:
+        raise RecognitionError(f'cannot read observations: {err.strerror}', str(path)) from err
+    domain = problem.domain
+    out = []
+    for number, line in enumerate(lines, start=1):
+        text = line.strip()
+        if not text or text.startswith(';'):
+            continue
+        if not re.fullmatch(r'\(\s*[^()\s]+(\s+[^()\s]+)*\s*\)', text):
+            raise RecognitionError(f'expected an action "(name arg ...)", found {text!r}',
+                                   str(path), number)
+        obs = Observation.parse(agent, text, len(out) + 1)
+        schema = domain.actions.get(obs.action)
+        if schema is None:
+            known = ', '.join(sorted(domain.actions))
+            raise RecognitionError(f'unknown action {obs.action!r} (domain {domain.name!r} '
+                                   f'has: {known})', str(path), number)
+        if len(obs.args) != len(schema.parameters):
+            raise RecognitionError(f'action {obs.action!r} takes {len(schema.parameters)} '
+                                   f'argument(s), given {len(obs.args)}', str(path), number)
+        for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
+            otype = problem.object_type(arg)
+            if otype is None:
+                raise RecognitionError(f'unknown object {arg!r} in {obs.label}', str(path),
+                                       number)
+            if not domain.is_subtype(otype, ptype):
+                raise RecognitionError(f'{arg!r} is a {otype}, parameter {var} of '
+                                       f'{obs.action!r} needs a {ptype}', str(path), number)
+        out.append(obs)
+    return tuple(out)
+
+
+def load_real_goal(path: Path, problem: Problem) -> Goal:
+    """The real goal from real_hyp.dat (its first non-empty line)."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as err:
+        raise RecognitionError(f'cannot read real goal: {err.strerror}', str(path)) from err
+    for number, line in enumerate(lines, start=1):
+        if line.strip():
+            try:
+                goal = parse_goal(line)
+                check_literals(problem, goal, str(path))
+            except BeliefModelError as err:
+                raise RecognitionError(err.reason, str(path), number) from err
+            return goal
+    raise RecognitionError('empty real goal', str(path))
+
+
+def load_resources(path: Path, default_agent: str) -> tuple[ResourceSpec, str]:
+    """Λ, Γ and the "in use" atoms from resources.yaml (absent file: no resources)."""
+    if not path.is_file():
+        return ResourceSpec(), default_agent
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        raise RecognitionError(f'invalid YAML: {getattr(err, "problem", err)}', str(path),
+                               mark.line + 1 if mark else None) from err
+    if not isinstance(data, dict):
+        raise RecognitionError('expected a mapping with objects, influences, in_use', str(path))
+    fields = {}
+    for key in ('objects', 'influences', 'in_use'):
+        value = data.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise RecognitionError(f'{key}: expected a list of strings', str(path))
+        fields[key] = tuple(value)
+    for key in ('influences', 'in_use'):
+        for i, text in enumerate(fields[key]):
+            try:
+                parse_pattern(text.replace('{resource}', 'x'))
+            except BeliefModelError as err:
+                raise RecognitionError(f'{key}[{i}]: {err}', str(path)) from err
+    agent = data.get('agent', default_agent)
+    if not isinstance(agent, str) or not agent:
+        raise RecognitionError('agent: expected a name', str(path))
+    return ResourceSpec(fields['objects'], fields['influences'], fields['in_use']), agent
+
+
+def same_goal(a: Goal, b: Goal) -> bool:
+    """Goals as sets of literals."""
+    return set(a) == set(b)
+
+
+def load_instance(folder: str | Path) -> Instance:
+    """Read and check a benchmark instance folder."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise RecognitionError('not a folder', str(folder))
+    for name in ('domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat'):
+        if not (folder / name).is_file():
+            raise RecognitionError(f'missing {name}', str(folder))
+    try:
+        domain = load_domain(folder / 'domain.pddl')
+    except BeliefModelError as err:
+        raise RecognitionError(err.reason, err.path, err.line) from err
+    problem = load_template(folder / 'template.pddl', domain)
+    try:
+        goals = load_hypotheses(folder / 'hyps.dat', problem)
+    except BeliefModelError as err:
+        raise RecognitionError(err.reason, err.path, err.line) from err
+    resources, agent = load_resources(folder / 'resources.yaml', problem.name)
+    observations = load_observations(folder / 'obs.dat', problem, agent)
+    real = None
+    if (folder / 'real_hyp.dat').is_file():
+        real = load_real_goal(folder / 'real_hyp.dat', problem)
+        if not any(same_goal(real, g) for g in goals):
+            raise RecognitionError(f'the real goal {goal_name(real)} is not in hyps.dat',
+                                   str(folder / 'real_hyp.dat'), 1)
+        real = next(g for g in goals if same_goal(real, g))
+    try:
+        # FD needs a goal to normalise; any goal of Ψ will do (grounding is goal-free).
+        task = ground(domain, problem.objects, problem.init, goals[0], problem.name,
+                      problem.metric)
+    except BeliefModelError as err:
+        raise RecognitionError(err.reason, err.path, err.line) from err
+    hyps = tuple(Hypothesis(g, p) for g, p in zip(goals, priors(goals), strict=True))
+    return Instance(folder, domain, problem, task, hyps, observations, real, resources, agent)
+
+
+# -- writing and generating -----------------------------------------------------------
+def goal_line(goal: Goal) -> str:
+    """A goal in hyps.dat form."""
+    return ','.join(str(lit) for lit in goal)
+
+
+def write_instance(folder: str | Path, domain_text: str, template_text: str,
+                   goals: Sequence[Goal], observations: Sequence[str], real: Goal | None,
+                   resources_text: str | None = None) -> Path:
+    """Write the files of an instance folder."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / 'domain.pddl').write_text(domain_text)
+    (folder / 'template.pddl').write_text(template_text)
+    (folder / 'hyps.dat').write_text(''.join(goal_line(g) + '\n' for g in goals))
+    (folder / 'obs.dat').write_text(''.join(o + '\n' for o in observations))
+    if real is not None:
+        (folder / 'real_hyp.dat').write_text(goal_line(real) + '\n')
+    if resources_text is not None:
+        (folder / 'resources.yaml').write_text(resources_text)
+    return folder
+
+
+@dataclass(frozen=True)
+class Generated:
+    """A generated recognition problem: Ψ, the real goal and θ (a prefix of its plan)."""
+
+    goals: tuple[Goal, ...]
+    real: Goal
+    observations: tuple[str, ...]
+
+
+def generate(task: GroundTask, candidates: Sequence[Goal], size: int, observations: int,
+             rng: random.Random) -> Generated:
+    """Ψ, a real goal in it and θ, drawn as in section 4.
+
+    Ψ: ``size`` random solvable candidates; the real goal: one of them at random; θ: the
+    first ``observations`` actions of one of its optimal plans (at random among up to 8).
+    """
+    solvable = [g for g in candidates if astar(task, g).solved]
+    if size > len(solvable):
+        raise RecognitionError(f'|Ψ| = {size} but only {len(solvable)} solvable candidates')
+    goals = tuple(rng.sample(solvable, size))
+    real = rng.choice(goals)
+    plans = astar(task, real, max_plans=8).plans
+    plan = rng.choice(plans)
+    return Generated(goals, real, tuple(op.label for op in plan[:observations]))

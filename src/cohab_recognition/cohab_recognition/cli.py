@@ -1,0 +1,148 @@
+"""``recognize DIR``: goal recognition on a benchmark-format instance (sections 2.2, 2.3).
+
+::
+
+    recognize DIR [--method exact|fast] [--beta B] [--json]
+                  [--max-plans N] [--likelihood spread|goal|length]
+
+DIR holds domain.pddl, template.pddl (``<HYPOTHESIS>`` in the goal), hyps.dat, obs.dat
+and optionally real_hyp.dat and resources.yaml (see ``benchmark``). The text output
+ranks the posterior, lists the predicted plans and the profiles, and the real goal's
+rank; ``--json`` prints one object with ``goals`` (each ``goal``, ``posterior``, ...),
+``real_goal_rank`` (int or null), ``profiles`` and ``seconds``. Infinite costs are
+``null`` in JSON. Bad input: a ``file:line:`` message on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+
+from cohab_belief.errors import BeliefModelError
+from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet
+
+from .benchmark import load_instance
+from .errors import RecognitionError
+from .pipeline import DEFAULT_MAX_PLANS, RecognitionOutput, RecognitionPipeline
+from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
+from .recognizer import METHODS
+
+EXIT_INPUT = 2
+
+
+def _number(value: float) -> float | None:
+    return None if math.isinf(value) or math.isnan(value) else value
+
+
+def profiles_json(profiles: ProfileSet) -> dict:
+    """A ProfileSet as plain JSON data."""
+    return {'origin_step': profiles.origin_step, 'length': profiles.length,
+            'profiles': [{'resource': p.resource, 'kind': p.kind.name.lower(),
+                          'fluent': str(p.fluent) if p.fluent else None,
+                          'values': list(p.values), 'source_agent': p.source_agent,
+                          'priority': p.priority, 'zero_conflict': p.zero_conflict}
+                         for p in profiles.profiles]}
+
+
+def to_json(out: RecognitionOutput, real_rank: int | None, real_name: str | None,
+            seconds: float) -> dict:
+    """The ``--json`` object."""
+    ranked = out.ranked()
+    return {
+        'goals': [{'goal': g.name, 'posterior': g.posterior, 'prior': g.prior,
+                   'likelihood': g.likelihood, 'cost_plus': _number(g.cost_plus),
+                   'cost_minus': _number(g.cost_minus), 'complete': g.complete}
+                  for g in ranked],
+        'real_goal': real_name,
+        'real_goal_rank': real_rank,
+        'predictions': [{'goal': p.name, 'posterior': p.posterior,
+                         'plans': [{'weight': pl.weight, 'actions': list(pl.labels)}
+                                   for pl in p.plans]}
+                        for p in out.predictions if p.plans],
+        'profiles': profiles_json(out.profiles),
+        'observations': out.observation_count,
+        'method': out.method,
+        'beta': out.beta,
+        'seconds': seconds,
+    }
+
+
+def _cost(value: float) -> str:
+    return 'inf' if math.isinf(value) else f'{value:g}'
+
+
+def to_text(out: RecognitionOutput, real_rank: int | None, real_name: str | None,
+            seconds: float) -> str:
+    """The human-readable report."""
+    lines = [f'{out.observation_count} observation(s), method {out.method}, '
+             f'beta {out.beta:g}', '', 'rank  posterior   C(G+θ)  C(G−θ)  goal']
+    for i, g in enumerate(out.ranked(), start=1):
+        lines.append(f'{i:>4}  {g.posterior:9.4f}  {_cost(g.cost_plus):>7}  '
+                     f'{_cost(g.cost_minus):>6}  {g.name}')
+    lines += ['', 'predicted plans (from now; weight l(π)):']
+    for p in sorted(out.predictions, key=lambda p: -p.posterior):
+        for pl in p.plans:
+            if pl.weight > 0:
+                lines.append(f'  {pl.weight:.4f}  {p.name}:')
+                lines.append('          ' + (' '.join(pl.labels) or '(goal holds: no action)'))
+    lines += ['', f'profiles (origin step {out.profiles.origin_step}; values for t = 0, 1, ...):']
+    if not out.profiles.profiles:
+        lines.append('  none (no resources.yaml: Λ is empty)')
+    for prof in out.profiles.profiles:
+        if prof.kind is ProfileKind.FLUENT and not any(prof.values):
+            continue
+        what = 'usage' if prof.kind is ProfileKind.USAGE else str(prof.fluent)
+        lines.append(f'  {prof.resource:<6} {what:<28} ' +
+                     ' '.join(f'{v:.2f}' for v in prof.values))
+    lines.append('')
+    if real_name is not None:
+        lines.append(f'real goal {real_name}: rank {real_rank} of {len(out.posterior)}')
+    lines.append(f'{seconds:.3f} s')
+    return '\n'.join(lines)
+
+
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    """Command-line options."""
+    parser = argparse.ArgumentParser(prog='recognize', description=__doc__.splitlines()[0])
+    parser.add_argument('dir', help='benchmark-format instance folder')
+    parser.add_argument('--method', choices=METHODS, default='exact')
+    parser.add_argument('--beta', type=float, default=1.0, help='β of P(θ|G) (default 1)')
+    parser.add_argument('--json', action='store_true', help='print one JSON object')
+    parser.add_argument('--max-plans', type=int, default=DEFAULT_MAX_PLANS,
+                        help='optimal plans kept per goal (default %(default)s)')
+    parser.add_argument('--likelihood', choices=LIKELIHOODS, default=DEFAULT_LIKELIHOOD,
+                        help='plan likelihood l(π) (default %(default)s)')
+    return parser.parse_args(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0, or 2 on bad input)."""
+    args = parse_args(argv)
+    start = time.perf_counter()
+    try:
+        inst = load_instance(args.dir)
+        pipeline = RecognitionPipeline(inst.task, inst.resources, inst.agent,
+                                       method=args.method, beta=args.beta,
+                                       max_plans_per_goal=args.max_plans,
+                                       likelihood=args.likelihood)
+        out = pipeline.run(inst.hypotheses, inst.observations)
+    except (RecognitionError, BeliefModelError, ProfileError) as err:
+        print(f'recognize: {err}', file=sys.stderr)
+        return EXIT_INPUT
+    seconds = time.perf_counter() - start
+    real_name = None if inst.real_goal is None else out.posterior[
+        [h.goal for h in inst.hypotheses].index(inst.real_goal)].name
+    rank = out.rank_of(real_name) if real_name is not None else None
+    if args.json:
+        print(json.dumps(to_json(out, rank, real_name, seconds)))
+    else:
+        print(to_text(out, rank, real_name, seconds))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,160 @@
+"""Fast goal recognition from plan-graph cost estimates, in the spirit of [7].
+
+E-Martín, R-Moreno and Smith (IJCAI 2015) replace the two optimal plans per goal of
+Ramirez & Geffner by cost (and interaction) estimates propagated through a planning
+graph, which is what the paper runs (section 2.2.2, notes on the recognition module).
+This module keeps the likelihood of section 2.2.2 and estimates both costs from one
+additive cost propagation over the relaxed planning graph (h_add: a fact's cost is the
+cheapest achiever's cost plus the sum of its preconditions' costs; a negative goal
+literal that holds costs its cheapest deleter), computed once per state and shared by
+all goals:
+
+- C~(G+θ) = C(θ) + h_add(G | s_θ), s_θ the state reached by θ (an observation not
+  applicable there adds its effects, as in the relaxed graph);
+- C~(G−θ) = h_add(G | s_0), the estimate of the goal's cost ignoring θ.
+
+How the ranking differs from the exact one. Δ~ = h_add(G | s_0) − C(θ) − h_add(G | s_θ)
+is <= 0 up to estimation error: it scores how much of θ was wasted with respect to G,
+but, unlike the exact Δ, it never rewards a goal with Δ > 0 for θ being *necessary*
+(C(G−θ) > C(G+θ)), and h_add double-counts the moves to the medkit and to the triage
+room, so goals whose medkit lies on the observed path gain twice per step. Measured
+with ``bench/recognition.py --compare`` (150 drawn USAR tasks, |Ψ| = 2..11, 1..5
+observations, θ a prefix of an optimal plan for the real goal): the top-ranked sets of
+the two methods intersect on 97 % of the tasks and the real goal gets the same rank on
+61 %; the real goal is top-1 (ties counted optimistically) for exact / fast on 80/93 %
+of the tasks with 1 observation, 83/73 % with 2, 83/50 % with 3, 67/50 % with 4 and
+67/33 % with 5 (mean rank 1.6 against 3.2 at 5 observations): fast agrees early, when
+both are near-uniform, and drifts as θ grows. A relaxed-plan (h_FF) estimate instead
+of h_add measured worse (same rank on 49 %). Pairwise interaction estimates of [7]
+are not propagated.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Sequence
+
+from cohab_belief.task import Goal, GroundTask, Operator, State, indices
+
+from .costs import CostPair
+
+INF = math.inf
+
+
+class HaddCache:
+    """h_add fact-cost tables of one task, cached by state."""
+
+    def __init__(self, task: GroundTask, max_entries: int = 50_000) -> None:
+        self.task = task
+        self.max_entries = max_entries
+        ops = task.operators
+        nf = len(task.facts)
+        self._pre = [tuple(op.pre) for op in ops]
+        self._add = [tuple(op.add) for op in ops]
+        self._cost = [op.cost for op in ops]
+        self._pre_of: list[list[int]] = [[] for _ in range(nf)]
+        for j, op in enumerate(ops):
+            for i in op.pre:
+                self._pre_of[i].append(j)
+        self._deleters: list[list[int]] = [[] for _ in range(nf)]
+        for j, op in enumerate(ops):
+            for i in op.delete:
+                self._deleters[i].append(j)
+        self._tables: dict[State, list[float]] = {}
+
+    def table(self, state: State) -> list[float]:
+        """h_add cost of every fact from ``state``."""
+        found = self._tables.get(state)
+        if found is None:
+            if len(self._tables) >= self.max_entries:
+                self._tables.clear()
+            found = self._tables[state] = self._compute(state)
+        return found
+
+    def _compute(self, state: State) -> list[float]:
+        cost = [INF] * len(self.task.facts)
+        heap: list[tuple[float, int]] = []
+        for i in indices(state):
+            cost[i] = 0.0
+            heap.append((0.0, i))
+        waiting = [len(p) for p in self._pre]
+        total = [0.0] * len(waiting)
+        for j, pre in enumerate(self._pre):
+            if not pre:
+                for a in self._add[j]:
+                    if self._cost[j] < cost[a]:
+                        cost[a] = self._cost[j]
+                        heapq.heappush(heap, (cost[a], a))
+        done = [False] * len(cost)
+        while heap:
+            c, i = heapq.heappop(heap)
+            if done[i] or c > cost[i]:
+                continue
+            done[i] = True
+            for j in self._pre_of[i]:
+                waiting[j] -= 1
+                total[j] += c
+                if not waiting[j]:
+                    nc = total[j] + self._cost[j]
+                    for a in self._add[j]:
+                        if nc < cost[a]:
+                            cost[a] = nc
+                            heapq.heappush(heap, (nc, a))
+        return cost
+
+    def goal_cost(self, goal: Goal, state: State) -> float:
+        """h_add of a conjunction of literals from ``state`` (inf: unreachable).
+
+        A negative literal that holds costs its cheapest deleter plus the h_add of the
+        deleter's preconditions.
+        """
+        masks = self.task.goal_masks(goal)
+        if masks is None:
+            return INF
+        pos, neg = masks
+        cost = self.table(state)
+        total = 0.0
+        for i in indices(pos & ~state):
+            total += cost[i]
+        for i in indices(neg & state):
+            total += min((self._cost[j] + sum(cost[p] for p in self._pre[j])
+                          for j in self._deleters[i]), default=INF)
+        return total
+
+
+def progress(task: GroundTask, observed: Sequence[Operator | None]) -> State:
+    """s_θ: θ applied from the initial state; inapplicable actions add their effects."""
+    s = task.init
+    for op in observed:
+        if op is None:
+            continue
+        s = op.apply(s) if op.applicable(s) else s | op.add_mask
+    return s
+
+
+class FastCosts:
+    """Estimated <C~(G+θ), C~(G−θ)> from h_add (see the module docstring)."""
+
+    name = 'fast'
+
+    def __init__(self, task: GroundTask, cache: HaddCache | None = None) -> None:
+        self.task = task
+        self.cache = cache if cache is not None else HaddCache(task)
+        self._states: dict[tuple[int, ...], State] = {}
+
+    def costs(self, goal: Goal, observed: Sequence[Operator | None]) -> CostPair:
+        """Estimated cost pair for θ = ``observed``."""
+        base = self.cache.goal_cost(goal, self.task.init)
+        if base == INF:
+            return CostPair(INF, INF)
+        if not observed:
+            return CostPair(base, INF)
+        if any(o is None for o in observed):
+            return CostPair(INF, base)
+        key = tuple(id(o) for o in observed)
+        state = self._states.get(key)
+        if state is None:
+            state = self._states[key] = progress(self.task, observed)
+        spent = sum(o.cost for o in observed if o is not None)
+        return CostPair(spent + self.cache.goal_cost(goal, state), base)

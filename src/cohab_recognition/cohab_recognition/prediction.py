@@ -1,0 +1,172 @@
+"""Plan prediction: the plan set Ψ_α^P and plan likelihoods l(π) (sections 2.2.2, 2.3).
+
+For each G in Ψ the robot predicts how the human goes on from "now" (the latest
+observation). The belief layer applies each accepted observation to the believed state,
+so θ is normally an executed prefix and the human's future is a plan from the believed
+current state s_θ: the prediction is the set of optimal plans from s_θ to G, which is the
+remainder of an optimal plan for G+θ whenever some such plan starts with θ (the usual
+case). Otherwise (θ with gaps, as in benchmark files, or G unreachable from s_θ) the
+prediction is the part after the last matched observation of optimal plans for G+θ,
+each starting from the state its plan reaches there. Several optimal plans per goal
+(up to ``max_plans``) share the goal's weight instead of one being picked arbitrarily
+(the gap named in section 2.2.1).
+
+Plan likelihood. Section 2.3 writes l(π_G) = c|π_G| × p(G), c a normalisation constant,
+and ambiguously so. Readings offered (``likelihood=``):
+
+- ``'spread'`` (default): l(π) = p(G) / m_G, m_G the number of predicted plans of G; we
+  read |π_G| as the size of G's plan set, entering as its inverse so each goal keeps
+  exactly its posterior mass. Then a profile value sum_π G_π(t) l(π) is the posterior
+  probability of the event (in use / holds at t), the meaning section 2.3 gives it;
+- ``'goal'``: plain p(G) for every plan, normalised by c over all plans (a goal with more
+  optimal plans weighs more);
+- ``'length'``: the literal c × |π| × p(G), |π| the length of the whole plan (observed
+  part included), normalised by c.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cohab_belief.task import Goal, GroundTask, Operator, State, goal_name
+
+from .compile import ObservationMode, matched_positions
+from .errors import RecognitionError
+from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, astar
+
+LIKELIHOODS = ('spread', 'goal', 'length')
+DEFAULT_LIKELIHOOD = 'spread'
+
+
+@dataclass(frozen=True, slots=True)
+class PredictedPlan:
+    """A predicted remainder of the human's plan from ``start`` ("now"), with l(π)."""
+
+    actions: tuple[Operator, ...]
+    start: State
+    weight: float
+    observed_length: int = 0
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """PDDL form of the actions."""
+        return tuple(op.label for op in self.actions)
+
+    @property
+    def cost(self) -> int:
+        """C of the remainder."""
+        return sum(op.cost for op in self.actions)
+
+
+@dataclass(frozen=True, slots=True)
+class GoalPrediction:
+    """The predicted plans of one goal of Ψ and the goal's posterior."""
+
+    goal: Goal
+    posterior: float
+    plans: tuple[PredictedPlan, ...]
+    complete: bool = True
+
+    @property
+    def name(self) -> str:
+        """Canonical text of the goal."""
+        return goal_name(self.goal)
+
+
+def current_state(task: GroundTask, observed: Sequence[Operator | None]) -> State | None:
+    """s_θ: θ applied in order from the initial state; None if an action does not apply."""
+    s = task.init
+    for op in observed:
+        if op is None or not op.applicable(s):
+            return None
+        s = op.apply(s)
+    return s
+
+
+@dataclass(frozen=True, slots=True)
+class Continuations:
+    """Optimal continuations of one goal from now: (start state, actions) pairs."""
+
+    plans: tuple[tuple[State, tuple[Operator, ...]], ...]
+    complete: bool = True
+
+
+def continuations(task: GroundTask, goal: Goal, observed: Sequence[Operator | None], *,
+                  max_plans: int, limits: SearchLimits = DEFAULT_LIMITS,
+                  cache: HmaxCache | None = None) -> Continuations:
+    """Up to ``max_plans`` optimal continuations of G after θ (module docstring)."""
+    state = current_state(task, observed)
+    if state is not None:
+        found = astar(task, goal, init=state, limits=limits, max_plans=max_plans, cache=cache)
+        if found.solved:
+            return Continuations(tuple((state, plan) for plan in found.plans))
+        if not found.complete:
+            return Continuations((), False)
+    found = astar(task, goal, observed, ObservationMode.EMBED, limits=limits,
+                  max_plans=max_plans, cache=cache)
+    out = []
+    for plan in found.plans:
+        cut = matched_positions(plan, observed)[-1] + 1 if observed else 0
+        s = task.init
+        for op in plan[:cut]:
+            s = op.apply(s)
+        out.append((s, plan[cut:]))
+    return Continuations(tuple(dict.fromkeys(out)), found.complete)
+
+
+def plan_weights(posteriors: Sequence[float], plan_lengths: Sequence[Sequence[int]],
+                 likelihood: str = DEFAULT_LIKELIHOOD) -> list[list[float]]:
+    """l(π) for each plan of each goal (module docstring); sums to 1 over all plans."""
+    if likelihood not in LIKELIHOODS:
+        raise RecognitionError(f'unknown plan likelihood {likelihood!r} '
+                               f'(known: {", ".join(LIKELIHOODS)})')
+    if likelihood == 'spread':
+        raw = [[p / len(ls)] * len(ls) if ls else [] for p, ls in
+               zip(posteriors, plan_lengths, strict=True)]
+    elif likelihood == 'goal':
+        raw = [[p] * len(ls) for p, ls in zip(posteriors, plan_lengths, strict=True)]
+    else:
+        raw = [[p * n for n in ls] for p, ls in zip(posteriors, plan_lengths, strict=True)]
+    total = math.fsum(w for ws in raw for w in ws)
+    if total <= 0.0:
+        if likelihood == 'length':
+            return plan_weights(posteriors, plan_lengths, 'spread')
+        return [[0.0] * len(ws) for ws in raw]
+    return [[w / total for w in ws] for ws in raw]
+
+
+def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float],
+            observed: Sequence[Operator | None], *, max_plans: int = 8,
+            likelihood: str = DEFAULT_LIKELIHOOD, limits: SearchLimits = DEFAULT_LIMITS,
+            cache: HmaxCache | None = None,
+            memo: dict[tuple[Goal, object], Continuations] | None = None,
+            ) -> tuple[GoalPrediction, ...]:
+    """Ψ_α^P with l(π): predicted plans of every goal with a non-zero posterior."""
+    if max_plans < 1:
+        raise RecognitionError(f'max_plans_per_goal must be >= 1, got {max_plans}')
+    state = current_state(task, observed)
+    key_obs: object = state if state is not None else tuple(
+        None if o is None else o.label for o in observed)
+    found: list[Continuations] = []
+    for goal, p in zip(goals, posteriors, strict=True):
+        if p <= 0.0:
+            found.append(Continuations(()))
+            continue
+        key = (goal, key_obs, max_plans)
+        cont = memo.get(key) if memo is not None else None
+        if cont is None:
+            cont = continuations(task, goal, observed, max_plans=max_plans, limits=limits,
+                                 cache=cache)
+            if memo is not None:
+                memo[key] = cont
+        found.append(cont)
+    n = len(observed)
+    lengths = [[n + len(actions) for _, actions in c.plans] for c in found]
+    weights = plan_weights(posteriors, lengths, likelihood)
+    return tuple(
+        GoalPrediction(goal, p, tuple(PredictedPlan(actions, start, w, n)
+                                      for (start, actions), w in zip(c.plans, ws, strict=True)),
+                       c.complete)
+        for goal, p, c, ws in zip(goals, posteriors, found, weights, strict=True))

@@ -1,0 +1,141 @@
+"""Resource profiles from predicted plans (section 2.3), in ``cohab_belief.profile`` types.
+
+For a predicted plan π = <a_1..a_m> from "now" with states s_0..s_m (s_t = s_m for
+t > m, the human stays in his final state), the step convention of
+``cohab_belief.profile`` gives
+
+- usage  G^λ_π(t) = 1 iff λ is in use in s_{t−1} or in s_t (t >= 1), in s_0 for t = 0;
+  "in use" means some atom of ``ResourceSpec.usage_patterns(λ, agent)`` holds;
+- fluent G^f_π(t) = 1 iff f holds in s_{t−1} and in s_t (t >= 1), in s_0 for t = 0,
+  for every ground fluent f of the human's task matching Γ(λ);
+
+and G(t) = sum_π G_π(t) l(π) with the likelihoods of ``prediction`` (they sum to 1, so
+the 1/|Ψ^P| of section 2.3 is absorbed into the normalisation and G(t) is a probability).
+Profiles cover t = 0..L+1, L the longest predicted plan, so the last value is the
+stationary one that ``ResourceProfile.at`` repeats; the set's origin step is the number
+of observations (the human's step of "now").
+
+Several humans (section 2.3, notes on usefulness): each human's profiles carry
+``source_agent``, ``priority`` and ``zero_conflict``; ``merge`` keeps them side by side
+(the planner weighs each by its priority, and forbids overlap with zero-conflict ones),
+``combine`` folds them into one profile per resource and fluent, the average weighted by
+normalised priority w_α = priority_α / sum priorities (zero_conflict if any source has it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
+from cohab_belief.scenario import ResourceSpec
+from cohab_belief.task import Fact, GroundTask, State, matches
+
+from .errors import RecognitionError
+from .prediction import GoalPrediction
+
+
+def plan_states(start: State, actions: Sequence) -> list[State]:
+    """s_0..s_m along the actions from ``start``."""
+    out = [start]
+    s = start
+    for op in actions:
+        s = op.apply(s)
+        out.append(s)
+    return out
+
+
+def step_values(states: Sequence[State], mask: int, length: int, usage: bool) -> list[int]:
+    """G_π(t) for t = 0..length−1 (usage: any of ``mask`` in s_{t−1} or s_t; fluent: in both)."""
+    last = len(states) - 1
+    held = [bool(states[min(t, last)] & mask) for t in range(length)]
+    out = [int(held[0])]
+    for t in range(1, length):
+        out.append(int(held[t - 1] or held[t]) if usage else int(held[t - 1] and held[t]))
+    return out
+
+
+def resource_facts(task: GroundTask, resources: ResourceSpec, resource: str,
+                   agent: str) -> tuple[int, list[Fact]]:
+    """(mask of the "in use" atoms of λ for ``agent``, ground fluents of Γ(λ)) in the task."""
+    usage = resources.usage_patterns(resource, agent)
+    fluents = resources.fluent_patterns(resource)
+    mask = 0
+    facts = []
+    for i, fact in enumerate(task.facts):
+        if any(matches(p, fact) for p in usage):
+            mask |= 1 << i
+        if any(matches(p, fact) for p in fluents):
+            facts.append(fact)
+    return mask, facts
+
+
+def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
+                      predictions: Sequence[GoalPrediction], origin_step: int, *,
+                      priority: float = 1.0, zero_conflict: bool = False) -> ProfileSet:
+    """G^λ and G^{f^λ} of section 2.3 for every λ in Λ, from the weighted predicted plans."""
+    plans = [plan for g in predictions for plan in g.plans if plan.weight > 0.0]
+    if not plans or not resources.objects:
+        return ProfileSet(origin_step, ())
+    total = math.fsum(p.weight for p in plans)
+    if not math.isclose(total, 1.0, rel_tol=1e-9, abs_tol=1e-9):
+        raise RecognitionError(f'plan likelihoods sum to {total}, not 1')
+    length = max(len(p.actions) for p in plans) + 2
+    trajectories = [(plan_states(p.start, p.actions), p.weight) for p in plans]
+    out: list[ResourceProfile] = []
+    for resource in resources.objects:
+        mask, facts = resource_facts(task, resources, resource, agent)
+        out.append(ResourceProfile(resource, ProfileKind.USAGE,
+                                   _expect(trajectories, mask, length, True), None, agent,
+                                   priority, zero_conflict))
+        for fact in facts:
+            out.append(ResourceProfile(resource, ProfileKind.FLUENT,
+                                       _expect(trajectories, 1 << task.index[fact], length,
+                                               False), fact, agent, priority, zero_conflict))
+    return ProfileSet(origin_step, tuple(out))
+
+
+def _expect(trajectories: Sequence[tuple[list[State], float]], mask: int, length: int,
+            usage: bool) -> tuple[float, ...]:
+    sums = [0.0] * length
+    if mask:
+        for states, weight in trajectories:
+            for t, v in enumerate(step_values(states, mask, length, usage)):
+                if v:
+                    sums[t] += weight
+    return tuple(min(1.0, max(0.0, v)) for v in sums)
+
+
+def merge(sets: Sequence[ProfileSet]) -> ProfileSet:
+    """All humans' profiles in one set, padded to a common length (origin: the latest).
+
+    Every set's step 0 is "now"; ``origin_step`` of the result is the largest one.
+    """
+    return make_set(max((s.origin_step for s in sets), default=0),
+                    [p for s in sets for p in s.profiles])
+
+
+def combine(sets: Sequence[ProfileSet], agent: str = 'humans') -> ProfileSet:
+    """One profile per (resource, kind, fluent): sum_α w_α G_α(t), w_α normalised priority.
+
+    w_α = priority_α / sum of the priorities of all humans with profiles (equal weights if
+    they are all 0); a human without a profile for some key contributes 0 to it.
+    """
+    merged = merge(sets)
+    priority: dict[str, float] = {}
+    for p in merged.profiles:
+        priority.setdefault(p.source_agent, p.priority)
+    total = math.fsum(priority.values())
+    weight = ({a: w / total for a, w in priority.items()} if total > 0.0
+              else {a: 1.0 / len(priority) for a in priority})
+    groups: dict[tuple, list[ResourceProfile]] = {}
+    for p in merged.profiles:
+        groups.setdefault(p.key, []).append(p)
+    out = []
+    for (resource, kind, fluent), group in groups.items():
+        values = [min(1.0, math.fsum(weight[p.source_agent] * p.values[t] for p in group))
+                  for t in range(merged.length)]
+        out.append(ResourceProfile(resource, kind, tuple(values), fluent, agent,
+                                   max(p.priority for p in group),
+                                   any(p.zero_conflict for p in group)))
+    return ProfileSet(merged.origin_step, tuple(out))

@@ -1,0 +1,313 @@
+"""recognition_node: goal recognition and predicted resource profiles (section 2.2-2.3).
+
+Subscribes ``belief/state`` (BeliefState, latched) and keeps the latest belief of every
+human of the scenario: several belief nodes (one per human, each in its own namespace,
+publishing on the shared ``/belief/state``) feed this one node. For each new belief it
+runs that human's RecognitionPipeline and publishes ``recognition/goals``
+(GoalDistribution of that human) and ``recognition/profiles`` (ResourceProfiles: the
+latest profiles of every human, each tagged with its source agent and the scenario's
+priority and zero-conflict flag). Both outputs are latched, so a restarted recognition
+node picks up the latched beliefs and republishes.
+
+The pipeline runs in a worker thread with one pending slot per human: beliefs that
+arrive while it runs are coalesced, the newest wins.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+
+import rclpy
+from cohab_belief.belief import load_beliefs
+from cohab_belief.errors import BeliefModelError
+from cohab_belief.msg_convert import (
+    BeliefSnapshot,
+    belief_from_msg,
+    goal_to_msg,
+    profiles_to_msg,
+)
+from cohab_belief.profile import ProfileError, ProfileSet, ResourceProfile, make_set
+from cohab_belief.scenario import Scenario, load_scenario, resolve
+from cohab_belief.task import GroundTask
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles
+
+from .errors import RecognitionError
+from .pipeline import DEFAULT_MAX_PLANS, RecognitionOutput, RecognitionPipeline
+from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
+from .recognizer import METHODS
+
+STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RERUN = ('beta', 'method', 'max_plans_per_goal', 'likelihood')
+RECONFIGURE = 'set while inactive or unconfigured (takes effect on the next configure)'
+
+
+def _state_qos(depth: int) -> QoSProfile:
+    """STATE_QOS with a deeper history: one latched sample per publisher of a shared topic."""
+    return QoSProfile(depth=max(1, depth), reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class RecognitionNode(LifecycleNode):
+    """Lifecycle node turning BeliefStates into goal posteriors and resource profiles."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('recognition_node', **kwargs)
+        self.declare_parameter('scenario', 'usar', ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING,
+            description='scenario: path to scenario.yaml or its folder, or a bundled name; '
+                        + RECONFIGURE))
+        self.declare_parameter('beta', 1.0, ParameterDescriptor(
+            type=ParameterType.PARAMETER_DOUBLE,
+            description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1000.0)]))
+        self.declare_parameter('method', 'exact', ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING,
+            description='cost computation: exact (optimal plans with and without the '
+                        'observations) or fast (approximation)',
+            additional_constraints='one of: ' + ', '.join(METHODS)))
+        self.declare_parameter('max_plans_per_goal', DEFAULT_MAX_PLANS, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER,
+            description='most predicted plans per goal that the profiles average over',
+            integer_range=[IntegerRange(from_value=1, to_value=1000, step=1)]))
+        self.declare_parameter('likelihood', DEFAULT_LIKELIHOOD, ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING,
+            description='weight of each predicted plan of a goal (spread, goal, length)',
+            additional_constraints='one of: ' + ', '.join(LIKELIHOODS)))
+        self.add_on_set_parameters_callback(self._check_params)
+        self.add_post_set_parameters_callback(self._after_params)
+        self._scenario: Scenario | None = None
+        self._tasks: dict[str, GroundTask] = {}
+        self._pipelines: dict[str, RecognitionPipeline] = {}
+        self._outputs: dict[str, RecognitionOutput] = {}
+        self._latest: dict[str, BeliefSnapshot] = {}
+        self._pending: dict[str, BeliefSnapshot] = {}
+        self._rebuild = False
+        self._cond = threading.Condition()
+        self._stop = False
+        self._worker: threading.Thread | None = None
+        self._active = False
+        self._goals_pub = self._profiles_pub = self._sub = None
+
+    # -- parameters ---------------------------------------------------------------------
+    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            if p.name == 'scenario':
+                if self._scenario is not None:
+                    return SetParametersResult(successful=False, reason='scenario: cannot '
+                                               'change while configured; clean up first')
+                try:
+                    resolve(p.value)
+                except BeliefModelError as err:
+                    return SetParametersResult(successful=False, reason=f'scenario: {err}')
+            elif p.name == 'beta' and not p.value > 0.0:
+                return SetParametersResult(successful=False,
+                                           reason=f'beta = {p.value!r} must be > 0')
+            elif p.name == 'method' and p.value not in METHODS:
+                return SetParametersResult(successful=False, reason=f'method {p.value!r} is '
+                                           f'not one of {", ".join(METHODS)}')
+            elif p.name == 'likelihood' and p.value not in LIKELIHOODS:
+                return SetParametersResult(successful=False, reason=f'likelihood {p.value!r} '
+                                           f'is not one of {", ".join(LIKELIHOODS)}')
+        return SetParametersResult(successful=True)
+
+    def _after_params(self, params: list[Parameter]) -> None:
+        if self._scenario is not None and any(
+                p.name in RERUN for p in params):
+            with self._cond:  # the worker rebuilds the pipelines and reruns the latest beliefs
+                self._rebuild = True
+                self._pending.update(self._latest)
+                self._cond.notify()
+
+    # -- lifecycle ----------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load the scenario and each human's task; create publishers and subscription."""
+        name = self.get_parameter('scenario').value
+        try:
+            scenario = load_scenario(name)
+            beliefs = load_beliefs(scenario)
+            self._tasks = {agent: b.task for agent, b in beliefs.items()}
+            self._scenario = scenario
+            self._pipelines = self._make_pipelines()
+        except (BeliefModelError, RecognitionError) as err:
+            self._scenario = None
+            self.get_logger().error(f'configure: scenario {name!r}: {err}')
+            return TransitionCallbackReturn.FAILURE
+        humans = len(scenario.humans)
+        self._goals_pub = self.create_lifecycle_publisher(
+            GoalDistribution, 'recognition/goals', _state_qos(humans))
+        self._profiles_pub = self.create_lifecycle_publisher(
+            ResourceProfiles, 'recognition/profiles', STATE_QOS)
+        self._sub = self.create_subscription(BeliefState, 'belief/state', self._on_belief,
+                                             _state_qos(max(10, humans)))
+        self._stop = False
+        self._worker = threading.Thread(target=self._work, name='recognition', daemon=True)
+        self._worker.start()
+        self.get_logger().info(f'configured: scenario {scenario.name!r}, humans '
+                               f'{", ".join(h.agent for h in scenario.humans)}')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start publishing: beliefs received while inactive are processed now."""
+        result = super().on_activate(state)
+        with self._cond:
+            self._active = True
+            self._cond.notify()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop publishing; beliefs keep being stored."""
+        with self._cond:
+            self._active = False
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the worker, destroy publishers and subscription, forget all state."""
+        self._teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop everything."""
+        self._teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def destroy_node(self) -> None:
+        """Stop the worker thread before the node goes."""
+        self._stop_worker()
+        super().destroy_node()
+
+    def _stop_worker(self) -> None:
+        with self._cond:
+            self._stop, self._active = True, False
+            self._cond.notify()
+        if self._worker is not None:
+            self._worker.join(timeout=30.0)
+            self._worker = None
+
+    def _teardown(self) -> None:
+        self._stop_worker()
+        for pub in (self._goals_pub, self._profiles_pub):
+            if pub is not None:
+                self.destroy_lifecycle_publisher(pub)
+        if self._sub is not None:
+            self.destroy_subscription(self._sub)
+        self._goals_pub = self._profiles_pub = self._sub = None
+        self._scenario = None
+        self._pipelines, self._outputs, self._latest, self._pending = {}, {}, {}, {}
+
+    def _make_pipelines(self) -> dict[str, RecognitionPipeline]:
+        scenario = self._scenario
+        beta = self.get_parameter('beta').value
+        method = self.get_parameter('method').value
+        max_plans = self.get_parameter('max_plans_per_goal').value
+        likelihood = self.get_parameter('likelihood').value
+        return {h.agent: RecognitionPipeline(
+                    self._tasks[h.agent], scenario.resources, h.agent, method=method,
+                    beta=beta, priority=h.priority, zero_conflict=h.zero_conflict,
+                    max_plans_per_goal=max_plans, likelihood=likelihood)
+                for h in scenario.humans}
+
+    # -- input ----------------------------------------------------------------------------
+    def _on_belief(self, msg: BeliefState) -> None:
+        topic = self._sub.topic_name if self._sub else 'belief/state'
+        try:
+            snapshot = belief_from_msg(msg)
+        except BeliefModelError as err:
+            self.get_logger().error(f'{topic}: rejected: {err}')
+            return
+        if snapshot.agent not in self._pipelines:
+            self.get_logger().warning(
+                f'{topic}: BeliefState.agent {snapshot.agent!r} is not a human of the '
+                'scenario; ignored', throttle_duration_sec=5.0)
+            return
+        with self._cond:
+            self._latest[snapshot.agent] = snapshot
+            self._pending[snapshot.agent] = snapshot
+            self._cond.notify()
+
+    # -- worker -----------------------------------------------------------------------------
+    def _work(self) -> None:
+        while True:
+            with self._cond:
+                self._cond.wait_for(lambda: self._stop or (self._active and (
+                    self._pending or self._rebuild)))
+                if self._stop:
+                    return
+                rebuild, self._rebuild = self._rebuild, False
+                agent = next(iter(self._pending), None)
+                snapshot = self._pending.pop(agent) if agent is not None else None
+            try:
+                if rebuild:
+                    self._pipelines = self._make_pipelines()
+                if snapshot is not None:
+                    self._recognize(snapshot)
+            except Exception as err:  # noqa: BLE001 - the worker must survive any input
+                self.get_logger().error(f'recognition for {agent!r} failed: '
+                                        f'{type(err).__name__}: {err}')
+
+    def _recognize(self, snapshot: BeliefSnapshot) -> None:
+        start = time.monotonic()
+        pipeline = self._pipelines[snapshot.agent]
+        try:
+            output = pipeline.run(snapshot.hypotheses, snapshot.observations)
+        except (RecognitionError, BeliefModelError, ProfileError) as err:
+            self.get_logger().error(f'belief of {snapshot.agent!r} at step {snapshot.step}: '
+                                    f'recognition failed, last profiles kept: {err}')
+            return
+        self._outputs[snapshot.agent] = output
+        if not self._active:
+            return
+        stamp = self.get_clock().now().to_msg()
+        goals = GoalDistribution(
+            agent=snapshot.agent, observation_count=int(output.observation_count),
+            method=str(output.method), beta=float(output.beta),
+            goals=[goal_to_msg(p.goal, p.posterior) for p in output.posterior])
+        goals.header.stamp = stamp
+        profiles = profiles_to_msg(self._combined())
+        profiles.header.stamp = stamp
+        self._goals_pub.publish(goals)
+        self._profiles_pub.publish(profiles)
+        self.get_logger().info(
+            f'{snapshot.agent}: {output.observation_count} observations, '
+            f'{len(profiles.profiles)} profiles, {time.monotonic() - start:.3f} s')
+
+    def _combined(self) -> ProfileSet:
+        """The latest profiles of every human, tagged from the scenario, on one axis."""
+        tagged: list[ResourceProfile] = []
+        for spec in self._scenario.humans:
+            output = self._outputs.get(spec.agent)
+            if output is None:
+                continue
+            tagged.extend(dataclasses.replace(p, source_agent=spec.agent,
+                                              priority=spec.priority,
+                                              zero_conflict=spec.zero_conflict)
+                          for p in output.profiles.profiles)
+        origin = max((o.profiles.origin_step for o in self._outputs.values()), default=0)
+        return make_set(origin, tagged)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the recognition node."""
+    rclpy.init(args=args)
+    node = RecognitionNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

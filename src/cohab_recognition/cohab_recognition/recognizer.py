@@ -1,0 +1,145 @@
+"""Goal recognition over Ψ_α from observed actions (section 2.2.2, Ramirez & Geffner [12]).
+
+P(θ | G) = 1 / (1 + e^(−β Δ(G, θ))) with Δ(G, θ) = C(G−θ) − C(G+θ), and the posterior
+P(G | θ) ∝ P(θ | G) P(G). Infinite costs are resolved before any arithmetic, so no NaN
+is formed:
+
+- C(G+θ) = inf (θ impossible under G, or G unreachable): P(θ | G) = 0;
+- C(G−θ) = inf, C(G+θ) finite (every plan for G embeds θ, e.g. θ empty): P(θ | G) = 1;
+- if every goal ends with P(θ | G) P(G) = 0, no goal of Ψ explains θ: RecognitionError.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cohab_belief.belief import Observation
+from cohab_belief.hypotheses import Hypothesis
+from cohab_belief.task import Goal, GroundTask, Operator, goal_name
+
+from .compile import observation_operators
+from .costs import CostPair, ExactCosts
+from .errors import RecognitionError
+from .fast import FastCosts
+from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
+
+METHODS = ('exact', 'fast')
+
+
+@dataclass(frozen=True, slots=True)
+class GoalPosterior:
+    """One goal of Ψ after θ: prior, likelihood, posterior and the two costs."""
+
+    goal: Goal
+    prior: float
+    posterior: float
+    likelihood: float
+    cost_plus: float
+    cost_minus: float
+    complete: bool = True
+
+    @property
+    def name(self) -> str:
+        """Canonical text of the goal."""
+        return goal_name(self.goal)
+
+
+def likelihood(costs: CostPair, beta: float) -> float:
+    """P(θ | G) = 1 / (1 + e^(−βΔ)) of section 2.2.2, with the infinite cases above."""
+    if costs.plus == math.inf:
+        return 0.0
+    if costs.minus == math.inf:
+        return 1.0
+    x = beta * (costs.minus - costs.plus)
+    if x >= 0:
+        return 1.0 / (1.0 + math.exp(-x))
+    e = math.exp(x)
+    return e / (1.0 + e)
+
+
+def check_beta(beta: float) -> float:
+    """β must be a finite number >= 0."""
+    if not isinstance(beta, int | float) or math.isnan(beta) or math.isinf(beta) or beta < 0:
+        raise RecognitionError(f'beta must be a finite number >= 0, got {beta!r}')
+    return float(beta)
+
+
+def goal_posterior(goals: Sequence[Goal], costs: Sequence[CostPair], priors: Sequence[float],
+                   beta: float) -> tuple[GoalPosterior, ...]:
+    """P(G | θ) ∝ P(θ | G) P(G) for each goal (section 2.2.2), normalised to sum 1."""
+    if not goals:
+        raise RecognitionError('empty hypothesis goal set Ψ')
+    beta = check_beta(beta)
+    likes = [likelihood(c, beta) for c in costs]
+    joint = [lk * p for lk, p in zip(likes, priors, strict=True)]
+    total = math.fsum(joint)
+    if total <= 0.0:
+        detail = '; '.join(f'{goal_name(g)}: C(G+θ)={c.plus}, C(G−θ)={c.minus}, P(G)={p}'
+                           for g, c, p in zip(goals, costs, priors, strict=True))
+        raise RecognitionError('no goal of Ψ explains the observations (every '
+                               f'P(θ|G)·P(G) is 0): {detail}')
+    return tuple(GoalPosterior(g, p, j / total, lk, c.plus, c.minus, c.complete)
+                 for g, p, j, lk, c in zip(goals, priors, joint, likes, costs, strict=True))
+
+
+class Recognizer:
+    """The goal distribution Θ over Ψ_α, updated one observation at a time."""
+
+    def __init__(self, task: GroundTask, hypotheses: Sequence[Hypothesis], *,
+                 beta: float = 1.0, method: str = 'exact',
+                 limits: SearchLimits = DEFAULT_LIMITS, cache: HmaxCache | None = None) -> None:
+        if method not in METHODS:
+            raise RecognitionError(f'unknown recognition method {method!r} '
+                                   f'(known: {", ".join(METHODS)})')
+        if not hypotheses:
+            raise RecognitionError('empty hypothesis goal set Ψ')
+        self.task = task
+        self.hypotheses = tuple(hypotheses)
+        self.beta = check_beta(beta)
+        self.method = method
+        self.oracle: ExactCosts | FastCosts = (
+            ExactCosts(task, limits, cache) if method == 'exact' else FastCosts(task))
+        self._observations: list[Observation] = []
+        self._observed: list[Operator | None] = []
+
+    @property
+    def observations(self) -> tuple[Observation, ...]:
+        """θ so far."""
+        return tuple(self._observations)
+
+    @property
+    def observed(self) -> tuple[Operator | None, ...]:
+        """θ as ground operators (None: not an operator of the task)."""
+        return tuple(self._observed)
+
+    def reset(self, observations: Sequence[Observation] = ()) -> None:
+        """Start again from θ = ``observations`` (cached costs of shared prefixes stay)."""
+        self._observations = list(observations)
+        self._observed = list(observation_operators(self.task, observations))
+
+    def with_hypotheses(self, hypotheses: Sequence[Hypothesis]) -> None:
+        """Replace Ψ (costs of goals seen before stay cached)."""
+        if not hypotheses:
+            raise RecognitionError('empty hypothesis goal set Ψ')
+        self.hypotheses = tuple(hypotheses)
+
+    def extend(self, obs: Observation) -> None:
+        """Add one observation to θ (the posterior is computed on demand)."""
+        self._observations.append(obs)
+        self._observed.extend(observation_operators(self.task, [obs]))
+
+    def observe(self, obs: Observation) -> tuple[GoalPosterior, ...]:
+        """Add one observation to θ and return the new posterior."""
+        self.extend(obs)
+        return self.posterior()
+
+    def costs(self) -> list[CostPair]:
+        """<C(G+θ), C(G−θ)> for each goal of Ψ."""
+        return [self.oracle.costs(h.goal, self._observed) for h in self.hypotheses]
+
+    def posterior(self) -> tuple[GoalPosterior, ...]:
+        """Θ after the current θ, in the order of Ψ."""
+        return goal_posterior([h.goal for h in self.hypotheses], self.costs(),
+                              [h.prior for h in self.hypotheses], self.beta)

@@ -1,0 +1,112 @@
+"""Resource profiles of section 2.3: alignment, sums, several humans, validation."""
+
+from __future__ import annotations
+
+import pytest
+from cohab_belief.belief import Observation
+from cohab_belief.hypotheses import Hypothesis
+from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet, ResourceProfile
+from cohab_belief.task import Fact, parse_goal
+from cohab_recognition.errors import RecognitionError
+from cohab_recognition.pipeline import RecognitionPipeline, pipeline_from_scenario
+from cohab_recognition.prediction import GoalPrediction, PredictedPlan
+from cohab_recognition.profiles import combine, merge, resource_profiles
+from cohab_recognition.search import astar
+
+
+def test_usar_usage_7_to_12_and_fluent_from_13(usar_belief, res):
+    """Section 3: the commander's plan holds mk1 at steps 7..12; (at mk1 room1) from 13."""
+    pipe = RecognitionPipeline(usar_belief.task, res, 'commander')
+    out = pipe.run([Hypothesis(usar_belief.task.goal, 1.0)], [])
+    usage = out.profiles.usage('mk1')[0]
+    assert [t for t in range(20) if usage.at(t) == 1.0] == list(range(7, 13))
+    assert all(usage.at(t) == 0.0 for t in [*range(0, 7), *range(13, 20)])
+    room1 = out.profiles.fluent(Fact.parse('(at mk1 room1)'))[0]
+    assert [t for t in range(20) if room1.at(t) == 1.0] == list(range(13, 20))
+    room2 = out.profiles.fluent(Fact.parse('(at mk1 room2)'))[0]
+    assert [room2.at(t) for t in range(9)] == [1.0] * 7 + [0.0] * 2
+    assert out.profiles.usage('mk2')[0].values == (0.0,) * out.profiles.length
+
+
+def test_alignment_after_observations(usar_belief, res):
+    """After k observed actions of that plan, origin = k and usage is 1 at 7-k..12-k."""
+    plan = astar(usar_belief.task, usar_belief.task.goal).plans[0]
+    pipe = RecognitionPipeline(usar_belief.task, res, 'commander')
+    hyps = [Hypothesis(usar_belief.task.goal, 1.0)]
+    for k in (1, 3, 5):
+        obs = [Observation('commander', op.schema, op.args, i + 1)
+               for i, op in enumerate(plan[:k])]
+        out = pipe.run(hyps, obs)
+        usage = out.profiles.usage('mk1')[0]
+        assert out.profiles.origin_step == k
+        assert [t for t in range(20) if usage.at(t) == 1.0] == list(range(7 - k, 13 - k))
+
+
+def test_profile_sums_over_a_mixture(gr_task, res):
+    """Two goals 0.75 / 0.25: room2 (takes mk1) and room3 (takes mk2), one plan each.
+
+    Every step: P(mk1 somewhere, in s_0) = 1; at the end each medkit is at one place with
+    total probability 1; usage(mk1) peaks at exactly 0.75 and usage(mk2) at 0.25.
+    """
+    room2 = parse_goal('(conducted_triage commander room2),(not (has_medkit commander))')
+    room3 = parse_goal('(conducted_triage commander room3),(not (has_medkit commander))')
+    plans = [astar(gr_task, g).plans[0] for g in (room2, room3)]
+    preds = [GoalPrediction(g, w, (PredictedPlan(p, gr_task.init, w),))
+             for g, w, p in zip((room2, room3), (0.75, 0.25), plans, strict=True)]
+    out = resource_profiles(gr_task, res, 'commander', preds, 0)
+    assert max(out.usage('mk1')[0].values) == pytest.approx(0.75)
+    assert max(out.usage('mk2')[0].values) == pytest.approx(0.25)
+    for mk in ('mk1', 'mk2'):
+        fluents = [p for p in out.profiles if p.resource == mk and p.kind is ProfileKind.FLUENT]
+        assert len(fluents) == 12  # every ground (at mk ?l) of the task, zero or not
+        for t in (0, out.length - 1):
+            assert sum(p.values[t] for p in fluents) == pytest.approx(1.0)
+    assert out.length == max(len(p) for p in plans) + 2
+
+
+def test_weights_must_sum_to_one(gr_task, res):
+    """Likelihoods that are not a distribution are refused."""
+    goal = parse_goal('(conducted_triage commander room2),(not (has_medkit commander))')
+    plan = astar(gr_task, goal).plans[0]
+    preds = [GoalPrediction(goal, 0.5, (PredictedPlan(plan, gr_task.init, 0.5),))]
+    with pytest.raises(RecognitionError, match='sum to 0.5'):
+        resource_profiles(gr_task, res, 'commander', preds, 0)
+
+
+def profile_set(agent, priority, values, zero=False):
+    """A one-profile set of mk1 usage."""
+    return ProfileSet(0, (ResourceProfile('mk1', ProfileKind.USAGE, values, None, agent,
+                                          priority, zero),))
+
+
+def test_multi_human_weighting():
+    """Priorities 1.0 and 0.5 give weights 2/3 and 1/3.
+
+    (1, 0, 1) and (0, 1, 1) combine to (2/3, 1/3, 1); zero_conflict survives; merge keeps
+    both sources, padded with the last value.
+    """
+    a = profile_set('commander', 1.0, (1.0, 0.0, 1.0), zero=True)
+    b = profile_set('medic', 0.5, (0.0, 1.0, 1.0))
+    both = combine([a, b])
+    (prof,) = both.profiles
+    assert prof.values == pytest.approx((2 / 3, 1 / 3, 1.0))
+    assert prof.zero_conflict and prof.priority == 1.0
+    c = profile_set('medic', 0.5, (0.0, 1.0))
+    merged = merge([a, c])
+    assert sorted(p.source_agent for p in merged.profiles) == ['commander', 'medic']
+    assert merged.usage('mk1')[1].values == (0.0, 1.0, 1.0)
+
+
+def test_pipeline_profiles_carry_the_humans_settings(usar_dir):
+    """The human's priority and zero_conflict reach every profile."""
+    pipe, belief = pipeline_from_scenario(usar_dir, 'commander', priority=0.4, zero_conflict=True)
+    out = pipe.run(belief.hypotheses, [])
+    assert out.profiles.profiles
+    assert all(p.source_agent == 'commander' and p.priority == 0.4 and p.zero_conflict
+               for p in out.profiles.profiles)
+
+
+def test_validation_is_the_shared_type():
+    """Profiles are cohab_belief's validated type: a value outside [0, 1] is refused."""
+    with pytest.raises(ProfileError):
+        ResourceProfile('mk1', ProfileKind.USAGE, (0.5, 1.5))
