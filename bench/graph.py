@@ -12,8 +12,9 @@ both sends and receives). The next observation goes out only after that plan arr
 each figure is the end-to-end latency of one update (belief -> recognition -> planner ->
 three DDS hops), not queueing. After each round the belief is reset (``/belief_node/reset``)
 and the bag's observations are sent again: 5 rounds x 12 = 60 observations.
-Prints one row per observation step (median over rounds) and, as the last line,
-``median_ms=X p95_ms=Y`` over all observations. Target: median < 150 ms, p95 < 300 ms.
+Prints one row per observation step (the first, cold round and the median over rounds;
+later rounds meet warm recognition caches) and, as the last line, ``median_ms=X p95_ms=Y``
+over all observations. Target: median < 150 ms, p95 < 300 ms.
 """
 
 from __future__ import annotations
@@ -24,11 +25,11 @@ import sys
 import time
 from pathlib import Path
 
+from cohab_bringup.testing import NodeGraph, Probe, free_domain
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from cohab_bringup import bagio
-from cohab_bringup.testing import NodeGraph, Probe, free_domain
 from cohab_msgs.msg import HumanAction, RobotPlan
 from cohab_msgs.srv import ResetBelief
 
@@ -103,13 +104,17 @@ def main(argv: list[str]) -> int:
                     every.append(latency)
     print(f'graph latency, {args.scenario}, T={args.horizon}: observation published -> '
           f'RobotPlan received ({args.rounds} rounds x {len(observations)} observations)')
-    print(f'{"step":>4}  {"action":<44} {"median_ms":>9} {"max_ms":>8} {"solve_ms":>8}')
+    print(f'{"step":>4}  {"action":<40} {"first_ms":>8} {"median_ms":>9} {"max_ms":>8} '
+          f'{"solve_ms":>8}')
     for obs in observations:
         lat = [x for x, _ in rows[obs.step]]
         solve = [s for _, s in rows[obs.step]]
         label = '(' + ' '.join((obs.action, *obs.arguments)) + ')'
-        print(f'{obs.step:>4}  {label:<44} {statistics.median(lat):9.1f} {max(lat):8.1f} '
-              f'{statistics.median(solve):8.1f}')
+        print(f'{obs.step:>4}  {label:<40} {lat[0]:8.1f} {statistics.median(lat):9.1f} '
+              f'{max(lat):8.1f} {statistics.median(solve):8.1f}')
+    first = [rows[obs.step][0][0] for obs in observations]
+    print(f'first round (cold recognition caches): median_ms={statistics.median(first):.1f} '
+          f'max_ms={max(first):.1f}')
     print(f'n={len(every)} min_ms={min(every):.1f} max_ms={max(every):.1f}')
     print(f'median_ms={statistics.median(every):.1f} p95_ms={percentile(every, 95):.1f}')
     return 0

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""``make demo``: run the USAR graph, replay the commander's observations, show what the robot does.
+"""``make demo``: run the USAR graph, replay the commander's observations, show the robot's plans.
 
     ./cohab python scripts/demo.py [--scenario usar] [--bag DIR] [--rate R] [--timeout S]
 
@@ -23,8 +23,9 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from cohab_bringup import bagio
 from cohab_bringup.testing import Probe, free_domain, spawn
+
+from cohab_bringup import bagio
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'

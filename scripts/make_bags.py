@@ -24,6 +24,7 @@ from pathlib import Path
 from cohab_belief.belief import load_beliefs
 from cohab_belief.scenario import load_scenario
 from cohab_belief.task import GroundTask, Operator
+
 from cohab_bringup import bagio
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -177,8 +177,8 @@ def read_bag(path: str | os.PathLike[str], topics: Iterable[str] = (),
     wanted = set(topics)
     reader = open_reader(path)
     try:
-        conns = [c for c in reader.connections
-                 if (not wanted or c.topic in wanted) and (msgtype is None or c.msgtype == msgtype)]
+        conns = [c for c in reader.connections if (not wanted or c.topic in wanted)
+                 and (msgtype is None or c.msgtype == msgtype)]
         if not conns:
             return
         for conn, timestamp, data in reader.messages(connections=conns):

@@ -1,17 +1,26 @@
 """graph: run the cohab node graph without the ros2 CLI (``./cohab graph SCENARIO``).
 
 Starts belief_node, recognition_node and planner_node as separate processes, each with
-``--ros-args --params-file FILE -p scenario:=SCENARIO``, brings them through configure
-and activate via their lifecycle services, prints ``graph active`` (flushed) when all are
-active, and on Ctrl-C, SIGTERM, an error, ``--exit-after-plans`` or ``--timeout``
-deactivates and shuts them down, then ends their processes (SIGINT, SIGTERM, SIGKILL, in
-that order, as needed). The children die with the runner even if it is killed.
+``--ros-args --params-file FILE --params-file OVERRIDES`` (OVERRIDES: a temporary file
+with ``scenario``, the ``--param`` values and the node's own ``agent``, keyed by the
+node's full name so that they win over FILE's ``/**/NODE`` sections), brings them
+through configure and activate via their lifecycle services, prints ``graph active``
+(flushed) when all are active, and on Ctrl-C, SIGTERM, an error, ``--exit-after-plans``
+or ``--timeout`` deactivates and shuts them down, then ends their processes (SIGINT,
+SIGTERM, SIGKILL, in that order, as needed). The children die with the runner even if it is killed.
+
+Several humans (section 2.3): one belief_node per human of the scenario (``--agents a,b``
+chooses some), each as ``/<agent>/belief_node`` with ``agent: <agent>`` and
+``-r belief/state:=/belief/state -r human/observations:=/human/observations``, all
+feeding the one recognition_node (see ``humans.py``). A scenario with one human and no
+``--agents`` runs a single ``/belief_node`` in the root namespace, as before.
 
 With ``--print`` it subscribes to the graph's outputs and prints every goal posterior,
 a compact view of every profile set and every robot plan in the paper's listing format.
 
 Exit status: 0 after a clean stop (signal, --exit-after-plans reached, --timeout without
---exit-after-plans), 1 if a node failed, died or too few plans arrived, 2 on bad usage.
+--exit-after-plans), 1 if a node failed, died or too few plans arrived, 2 on bad usage
+(including a scenario that cannot be read and ``--agents`` naming no human of it).
 """
 
 from __future__ import annotations
@@ -23,12 +32,17 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-# Node name, package, executable; in data-flow order (activation order).
+import yaml
+
+from .humans import belief_nodes, parse_agents, scenario_humans
+
+# Node name = executable, package; in data-flow order (activation order).
 NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognition'),
          ('planner_node', 'cohab_planner'))
 PR_SET_PDEATHSIG = 1
@@ -71,24 +85,84 @@ class Child:
         return self.process.poll() is None
 
 
-def spawn(args: argparse.Namespace, log: TextIO | None) -> list[Child]:
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node to start: full name (no leading slash), executable, own arguments."""
+
+    name: str
+    package: str
+    executable: str
+    ros_args: tuple[str, ...] = ()
+    parameters: tuple[tuple[str, str], ...] = ()
+
+
+def scenario_name(args: argparse.Namespace) -> str:
+    """The scenario the nodes get: SCENARIO, unless a ``-p scenario:=`` overrides it."""
+    name = args.scenario
+    for assignment in args.param:
+        key, _, value = assignment.partition(':=')
+        if key.strip() == 'scenario':
+            name = value
+    return name
+
+
+def node_specs(args: argparse.Namespace) -> list[NodeSpec]:
+    """The graph's nodes: one belief node per chosen human, then recognition and planner.
+
+    ValueError if the scenario cannot be read or ``--agents`` names no human of it.
+    """
+    humans = scenario_humans(scenario_name(args))
+    specs = [NodeSpec(b.name, 'cohab_belief', 'belief_node', tuple(b.ros_args()),
+                      tuple(b.parameters.items()))
+             for b in belief_nodes(humans, args.agents)]
+    specs += [NodeSpec(name, package, name) for name, package in NODES[1:]]
+    return specs
+
+
+def _param_value(text: str) -> object:
+    """A ``-p`` value as rcl reads it: YAML (``16`` is an integer), else the text."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    return text if value is None or isinstance(value, dict) else value
+
+
+def overrides_yaml(args: argparse.Namespace, specs: list[NodeSpec]) -> str:
+    """The parameters file passed after ``--params``: scenario, ``--param``s, per-node values.
+
+    Keyed by each node's full name, e.g. ``/medic/belief_node``. rcl applies the sections
+    matching a node in the order they first appear, ``-p`` overrides belonging to ``/**``
+    (the first section of params.yaml), so ``-p horizon:=16`` would lose against
+    ``/**/planner_node: horizon: 12``; a section that appears last wins.
+    """
+    common: dict[str, object] = {'scenario': args.scenario}
+    for assignment in args.param:
+        key, _, value = assignment.partition(':=')
+        common[key.strip()] = _param_value(value)
+    doc = {f'/{spec.name}': {'ros__parameters': {**common, **dict(spec.parameters)}}
+           for spec in specs}
+    return yaml.safe_dump(doc, sort_keys=False)
+
+
+def spawn(args: argparse.Namespace, specs: list[NodeSpec], overrides: Path,
+          log: TextIO | None) -> list[Child]:
     """Start the node processes (before rclpy.init: no threads exist at fork time)."""
     ros_args = ['--ros-args']
     if args.params:
         ros_args += ['--params-file', str(args.params)]
-    ros_args += ['-p', f'scenario:={args.scenario}']
-    for assignment in args.param:
-        ros_args += ['-p', assignment]
+    overrides.write_text(overrides_yaml(args, specs))
+    ros_args += ['--params-file', str(overrides)]
     if args.log_level:
         ros_args += ['--log-level', args.log_level]
     children = []
-    for name, package in NODES:
-        cmd = [str(executable(package, name)), *ros_args]
+    for spec in specs:
+        cmd = [str(executable(spec.package, spec.executable)), *ros_args, *spec.ros_args]
         process = subprocess.Popen(
             cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT if log else None,
             start_new_session=True,  # Ctrl-C reaches only the runner, which shuts them down
             preexec_fn=_die_with_parent)
-        children.append(Child(name, process))
+        children.append(Child(spec.name, process))
     return children
 
 
@@ -273,6 +347,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         'cohab_bringup config/params.yaml)')
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
                         help='parameter override passed to every node (repeatable)')
+    parser.add_argument('--agents', default=None, metavar='A,B',
+                        help='humans to run a belief node for, comma-separated, each as '
+                        '/<agent>/belief_node (default: every human of the scenario; a '
+                        'scenario with one human then runs /belief_node)')
     parser.add_argument('--print', action='store_true',
                         help='print goal posteriors, profiles and robot plans')
     parser.add_argument('--exit-after-plans', type=int, default=0, metavar='N',
@@ -294,12 +372,24 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
             parser.error(f'--param {assignment!r}: expected NAME:=VALUE')
     if args.exit_after_plans < 0 or args.timeout < 0:
         parser.error('--exit-after-plans and --timeout must be >= 0')
+    if args.agents is not None:
+        try:
+            args.agents = parse_agents(args.agents)
+        except ValueError as err:
+            parser.error(f'--agents: {err}')
+        if not args.agents:
+            parser.error('--agents: no agent named')
     return args
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the graph; see the module docstring."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        specs = node_specs(args)
+    except ValueError as err:
+        print(f'graph: {err}', file=sys.stderr)
+        return 2
     stopping: list[str] = []
 
     def on_signal(signum: int, frame: object) -> None:
@@ -308,11 +398,12 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     log = open(args.log, 'a') if args.log else None  # noqa: SIM115 - closed in finally
+    tmp = tempfile.TemporaryDirectory(prefix='cohab-graph-')
     children: list[Child] = []
     runner = None
     status = 1
     try:
-        children = spawn(args, log)
+        children = spawn(args, specs, Path(tmp.name) / 'overrides.yaml', log)
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
@@ -344,6 +435,7 @@ def main(argv: list[str] | None = None) -> int:
             rclpy.try_shutdown()
         if log is not None:
             log.close()
+        tmp.cleanup()
     return status
 
 

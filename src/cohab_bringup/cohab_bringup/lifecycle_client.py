@@ -6,6 +6,7 @@ arrives or the timeout passes, so it must be used from the thread that owns the 
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 
@@ -29,8 +30,23 @@ TRANSITION_NAMES = {
 }
 
 
+GOAL_OF = {
+    Transition.TRANSITION_CONFIGURE: State.PRIMARY_STATE_INACTIVE,
+    Transition.TRANSITION_CLEANUP: State.PRIMARY_STATE_UNCONFIGURED,
+    Transition.TRANSITION_ACTIVATE: State.PRIMARY_STATE_ACTIVE,
+    Transition.TRANSITION_DEACTIVATE: State.PRIMARY_STATE_INACTIVE,
+    **{t: State.PRIMARY_STATE_FINALIZED for t in SHUTDOWN_FROM.values()},
+}
+ATTEMPT = 1.0
+"""Seconds before a change_state request is re-sent (see LifecycleClient.change)."""
+
+
 class LifecycleError(RuntimeError):
     """A lifecycle service that is missing, timed out or refused a transition."""
+
+
+class _NoAnswerError(LifecycleError):
+    """A service call that got no answer in time."""
 
 
 class LifecycleClient:
@@ -62,7 +78,7 @@ class LifecycleClient:
         self._executor.spin_until_future_complete(future, timeout_sec=timeout)
         if not future.done():
             client.remove_pending_request(future)
-            raise LifecycleError(f'{self.target}: {client.srv_name} did not answer within '
+            raise _NoAnswerError(f'{self.target}: {client.srv_name} did not answer within '
                                  f'{timeout:g} s')
         if future.exception() is not None:
             raise LifecycleError(f'{self.target}: {client.srv_name}: {future.exception()}')
@@ -74,12 +90,37 @@ class LifecycleClient:
         return current.id, current.label
 
     def change(self, transition: int, timeout: float = 15.0) -> None:
-        """Request a transition; LifecycleError if the node refuses or fails it."""
+        """Request a transition; LifecycleError if the node refuses or fails it.
+
+        The request is re-sent every ``ATTEMPT`` seconds until ``timeout``: a node that
+        was killed and restarted under the same name leaves stale service endpoints
+        behind (until its DDS lease expires), so a first request may reach only the dead
+        server. Before each re-send the state is read: a node already in the transition's
+        goal state (the answer, not the request, was lost) counts as done.
+        """
         request = ChangeState.Request()
         request.transition.id = transition
-        if not self._call(self._change, request, timeout).success:
-            _, label = self.state()
-            name = TRANSITION_NAMES.get(transition, f'transition {transition}')
+        name = TRANSITION_NAMES.get(transition, f'transition {transition}')
+        goal = GOAL_OF.get(transition)
+        deadline = time.monotonic() + timeout
+        while True:
+            remaining = deadline - time.monotonic()
+            try:
+                success = self._call(self._change, request, max(0.05, min(ATTEMPT,
+                                                                          remaining))).success
+            except _NoAnswerError:
+                if deadline - time.monotonic() <= 0:
+                    raise _NoAnswerError(f'{self.target}: {name}: change_state did not answer '
+                                    f'within {timeout:g} s') from None
+                with contextlib.suppress(_NoAnswerError):
+                    if self.state(timeout=min(ATTEMPT, 0.5))[0] == goal:
+                        return
+                continue
+            if success:
+                return
+            state, label = self.state()
+            if state == goal:
+                return
             raise LifecycleError(f'{self.target}: {name} failed (now {label}); see the '
                                  'node log for the reason')
 

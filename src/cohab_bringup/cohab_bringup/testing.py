@@ -14,6 +14,7 @@ SIGINT first, SIGKILL last; an atexit hook catches what a crashed test left behi
 
 ``Probe`` is an rclpy node of the test process in that domain; it never spins in the
 background: ``spin_until`` runs its executor in the caller's thread until a condition holds.
+COHAB_TEST_ECHO=1 passes the nodes' output through (with ``pytest -s``).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def repo_root() -> Path | None:
 
 
 def cohab_argv(command: str, *args: str) -> list[str]:
-    """argv running a workspace executable as ``./cohab command args`` does."""
+    """The argv running a workspace executable as ``./cohab command args`` does."""
     root = repo_root()
     if root is not None:
         return [str(root / 'cohab'), command, *args]
@@ -340,10 +341,10 @@ class NodeGraph:
     """belief, recognition and planner nodes as separate processes, activated by a Probe."""
 
     def __init__(self, domain: int, probe: Probe, params: dict[str, dict[str, Any]] | None = None,
-                 echo: bool = False) -> None:
+                 echo: bool | None = None) -> None:
         self.domain = domain
         self.probe = probe
-        self.echo = echo
+        self.echo = bool(os.environ.get('COHAB_TEST_ECHO')) if echo is None else echo
         self.procs: dict[str, Proc] = {}
         self._tmp = tempfile.TemporaryDirectory(prefix='cohab-graph-')
         self.params_file = Path(self._tmp.name) / 'params.yaml'
@@ -361,10 +362,20 @@ class NodeGraph:
         args = ['--ros-args', '--params-file', str(self.params_file)]
         if name:
             args += ['-r', f'__node:={name}']
+        # A node killed under this name leaves its participant (and lifecycle services) in
+        # the graph until its DDS lease expires (~20 s): service_is_ready() is then true at
+        # once and a first request may go out before the new server is matched. So: client
+        # endpoints first (the new node learns them with the probe's participant), then wait
+        # until the probe sees one more node of that name, then let endpoint matching settle.
+        client = self.probe.lifecycle(node_name)
+        before = self._count(node_name)
         proc = spawn(node_name, exe, *args, *ros_args, domain=self.domain, echo=self.echo)
         self.procs[node_name] = proc
         try:
-            client = self.probe.lifecycle(node_name)
+            if before:
+                self.probe.spin_until(lambda: self._count(node_name) > before or not proc.alive,
+                                      timeout, f'restarted {node_name} discovered')
+                self.probe.spin_for(1.0)
             client.wait(timeout, alive=lambda: proc.alive)
             client.configure(timeout)
             client.activate(timeout)
@@ -372,6 +383,10 @@ class NodeGraph:
             raise RuntimeError(f'{node_name} did not become active: {err}\n'
                                f'output:\n{proc.tail()}') from err
         return proc
+
+    def _count(self, node_name: str) -> int:
+        return sum(1 for name, ns in self.probe.node.get_node_names_and_namespaces()
+                   if name == node_name and ns == '/')
 
     def start_all(self, timeout: float = 30.0) -> None:
         """Start belief, recognition and planner (downstream first: nothing published is lost)."""
@@ -412,7 +427,8 @@ def params_yaml(params: dict[str, dict[str, Any]]) -> str:
     return yaml.safe_dump(doc, sort_keys=True)
 
 
-def run(command: str, *args: str, domain: int, timeout: float = 60.0) -> subprocess.CompletedProcess:
+def run(command: str, *args: str, domain: int,
+        timeout: float = 60.0) -> subprocess.CompletedProcess:
     """Run ``./cohab command args`` to completion in ``domain``; output captured as text."""
     proc = Proc(command, cohab_argv(command, *args), ros_env(domain))
     try:

@@ -10,6 +10,7 @@
 /**/belief_node:
   ros__parameters:
     agent: ""                  # human this belief is about; "" = the scenario's first human
+                               # (graph --agents / launch agents:= set it per namespace)
 
 /**/recognition_node:
   ros__parameters:

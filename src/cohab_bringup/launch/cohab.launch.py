@@ -1,23 +1,40 @@
 """Launch the cohab node graph on ROS 2 Jazzy: ``ros2 launch cohab_bringup cohab.launch.py``.
 
-Starts belief_node, recognition_node and planner_node as lifecycle nodes with the same
-parameters file and scenario, and (autostart:=true, the default) configures each one and
-activates it as soon as its configure transition has reached ``inactive`` (a later
-deactivate is not undone). Arguments::
+Starts one belief_node per human, recognition_node and planner_node as lifecycle nodes
+with the same parameters file and scenario, and (autostart:=true, the default)
+configures each one and activates it as soon as its configure transition has reached
+``inactive`` (a later deactivate is not undone). Arguments::
 
     scenario:=usar                 bundled name or path to scenario.yaml
     params_file:=<share>/config/params.yaml
-    namespace:=                    namespace of all three nodes
+    namespace:=                    namespace of the graph (recognition and planner nodes)
+    agents:=                       humans with a belief node, comma-separated
+                                   (default: every human of the scenario)
     autostart:=true                configure + activate via lifecycle events
 
-On machines without the ros2 CLI, ``./cohab graph SCENARIO --params FILE`` does the same.
+Several humans (section 2.3): each human's belief_node runs in ``<namespace>/<agent>``
+with ``agent:=<agent>`` and its ``belief/state`` and ``human/observations`` remapped to
+``<namespace>/belief/state`` and ``<namespace>/human/observations``, feeding the one
+recognition_node, e.g. ``scenario:=usar2 agents:=commander,medic`` gives
+``/commander/belief_node`` and ``/medic/belief_node``. A scenario with a single human and
+``agents:=`` empty keeps one ``<namespace>/belief_node`` (agent: the parameters file's).
+
+On machines without the ros2 CLI, ``./cohab graph SCENARIO --params FILE [--agents A,B]``
+does the same.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from cohab_bringup.humans import (
+    BeliefNodeSpec,
+    belief_nodes,
+    normalise_namespace,
+    parse_agents,
+    scenario_humans,
+)
+from launch import LaunchContext, LaunchDescription
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
 from launch.conditions import IfCondition
 from launch.events import matches_action
 from launch.substitutions import LaunchConfiguration
@@ -31,35 +48,73 @@ NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognitio
          ('planner_node', 'cohab_planner'))
 
 
+def belief_specs(scenario: str, agents: str, namespace: str) -> list[BeliefNodeSpec]:
+    """The belief nodes for ``agents`` (``''``: every human the scenario file lists)."""
+    chosen = parse_agents(agents) or None
+    try:
+        humans = scenario_humans(scenario)
+    except ValueError:
+        if chosen is not None:
+            raise
+        # As before: one belief node, whose configure fails and logs the reason.
+        return [BeliefNodeSpec('', normalise_namespace(namespace))]
+    return belief_nodes(humans, chosen, namespace)
+
+
+def lifecycle_actions(node: LifecycleNode, autostart: IfCondition) -> list:
+    """The node, then configure on start and activate once it is ``inactive``."""
+    configure = EmitEvent(event=ChangeState(
+        lifecycle_node_matcher=matches_action(node),
+        transition_id=Transition.TRANSITION_CONFIGURE), condition=autostart)
+    activate = RegisterEventHandler(OnStateTransition(
+        target_lifecycle_node=node, start_state='configuring', goal_state='inactive',
+        entities=[EmitEvent(event=ChangeState(
+            lifecycle_node_matcher=matches_action(node),
+            transition_id=Transition.TRANSITION_ACTIVATE))]), condition=autostart)
+    return [node, activate, configure]
+
+
+def graph_nodes(context: LaunchContext) -> list:
+    """One LifecycleNode per human's belief, the recognition and planner nodes, and events."""
+    scenario = LaunchConfiguration('scenario').perform(context)
+    namespace = LaunchConfiguration('namespace').perform(context)
+    agents = LaunchConfiguration('agents').perform(context)
+    params_file = LaunchConfiguration('params_file')
+    autostart = IfCondition(LaunchConfiguration('autostart'))
+    actions = []
+    for name, package in NODES:
+        if name == 'belief_node':
+            nodes = [LifecycleNode(package=package, executable=name, name=name,
+                                   namespace=spec.namespace, output='screen',
+                                   remappings=list(spec.remappings),
+                                   parameters=[params_file,
+                                               {'scenario': scenario, **spec.parameters}])
+                     for spec in belief_specs(scenario, agents, namespace)]
+        else:
+            nodes = [LifecycleNode(package=package, executable=name, name=name,
+                                   namespace=normalise_namespace(namespace), output='screen',
+                                   parameters=[params_file, {'scenario': scenario}])]
+        for node in nodes:
+            actions += lifecycle_actions(node, autostart)
+    return actions
+
+
 def generate_launch_description() -> LaunchDescription:
-    """Three lifecycle nodes plus the events that bring them to ``active``."""
+    """The arguments, then the lifecycle nodes (made once the arguments are known)."""
     default_params = os.path.join(get_package_share_directory('cohab_bringup'), 'config',
                                   'params.yaml')
-    scenario = LaunchConfiguration('scenario')
-    params_file = LaunchConfiguration('params_file')
-    namespace = LaunchConfiguration('namespace')
-    autostart = IfCondition(LaunchConfiguration('autostart'))
-    actions = [
+    return LaunchDescription([
         DeclareLaunchArgument('scenario', default_value='usar',
                               description='bundled scenario name or path to scenario.yaml'),
         DeclareLaunchArgument('params_file', default_value=default_params,
-                              description='ROS 2 parameters file of the three nodes'),
+                              description='ROS 2 parameters file of all nodes'),
         DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the three nodes'),
+                              description='namespace of the graph; belief nodes of several '
+                              'humans run in <namespace>/<agent>'),
+        DeclareLaunchArgument('agents', default_value='',
+                              description='humans with a belief node, comma-separated '
+                              '(default: every human of the scenario)'),
         DeclareLaunchArgument('autostart', default_value='true',
                               description='configure and activate the nodes on start'),
-    ]
-    for name, package in NODES:
-        node = LifecycleNode(package=package, executable=name, name=name, namespace=namespace,
-                             output='screen',
-                             parameters=[params_file, {'scenario': scenario}])
-        configure = EmitEvent(event=ChangeState(
-            lifecycle_node_matcher=matches_action(node),
-            transition_id=Transition.TRANSITION_CONFIGURE), condition=autostart)
-        activate = RegisterEventHandler(OnStateTransition(
-            target_lifecycle_node=node, start_state='configuring', goal_state='inactive',
-            entities=[EmitEvent(event=ChangeState(
-                lifecycle_node_matcher=matches_action(node),
-                transition_id=Transition.TRANSITION_ACTIVATE))]), condition=autostart)
-        actions += [node, activate, configure]
-    return LaunchDescription(actions)
+        OpaqueFunction(function=graph_nodes),
+    ])

@@ -21,10 +21,13 @@ from cohab_msgs.srv import ResetBelief
 ROOT = Path(__file__).resolve().parents[3]
 USAR_BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
 N_OBS = 12
-# The paper's section 3.1 setting at T = 12 (compromise) after the commander's whole plan was
-# observed: he did triage in room1 and dropped mk1 there, where the robot starts. With the
-# human's goal reached (posterior mass on room1) mk1 sits free in room1, so the cheapest
-# conflict-free plan takes it right away: 6 actions, then NOOPs.
+# Section 3.1's setting (compromise, T = 12) after the commander's whole plan was observed: he
+# did triage in room1 and dropped mk1 there, where the robot starts. The cheapest plan is then
+# to take mk1 in room1 and walk to hall3 (6 actions instead of the 8 of the step-0 plan via
+# room2), but the goals other than room1 keep some posterior mass and their predicted plans
+# pick mk1 up again in the first steps (usage profile ~0.26 at steps 1-4, a thin tail after):
+# a NOOP costs nothing and a conflict costs k2 * G, so the robot waits as long as T = 12 lets
+# it (six actions: the pick-up at step 7 at the latest), then acts.
 EXPECTED_FINAL = ['PICK_UP_MEDKIT_ROBOT_MK1_ROOM1', 'MOVE_ROBOT_ROOM1_HALL1',
                   'MOVE_ROBOT_HALL1_HALL2', 'MOVE_ROBOT_HALL2_HALL3',
                   'CONDUCT_TRIAGE_ROBOT_HALL3', 'DROP_OFF_ROBOT_MK1_HALL3']
@@ -143,6 +146,13 @@ def test_usar_bag_yields_the_expected_final_plan(usar_run: Run) -> None:
     assert names(final) == core_listing(final_profiles, final.horizon, final.behaviour)
     actions = [n for n in names(final) if n != 'NOOP']
     assert actions == EXPECTED_FINAL
+    assert names(final)[:6] == ['NOOP'] * 6  # waiting out the likely reuse of mk1
+    # the conflict left is the thin tail: mk1's usage profile summed over the steps held
+    usage = next(list(p.probability) for p in final_profiles.profiles
+                 if p.resource == 'mk1' and p.kind == p.USAGE)
+    held = range(7, final.horizon + 1)
+    assert sum(usage[t] for t in held if t < len(usage)) < 0.01, usage
+    assert max(usage[1:5]) > 0.1, usage  # ...while acting at once would have met ~0.26
     assert [s.index for s in final.steps] == list(range(1, final.horizon + 1))
     assert final.total_cost == len(EXPECTED_FINAL)
 

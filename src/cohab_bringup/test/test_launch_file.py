@@ -1,14 +1,19 @@
-"""Static checks of launch/cohab.launch.py and config/params.yaml (no launch_ros here)."""
+"""Checks of launch/cohab.launch.py and config/params.yaml (no launch, launch_ros here)."""
 
 import ast
+import importlib.util
 import py_compile
+import sys
+import types
 from pathlib import Path
 
+import pytest
 import yaml
 
 PKG = Path(__file__).resolve().parents[1]
 LAUNCH = PKG / 'launch' / 'cohab.launch.py'
 PARAMS = PKG / 'config' / 'params.yaml'
+USAR2 = PKG / 'scenarios' / 'usar2'
 NODES = {'belief_node': 'cohab_belief', 'recognition_node': 'cohab_recognition',
          'planner_node': 'cohab_planner'}
 
@@ -21,7 +26,7 @@ def test_launch_file_compiles_and_names_the_nodes(tmp_path: Path) -> None:
     strings = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
                and isinstance(n.value, str)}
     assert set(NODES) <= strings and set(NODES.values()) <= strings
-    assert {'scenario', 'params_file', 'namespace', 'params.yaml'} <= strings
+    assert {'scenario', 'params_file', 'namespace', 'agents', 'params.yaml'} <= strings
     names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
     assert {'LifecycleNode', 'ChangeState', 'OnStateTransition'} <= names
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
@@ -44,3 +49,88 @@ def test_params_file_is_a_ros_params_file() -> None:
     planner = data['/**/planner_node']['ros__parameters']
     assert 1 <= planner['horizon'] <= 200
     assert planner['behaviour'] in ('compromise', 'opportunism', 'negotiation', 'custom')
+
+
+# -- the launch file run against stand-ins for launch and launch_ros (not installable here) --
+class _Action:
+    """Records how a launch action was made."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+class _LaunchConfiguration(_Action):
+    def perform(self, context: dict[str, str]) -> str:
+        return context[self.args[0]]
+
+
+def _launch_module(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
+    """cohab.launch.py imported with launch and launch_ros replaced by recorders."""
+    stubs = {
+        'launch': {'LaunchContext': dict, 'LaunchDescription': _Action},
+        'launch.actions': {n: type(n, (_Action,), {}) for n in (
+            'DeclareLaunchArgument', 'EmitEvent', 'OpaqueFunction', 'RegisterEventHandler')},
+        'launch.conditions': {'IfCondition': _Action},
+        'launch.events': {'matches_action': lambda action: action},
+        'launch.substitutions': {'LaunchConfiguration': _LaunchConfiguration},
+        'launch_ros': {}, 'launch_ros.actions': {'LifecycleNode': type('LifecycleNode',
+                                                                      (_Action,), {})},
+        'launch_ros.event_handlers': {'OnStateTransition': _Action},
+        'launch_ros.events': {}, 'launch_ros.events.lifecycle': {'ChangeState': _Action},
+    }
+    for name, attrs in stubs.items():
+        module = types.ModuleType(name)
+        module.__dict__.update(attrs)
+        monkeypatch.setitem(sys.modules, name, module)
+    spec = importlib.util.spec_from_file_location('cohab_launch', LAUNCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _launched(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[dict]:
+    """The LifecycleNodes the launch file makes for these arguments (defaults otherwise)."""
+    module = _launch_module(monkeypatch)
+    description = module.generate_launch_description()
+    entities = description.args[0]
+    context = {e.args[0]: e.kwargs['default_value'] for e in entities
+               if type(e).__name__ == 'DeclareLaunchArgument'}
+    assert set(arguments) <= set(context)
+    context.update(arguments)
+    opaque = [e for e in entities if type(e).__name__ == 'OpaqueFunction']
+    assert len(opaque) == 1
+    actions = opaque[0].kwargs['function'](context)
+    nodes = [a.kwargs for a in actions if type(a).__name__ == 'LifecycleNode']
+    assert sum(type(a).__name__ == 'EmitEvent' for a in actions) == len(nodes)  # configure
+    return nodes
+
+
+def test_launch_file_runs_one_belief_node_per_human(monkeypatch: pytest.MonkeyPatch) -> None:
+    nodes = _launched(monkeypatch, scenario=str(USAR2))
+    assert [(n['name'], n['namespace']) for n in nodes] == [
+        ('belief_node', '/commander'), ('belief_node', '/medic'), ('recognition_node', ''),
+        ('planner_node', '')]
+    for node, agent in zip(nodes[:2], ('commander', 'medic'), strict=True):
+        assert node['remappings'] == [('belief/state', '/belief/state'),
+                                      ('human/observations', '/human/observations')]
+        assert node['parameters'][1] == {'scenario': str(USAR2), 'agent': agent}
+    assert 'remappings' not in nodes[2]
+
+
+def test_launch_file_agents_and_namespace(monkeypatch: pytest.MonkeyPatch) -> None:
+    nodes = _launched(monkeypatch, scenario=str(USAR2), agents='medic', namespace='team')
+    assert [(n['name'], n['namespace']) for n in nodes] == [
+        ('belief_node', '/team/medic'), ('recognition_node', '/team'), ('planner_node', '/team')]
+    assert nodes[0]['remappings'] == [('belief/state', '/team/belief/state'),
+                                      ('human/observations', '/team/human/observations')]
+    with pytest.raises(ValueError, match='nurse'):
+        _launched(monkeypatch, scenario=str(USAR2), agents='medic,nurse')
+
+
+def test_launch_file_keeps_one_root_belief_node_for_one_human(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    nodes = _launched(monkeypatch, scenario=str(PKG / 'scenarios' / 'usar'))
+    assert [(n['name'], n['namespace']) for n in nodes] == [
+        ('belief_node', ''), ('recognition_node', ''), ('planner_node', '')]
+    assert nodes[0]['parameters'][1] == {'scenario': str(PKG / 'scenarios' / 'usar')}
+    assert not nodes[0]['remappings']

@@ -31,7 +31,7 @@ PROG = 'plan'
 
 
 def parser() -> argparse.ArgumentParser:
-    """The command line of ``plan``."""
+    """Build the command line of ``plan``."""
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument('scenario', help='scenario file or folder, or a bundled name such as usar')
     p.add_argument('--behaviour', choices=list(PRESETS),
@@ -65,7 +65,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _recognition_errors() -> tuple[type[Exception], ...]:
-    """The recognition layer's exception type, if that package is installed."""
+    """Return the recognition layer's exception type, if that package is installed."""
     try:
         from cohab_recognition.errors import RecognitionError
     except ImportError:
@@ -74,7 +74,7 @@ def _recognition_errors() -> tuple[type[Exception], ...]:
 
 
 def build_problem(args: argparse.Namespace) -> PlanningProblem:
-    """The planning problem for parsed arguments."""
+    """Build the planning problem for parsed arguments."""
     scenario = load_scenario(args.scenario)
     if scenario.robot is None:
         raise PlanningError(f'{scenario.path}: the scenario has no robot')
@@ -112,7 +112,7 @@ def recognised(scenario: Scenario) -> ProfileSet:
 
 
 def as_text(result: PlanResult) -> list[str]:
-    """The listing, then cost, objective terms, status, time and the request."""
+    """Render the listing, then cost, objective terms, status, time and the request."""
     lines = result.listing() if result.solved else []
     terms = result.terms
     if result.solved:
@@ -128,10 +128,11 @@ def as_text(result: PlanResult) -> list[str]:
 
 
 def as_json(result: PlanResult) -> dict[str, Any]:
-    """The ``--json`` object: steps, cost, status, seconds, request, and details."""
+    """Render the ``--json`` object: steps, cost, status, seconds, request, details."""
     names = [line.split(' ', 1)[1] for line in result.listing()]
     return {'steps': [{'index': i, 'name': n} for i, n in enumerate(names, start=1)],
-            'cost': result.cost if result.solved else None, 'status': result.status, 'seconds': result.seconds,
+            'cost': result.cost if result.solved else None, 'status': result.status,
+            'seconds': result.seconds,
             'request': ' '.join(r.sentence for r in result.requests) or None,
             'objective': result.objective if result.solved else None,
             'terms': result.terms, 'horizon': result.horizon, 'behaviour': result.behaviour,

@@ -25,6 +25,15 @@ H^λ(t) = G^λ(t) (1 - n_{λ,t}) ((16), (17)). The semantics are those of
   never pays. (5a): y_{f,T} >= h_{f,t-1} for every demand.
 * Zero-conflict sources (section 2.3): g_{λ,t} = 0 at their forbidden steps.
 
+Tightenings (valid for every plan, so they change no optimum, only the LP relaxation):
+(4) is aggregated per fluent and step, Σ_{a: f ∈ P_a} x_{a,t} <= y_{f,t-1} (valid by (8));
+for the facts of an exactly-one group (the robot's location: every adder requires and
+deletes another member) (6), (7) and the frame axiom become the state-change equation
+y_{f,t} = y_{f,t-1} + Σ_{add(f)} x - Σ_{del(f)} x and Σ_{f ∈ group} y_{f,t} = 1 is added.
+Dominance (exact for the lexicographic optimum): a NOOP at t is never followed at t + 1
+by a *neutral* action (no demand, not in Ω^±): swapping the two keeps every state from
+t + 1 on, every term of the objective, and lowers the tie-break by one.
+
 Objective (integer): every real coefficient c becomes round(scale · c) *per term*; the
 tie-break "prefer acting early" is a lexicographic second objective folded in as
 M · primary + Σ_t t · (1 - x_{NOOP,t}) with M = T (T + 1) / 2 + 1. Exactness: primary
@@ -34,8 +43,10 @@ objective, while their tie-break values differ by at most Σ_t t = T (T + 1) / 2
 Scaling bound: a plan's scaled primary differs from scale · (its real objective) by at
 most N / 2, N = the number of non-zero terms in the plan (<= T (1 + |demands| + 2 |Λ|)).
 Hence the scaled optimum is a real optimum whenever the real gap between the best and
-second-best plan exceeds N / scale; on the paper's examples that gap is >= 0.1 and
-N / scale <= 0.004 (tests compare against scale x 100).
+second-best plan exceeds N / scale. On the paper's examples (0/1 profiles, k's multiples
+of 0.1) every coefficient is exact at ``SCALE`` and distinct objective values differ by
+>= 0.1, while even off-grid profiles give N / SCALE <= 20 (1 + 1 + 4) / 10^4 = 0.012 at
+T = 20 (``test_scaling`` compares against scale x 100).
 
 Model reduction (:func:`reduce`), exact for the lexicographic optimum:
 
@@ -122,9 +133,10 @@ class Reduction:
 
 def full(problem: PlanningProblem) -> Reduction:
     """No reduction: every operator at every step, every y_{f,t} (the paper's model)."""
-    T, n = problem.horizon, len(problem.task.facts)
+    horizon, n = problem.horizon, len(problem.task.facts)
     everything = frozenset(range(len(problem.operators)))
-    return Reduction((everything,) * T, ((1 << n) - 1,) * (T + 1), (T,) * n, reduced=False)
+    return Reduction((everything,) * horizon, ((1 << n) - 1,) * (horizon + 1), (horizon,) * n,
+                     reduced=False)
 
 
 def reduce(problem: PlanningProblem, coef: Coefficients | None = None) -> Reduction:
@@ -168,7 +180,7 @@ def _forward(problem: PlanningProblem) -> tuple[tuple[frozenset[int], ...], tupl
 def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
               coef: Coefficients) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
     """Drop operators irrelevant at their step; return kept sets and last-read steps."""
-    ops, T = problem.operators, problem.horizon
+    ops, horizon = problem.operators, problem.horizon
     pos_goal, neg_goal = _goal_masks(problem)
     need = pos_goal
     if problem.weights.negotiate:  # (5a) reads y_{f,T} of every demanded ξ fluent
@@ -184,9 +196,9 @@ def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
     last = [-1] * n
     for i in range(n):
         if need >> i & 1 or neg_rel >> i & 1:
-            last[i] = T
-    kept_by_step: list[frozenset[int]] = [frozenset()] * T
-    for t in range(T, 0, -1):
+            last[i] = horizon
+    kept_by_step: list[frozenset[int]] = [frozenset()] * horizon
+    for t in range(horizon, 0, -1):
         kept = []
         for k in actions[t - 1]:
             op = ops[k]
@@ -261,11 +273,11 @@ class FactoredModel:
 
 def build(problem: PlanningProblem, *, reduce_model: bool = True,
           scale: int = SCALE) -> FactoredModel:
-    """The CP-SAT model of (1)-(17) for ``problem``."""
+    """Build the CP-SAT model of (1)-(17) for ``problem``."""
     coef = coefficients(problem, scale)
     red = reduce(problem, coef) if reduce_model else full(problem)
     fm = FactoredModel(problem, cp_model.CpModel(), coef, red)
-    T, ops, m = problem.horizon, problem.operators, fm.model
+    horizon, ops, m = problem.horizon, problem.operators, fm.model
     n_facts = len(problem.task.facts)
     if problem.task.goal_masks() is None:
         fm.infeasible = 'the goal contradicts the static facts'
@@ -273,7 +285,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
     pos_goal, neg_goal = problem.task.goal_masks()
 
     # (13) x_{a,t} and NOOP; (8) exactly one action per step.
-    for t in range(1, T + 1):
+    for t in range(1, horizon + 1):
         fm.noop[t] = m.new_bool_var(f'noop_{t}')
         for k in sorted(red.actions[t - 1]):
             fm.x[k, t] = m.new_bool_var(f'x_{k}_{t}')
@@ -287,7 +299,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
             adders[i].append(k)
         for i in op.delete:
             deleters[i].append(k)
-    for t in range(1, T + 1):
+    for t in range(1, horizon + 1):
         for f in range(n_facts):
             if red.reachable[t] >> f & 1 and t <= red.last_needed[f]:
                 fm.y[f, t] = m.new_bool_var(f'y_{f}_{t}')
@@ -309,7 +321,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
 
     # (4) preconditions on non-ξ fluents, aggregated over the step's actions (valid by
     # (8), tighter in the LP); negative preconditions likewise (fix).
-    for t in range(1, T + 1):
+    for t in range(1, horizon + 1):
         needs: dict[int, list[Var]] = {}
         bans: dict[int, list[Var]] = {}
         for k in sorted(red.actions[t - 1]):
@@ -326,22 +338,22 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
     # (3) goal (negative goal literals: y_{f,T} = 0).
     for f in range(n_facts):
         if pos_goal >> f & 1:
-            y = fm.y_value(f, T)
+            y = fm.y_value(f, horizon)
             if isinstance(y, int):
                 if y == 0:
-                    fm.infeasible = (f'goal unreachable within T = {T}: '
-                                     f'{problem.task.facts[f]} cannot hold at step {T}')
+                    fm.infeasible = (f'goal unreachable within T = {horizon}: '
+                                     f'{problem.task.facts[f]} cannot hold at step {horizon}')
                     return fm
             else:
                 m.add(y == 1)
         if neg_goal >> f & 1:
-            y = fm.y_value(f, T)
+            y = fm.y_value(f, horizon)
             if not isinstance(y, int):
                 m.add(y == 0)
 
     # (5) h_{f,t-1} = Σ_{a: f ∈ P_a} x_{a,t}; (11) h = 1 ⇒ G^f(t-1) >= ε.
     eps = problem.weights.epsilon
-    for t in range(1, T + 1):
+    for t in range(1, horizon + 1):
         demanders: dict[int, list[Var]] = {}
         for k in sorted(red.actions[t - 1]):
             for f in problem.demands(k):
@@ -352,7 +364,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
             if problem.fluent[f][t - 1] < eps:
                 m.add(h == 0)                                       # (11)
             if problem.weights.negotiate:
-                _at_most(m, h, fm.y_value(f, T))                    # (5a)
+                _at_most(m, h, fm.y_value(f, horizon))                    # (5a)
 
     # (14) g_{λ,t}, (10) exactly; (9) each λ locked at most once; zero conflict.
     for lam in problem.resources.objects:
@@ -364,7 +376,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
                              f'profile forbids')
             return fm
         locks_all = []
-        for t in range(1, T + 1):
+        for t in range(1, horizon + 1):
             locks = [fm.x[k, t] for k in sorted(problem.lock[lam]) if (k, t) in fm.x]
             frees = [fm.x[k, t] for k in sorted(problem.free[lam]) if (k, t) in fm.x]
             locks_all += locks
@@ -385,7 +397,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
 
     # Redundant: exactly-one invariants (e.g. the robot's location) tighten the LP.
     for group in exactly_one_groups(problem):
-        for t in range(1, T + 1):
+        for t in range(1, horizon + 1):
             ys = [fm.y_value(f, t) for f in group
                   if (f, t) in fm.y or not red.reachable[t] >> f & 1]
             if len(ys) == len(group):
@@ -393,7 +405,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
 
     # Dominance: waiting before a neutral action is never lexicographically optimal.
     neutral = {k for k in range(len(ops)) if _neutral(problem, k)}
-    for t in range(1, T):
+    for t in range(1, horizon):
         moves = [fm.x[k, t + 1] for k in sorted(red.actions[t]) if k in neutral]
         if moves:
             m.add_at_most_one([fm.noop[t], *moves])
@@ -407,7 +419,7 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
 
     # Objective: k1 cost + k2 conflict - k3 demand + k4 deviation, then the tie-break.
     terms = fm.primary
-    for (k, t), x in fm.x.items():
+    for (k, _t), x in fm.x.items():
         terms.append((x, coef.cost[k]))
     for (lam, t), g in fm.g.items():
         terms.append((g, coef.conflict[lam][t]))
@@ -416,8 +428,8 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
     for (f, t), h in fm.h.items():
         terms.append((h, -coef.demand[f][t]))
     terms[:] = [(v, c) for v, c in terms if c]
-    big = tiebreak_weight(T)
-    early = [(1 - fm.noop[t]) * t for t in range(1, T + 1)]
+    big = tiebreak_weight(horizon)
+    early = [(1 - fm.noop[t]) * t for t in range(1, horizon + 1)]
     m.minimize(sum(c * big * v for v, c in terms) + sum(early))
     return fm
 
@@ -467,7 +479,7 @@ def exactly_one_groups(problem: PlanningProblem) -> list[tuple[int, ...]]:
 
 
 def _at_most(m: cp_model.CpModel, x: Var | LinearExpr, bound: Var | LinearExpr | int) -> None:
-    """x <= bound; skips a constant bound >= 1 and fixes x to 0 under a bound of 0."""
+    """Post x <= bound; skip a constant bound >= 1 and fix x to 0 under a bound of 0."""
     if isinstance(bound, int):
         if bound <= 0:
             m.add(x == 0)
@@ -518,7 +530,7 @@ def solve_factored(problem: PlanningProblem, *, time_limit: float = 10.0, worker
 
 
 def decode(fm: FactoredModel, solver: cp_model.CpSolver) -> list[int | None]:
-    """The plan (operator index per step, None = NOOP) of a solution."""
+    """Read the plan (operator index per step, None = NOOP) off a solution."""
     plan: list[int | None] = [None] * fm.problem.horizon
     for (k, t), x in fm.x.items():
         if solver.value(x):

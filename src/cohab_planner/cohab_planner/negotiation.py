@@ -34,7 +34,7 @@ def requests(problem: PlanningProblem,
 
 
 def asked_steps(problem: PlanningProblem, plan: Sequence[int | None]) -> dict[str, list[int]]:
-    """The steps H^λ(t) < G^λ(t) of an optimal negotiation plan, derived from the plan.
+    """Derive the steps H^λ(t) < G^λ(t) of an optimal negotiation plan from the plan.
 
     At an optimum n_{λ,t} = 1 exactly where the robot holds λ (g_{λ,t} = 1), G^λ(t) > 0
     and asking costs less than the conflict (k4 < k2); encodings that do not expose n use
@@ -57,6 +57,6 @@ def asked_steps(problem: PlanningProblem, plan: Sequence[int | None]) -> dict[st
 
 
 def without_negotiation(problem: PlanningProblem) -> PlanningProblem:
-    """The compromise problem to fall back on when the human refuses (section 3.3 notes)."""
+    """Return the compromise problem, the fall-back when the human refuses (3.3 notes)."""
     weights = replace(problem.weights, negotiate=False, k4=0.0)
     return replace(problem, weights=weights, behaviour='compromise')

@@ -74,7 +74,7 @@ def fallback(problem: PlanningProblem, **options: Any) -> PlanResult:
 
 
 def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | None] | None:
-    """The hint's plan as operator indices of ``problem``, aligned with its origin.
+    """Map the hint's plan to operator indices of ``problem``, aligned with its origin.
 
     Steps before the new origin were executed and are dropped; missing steps become
     NOOPs; an operator unknown to the problem's task makes the hint useless (None).
@@ -99,7 +99,7 @@ def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | 
 
 
 def _stategraph() -> Any:
-    """The state-graph module if it is installed (imported lazily)."""
+    """Import the state-graph module lazily; None if it is missing."""
     try:
         from . import stategraph
     except ImportError:

@@ -43,6 +43,7 @@ import time
 import weakref
 from dataclasses import dataclass, field
 
+import numpy as np
 from ortools.sat.python import cp_model
 
 from .negotiation import asked_steps, requests
@@ -54,6 +55,10 @@ _STATUS = {cp_model.OPTIMAL: 'OPTIMAL', cp_model.FEASIBLE: 'FEASIBLE',
            cp_model.INFEASIBLE: 'INFEASIBLE', cp_model.UNKNOWN: 'UNKNOWN',
            cp_model.MODEL_INVALID: 'MODEL_INVALID'}
 _CACHE_SIZE = 32
+SMALL_MODEL = 2_000
+"""Models with at most this many edge variables are solved with one CP-SAT worker."""
+MAX_STATES = 200_000
+"""Default bound on the composite states one solve may explore."""
 
 
 @dataclass(frozen=True)
@@ -88,6 +93,7 @@ class _Graph:
     locks: list[int]
     """Per operator: g bits (by λ position) it sets."""
     succ: dict[int, tuple[tuple[int, tuple[int, ...]], ...]] = field(default_factory=dict)
+    spaces: dict[tuple[int, bytes], _Space] = field(default_factory=dict)
 
     def successors(self, s: int) -> tuple[tuple[int, tuple[int, ...]], ...]:
         """Successor states of s with the operators leading there (NOOP excluded)."""
@@ -195,33 +201,42 @@ class _Space:
     by_src: tuple[np.ndarray, np.ndarray]
 
 
-def _space(graph: _Graph, usable: np.ndarray) -> _Space:
-    """Explore the composite states once per set of usable operators (cached)."""
-    key = usable.tobytes()
+def _space(graph: _Graph, usable: np.ndarray, horizon: int, max_states: int) -> _Space | None:
+    """Explore the states reachable within T steps with usable operators (cached).
+
+    Returns None when more than ``max_states`` states are reachable.
+    """
+    key = (horizon, usable.tobytes())
     hit = graph.spaces.get(key)
     if hit is not None:
         return hit
     ok = usable.tolist()
     states, index = [graph.start], {graph.start: 0}
     src, dst, ops = [], [], []
-    i = 0
+    frontier_end, depth, i = 1, 0, 0
     while i < len(states):
+        if i == frontier_end:  # next BFS layer
+            depth += 1
+            frontier_end = len(states)
         s = states[i]
         src.append(i)
         dst.append(i)
         ops.append(-1)
-        for s2, ks in graph.successors(s):
-            usable_ks = [k for k in ks if ok[k]]
-            if not usable_ks:
-                continue
-            j = index.get(s2)
-            if j is None:
-                j = index[s2] = len(states)
-                states.append(s2)
-            for k in usable_ks:
-                src.append(i)
-                dst.append(j)
-                ops.append(k)
+        if depth < horizon:
+            for s2, ks in graph.successors(s):
+                usable_ks = [k for k in ks if ok[k]]
+                if not usable_ks:
+                    continue
+                j = index.get(s2)
+                if j is None:
+                    j = index[s2] = len(states)
+                    states.append(s2)
+                    if len(states) > max_states:
+                        return None
+                for k in usable_ks:
+                    src.append(i)
+                    dst.append(j)
+                    ops.append(k)
         i += 1
     src_a, dst_a = np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64)
     gmat = np.array([[s >> (graph.g_shift + j) & 1 for j in range(len(graph.lams))]
@@ -253,12 +268,16 @@ class _Costs:
     start_ok: bool
 
 
-def _costs(problem: PlanningProblem, graph: _Graph) -> _Costs:
-    """Edge costs ``M (k1 C_a - k3 Σ G^f(t-1) + Σ_λ g_λ c_λ(t)) + t [a != NOOP]``."""
+def _scaled(factor: float, values: np.ndarray) -> np.ndarray:
+    """round(factor x v) per value, as Python's round (half to even) computes it."""
+    return np.rint(factor * values).astype(np.int64)
+
+
+def _op_costs(problem: PlanningProblem, graph: _Graph) -> np.ndarray:
+    """(K+1) x T: ``M (k1 C_a - k3 Σ_f G^f(t-1)) + t``, BIG where (11) forbids; NOOP last."""
     w, T = problem.weights, problem.horizon
     K = len(problem.operators)
     M = T * (T + 1) // 2 + 1
-    rate = w.k4 if w.negotiate and w.k4 < w.k2 else w.k2
     opc = np.zeros((K + 1, T), dtype=np.int64)  # row K is NOOP (op = -1)
     opc[:K] = np.array([round(SCALE * w.k1 * op.cost) for op in problem.operators],
                        dtype=np.int64)[:, None]
@@ -266,8 +285,7 @@ def _costs(problem: PlanningProblem, graph: _Graph) -> _Costs:
     if xi:
         col = {i: c for c, i in enumerate(xi)}
         fl = np.array([problem.fluent[i][:T] for i in xi])  # G^f(t-1), t = 1..T
-        reward = np.array([[round(SCALE * w.k3 * v) for v in row] for row in fl],
-                          dtype=np.int64).reshape(len(xi), T)
+        reward = _scaled(SCALE * w.k3, fl).reshape(len(xi), T)
         dem = np.zeros((K, len(xi)), dtype=np.int64)
         for k, demanded in enumerate(graph.demands):
             for i in demanded:
@@ -275,11 +293,26 @@ def _costs(problem: PlanningProblem, graph: _Graph) -> _Costs:
         opc[:K] -= dem @ reward
         blocked = dem @ (fl < w.epsilon).astype(np.int64) > 0  # (11)
         opc[:K][blocked] = BIG
-    usable = (opc[:K] < BIG).any(axis=1)
     opc[:K] = np.where(opc[:K] < BIG, opc[:K] * M + np.arange(1, T + 1)[None, :], BIG)
-    space = _space(graph, usable)
-    hold = np.array([[round(SCALE * rate * v) for v in problem.usage[lam][1:]]
-                     for lam in graph.lams], dtype=np.int64).reshape(len(graph.lams), T)
+    return opc
+
+
+def _costs(problem: PlanningProblem, graph: _Graph, max_states: int) -> _Costs | None:
+    """Edge costs ``M (k1 C_a - k3 Σ G^f(t-1) + Σ_λ g_λ c_λ(t)) + t [a != NOOP]``.
+
+    None when more than ``max_states`` composite states are reachable.
+    """
+    w, T = problem.weights, problem.horizon
+    K = len(problem.operators)
+    M = T * (T + 1) // 2 + 1
+    rate = w.k4 if w.negotiate and w.k4 < w.k2 else w.k2
+    opc = _op_costs(problem, graph)
+    usable = (opc[:K] < BIG).any(axis=1)
+    space = _space(graph, usable, T, max_states)
+    if space is None:
+        return None
+    hold = _scaled(SCALE * rate, np.array([problem.usage[lam][1:] for lam in graph.lams],
+                                          dtype=float)).reshape(len(graph.lams), T)
     forb = np.array([[t in problem.forbidden[lam] for t in range(T + 1)]
                      for lam in graph.lams], dtype=np.int64).reshape(len(graph.lams), T + 1)
     state_hold = space.gmat @ hold * M  # S x T
@@ -366,20 +399,19 @@ def _plan_indices(problem: PlanningProblem, hint: PlanResult | None) -> list[int
     return out
 
 
-def _cpsat(problem: PlanningProblem, graph: _Graph, layers: _Layers, opt: int,
-           prune: bool, locks_tracked: frozenset[str], time_limit: float, workers: int,
+def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndarray,
+           locks_tracked: frozenset[str], time_limit: float, workers: int,
            hint: list[int | None] | None) -> tuple[str, list[int | None], int]:
     """Solve the flow model over the kept edges; returns (status, plan, #variables)."""
     T = problem.horizon
-    f, b = layers.f, layers.b
-    model = cp_model.CpModel()
-    per_step: list[list] = [[] for _ in range(T + 1)]
-    out_of: dict[tuple[int, int], list] = {}
-    into: dict[tuple[int, int], list] = {}
-    chosen: list[list[tuple[object, int | None]]] = [[] for _ in range(T + 1)]
-    lock_edges: dict[int, list] = {}
-    terms_v, terms_c = [], []
-    hint_path: set[tuple[int, int, int, int | None]] = set()
+    sp = costs.space
+    steps, edges = np.nonzero(kept)
+    src = sp.src[edges].tolist()
+    dst = sp.dst[edges].tolist()
+    ops = sp.op[edges].tolist()
+    cost = costs.cost[steps, edges].tolist()
+    steps = (steps + 1).tolist()
+    hint_path: set[tuple[int, int, int, int]] = set()
     if hint is not None:
         s = graph.start
         for t, k in enumerate(hint, start=1):
@@ -390,67 +422,66 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, layers: _Layers, opt: int,
                 if s & pre != pre or s & neg:
                     break
                 s2 = (s & ~clr) | st
-            hint_path.add((t, s, s2, k))
+            if s2 not in sp.index:
+                break
+            hint_path.add((t, sp.index[s], sp.index[s2], -1 if k is None else k))
             s = s2
+    model = cp_model.CpModel()
+    xs = [model.new_bool_var('') for _ in steps]
+    per_step: list[list] = [[] for _ in range(T + 1)]
+    out_of: dict[tuple[int, int], list] = {}
+    into: dict[tuple[int, int], list] = {}
     untracked = [j for j, lam in enumerate(graph.lams) if lam not in locks_tracked]
-    count = 0
-    for t in range(1, T + 1):
-        ft, bt = f[t - 1], b[t]
-        for s, s2, k, c in layers.edges[t]:
-            v = bt.get(s2)
-            if v is None:
-                continue
-            if prune and ft[s] + c + v != opt:
-                continue
-            x = model.new_bool_var('')
-            count += 1
-            per_step[t].append(x)
-            out_of.setdefault((t - 1, s), []).append(x)
-            into.setdefault((t, s2), []).append(x)
-            chosen[t].append((x, k))
-            terms_v.append(x)
-            terms_c.append(c)
-            if k is not None:
-                gl = graph.locks[k]
-                for j in untracked:
-                    if gl >> j & 1:
-                        lock_edges.setdefault(j, []).append(x)
-            if (t, s, s2, k) in hint_path:
-                model.add_hint(x, 1)
+    lock_edges: dict[int, list] = {}
+    for x, t, i, j, k in zip(xs, steps, src, dst, ops, strict=True):
+        per_step[t].append(x)
+        if t > 1:
+            out_of.setdefault((t - 1, i), []).append(x)
+        if t < T:
+            into.setdefault((t, j), []).append(x)
+        if k >= 0:
+            gl = graph.locks[k]
+            for lj in untracked:
+                if gl >> lj & 1:
+                    lock_edges.setdefault(lj, []).append(x)
+        if (t, i, j, k) in hint_path:
+            model.add_hint(x, 1)
     for t in range(1, T + 1):
         model.add_exactly_one(per_step[t])  # (8): one action (or NOOP) per step
-    for (t, s), xs in into.items():  # flow conservation
-        if t < T:
-            model.add(sum(xs) == sum(out_of.get((t, s), [])))
-    for xs in lock_edges.values():
-        if len(xs) > 1:
-            model.add_at_most_one(xs)  # (9) for untracked λ
-    model.minimize(cp_model.LinearExpr.weighted_sum(terms_v, terms_c))
+    for node, ins in into.items():  # flow conservation
+        outs = out_of.get(node, [])
+        model.add(cp_model.LinearExpr.sum(ins) == cp_model.LinearExpr.sum(outs))
+    for group in lock_edges.values():
+        if len(group) > 1:
+            model.add_at_most_one(group)  # (9) for untracked λ
+    model.minimize(cp_model.LinearExpr.weighted_sum(xs, cost))
     solver = cp_model.CpSolver()
     solver.parameters.max_time_in_seconds = max(0.01, time_limit)
-    solver.parameters.num_workers = max(1, workers)
+    # One worker for small models: a second thread costs more than it saves there.
+    solver.parameters.num_workers = max(1, workers if len(xs) > SMALL_MODEL else 1)
     status = _STATUS.get(solver.solve(model), 'UNKNOWN')
-    plan: list[int | None] = []
+    plan: list[int | None] = [None] * T
     if status in ('OPTIMAL', 'FEASIBLE'):
-        for t in range(1, T + 1):
-            plan.append(next(k for x, k in chosen[t] if solver.boolean_value(x)))
-    return status, plan, count
+        for x, t, k in zip(xs, steps, ops, strict=True):
+            if solver.boolean_value(x):
+                plan[t - 1] = None if k < 0 else k
+    return status, plan, len(xs)
 
 
-def _dp_plan(graph: _Graph, layers: _Layers, T: int) -> list[int | None]:
-    s, plan = graph.start, []
+def _dp_plan(costs: _Costs, kept: np.ndarray, T: int) -> list[int | None]:
+    """One optimal plan, read off the kept (optimal) edges."""
+    sp = costs.space
+    s, plan = 0, []
     for t in range(T):
-        s, k = layers.nxt[t][s]
-        plan.append(k)
+        e = int(np.flatnonzero(kept[t] & (sp.src == s))[0])
+        s = int(sp.dst[e])
+        plan.append(None if sp.op[e] < 0 else int(sp.op[e]))
     return plan
 
 
-def _infeasible_reason(problem: PlanningProblem, graph: _Graph) -> str:
+def _infeasible_reason(problem: PlanningProblem, graph: _Graph, costs: _Costs) -> str:
     T = problem.horizon
-    if problem.task.goal_masks() is None:
-        return 'the goal contradicts a static fact of the task'
-    if graph.start & sum(1 << (graph.g_shift + j) for j, lam in enumerate(graph.lams)
-                         if 0 in problem.forbidden[lam]):
+    if not costs.start_ok:
         return 'the robot holds a resource a zero-conflict profile uses at step 0'
     layer = {graph.start}
     for _ in range(T):
@@ -463,49 +494,55 @@ def _infeasible_reason(problem: PlanningProblem, graph: _Graph) -> str:
 
 def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers: int = 2,
                      hint: PlanResult | None = None, *, prune: bool = True,
+                     max_states: int = MAX_STATES,
                      sizes: list[ModelSize] | None = None) -> PlanResult:
     """Solve ``problem`` with the state-graph CP-SAT encoding (see the module docstring).
 
     ``sizes``, if given, receives one ModelSize; ``prune=False`` skips reduced-cost fixing.
+    More than ``max_states`` reachable composite states give status UNKNOWN with a reason
+    (use the factored encoding then).
     """
     t0 = time.perf_counter()
     T = problem.horizon
     key = _task_key(problem)
     locks, demands = _TRACKED.get(key, (frozenset(), frozenset()))
     hint_plan = _plan_indices(problem, hint)
+    common = {'horizon': T, 'behaviour': problem.behaviour, 'encoding': ENCODING}
     if problem.task.goal_masks() is None:
-        return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0, horizon=T,
-                          behaviour=problem.behaviour, encoding=ENCODING,
-                          reason='the goal contradicts a static fact of the task')
+        return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0,
+                          reason='the goal contradicts a static fact of the task', **common)
     rounds = 0
     while True:
         rounds += 1
         graph = _graph(problem, locks, demands)
-        tab = _tables(problem, graph)
-        layers = _expand(graph, tab, T)
-        opt = layers.b[0].get(graph.start)
-        states = len(set().union(*layers.f))
-        n_edges = sum(1 for t in range(1, T + 1) for e in layers.edges[t] if e[1] in layers.b[t])
-        if opt is None:
-            _record(sizes, states, n_edges, 0, rounds)
-            return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0, horizon=T,
-                              behaviour=problem.behaviour, encoding=ENCODING,
-                              reason=_infeasible_reason(problem, graph))
+        costs = _costs(problem, graph, max_states)
+        if costs is None:
+            return PlanResult('UNKNOWN', seconds=time.perf_counter() - t0,
+                              reason=f'more than {max_states} composite states; the state-'
+                                     f'graph encoding does not apply', **common)
+        layers = _dp(costs, T)
+        reached = int(((layers.f < BIG).any(axis=0)).sum())
+        if layers.opt is None:
+            _record(sizes, reached, 0, 0, rounds)
+            return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0,
+                              reason=_infeasible_reason(problem, graph, costs), **common)
+        kept = _kept(costs, layers, prune)
         if prune:
-            bad_l, bad_d = _simulate(problem, _dp_plan(graph, layers, T))
+            bad_l, bad_d = _simulate(problem, _dp_plan(costs, kept, T))
             bad_l -= locks
             if bad_l or bad_d - demands:
                 locks, demands = locks | bad_l, demands | bad_d
                 continue
+        n_edges = int(_kept(costs, layers, False).sum()) if sizes is not None else 0
         remaining = time_limit - (time.perf_counter() - t0)
-        status, plan, count = _cpsat(problem, graph, layers, opt, prune, locks, remaining,
-                                     workers, hint_plan)
+        status, plan, count = _cpsat(problem, graph, costs, kept, locks, remaining, workers,
+                                     hint_plan)
         if status not in ('OPTIMAL', 'FEASIBLE'):
-            _record(sizes, states, n_edges, count, rounds)
-            return PlanResult(status, seconds=time.perf_counter() - t0, horizon=T,
-                              behaviour=problem.behaviour, encoding=ENCODING,
-                              reason=f'CP-SAT returned {status} within {time_limit} s')
-        bad_l, bad_d = _simulate(problem, plan)
+            _record(sizes, reached, n_edges, count, rounds)
+            return PlanResult(status, seconds=time.perf_counter() - t0,
+                              reason=f'CP-SAT returned {status} within {time_limit} s',
+                              **common)
+        _, bad_d = _simulate(problem, plan)
         bad_d -= demands
         if bad_d:  # (5a) is exact only for tracked λ: track and solve again
             demands |= bad_d
@@ -514,13 +551,12 @@ def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers
     if len(_TRACKED) >= _CACHE_SIZE:
         _TRACKED.pop(next(iter(_TRACKED)))
     _TRACKED[key] = (locks, demands)
-    _record(sizes, states, n_edges, count, rounds)
+    _record(sizes, reached, n_edges, count, rounds)
     terms = problem.objective(plan)
     ops = problem.operators
     return PlanResult(status, tuple(None if k is None else ops[k] for k in plan),
-                      terms['objective'], terms, time.perf_counter() - t0, T,
-                      problem.behaviour, ENCODING,
-                      requests=requests(problem, asked_steps(problem, plan)))
+                      terms['objective'], terms, time.perf_counter() - t0,
+                      requests=requests(problem, asked_steps(problem, plan)), **common)
 
 
 def _record(sizes: list[ModelSize] | None, states: int, edges: int, variables: int,
@@ -530,21 +566,27 @@ def _record(sizes: list[ModelSize] | None, states: int, edges: int, variables: i
 
 
 def reachable_state_count(problem: PlanningProblem, limit: int) -> int | None:
-    """Composite states reachable within T under the profiles; None if more than ``limit``."""
+    """Composite states reachable within T under the profiles; None if more than ``limit``.
+
+    Explores breadth-first with the transitions (11) allows at some step, stopping as soon
+    as ``limit`` is exceeded, so a large task costs little.
+    """
     locks, demands = _TRACKED.get(_task_key(problem), (frozenset(), frozenset()))
     graph = _graph(problem, locks, demands)
-    tab = _tables(problem, graph)
-    layer = {graph.start}
-    seen = set(layer)
-    for t in range(1, problem.horizon + 1):
-        forb, costs = tab.forbid[t], tab.op_cost[t]
-        nxt = {s for s in layer if not s & forb}
+    usable = (_op_costs(problem, graph)[:-1] < BIG).any(axis=1).tolist()
+    T = problem.horizon
+    seen = {graph.start}
+    layer = [graph.start]
+    for _ in range(T):
+        nxt = []
         for s in layer:
             for s2, ks in graph.successors(s):
-                if not s2 & forb and any(costs[k] is not None for k in ks):
-                    nxt.add(s2)
-        seen |= nxt
+                if s2 not in seen and any(usable[k] for k in ks):
+                    seen.add(s2)
+                    nxt.append(s2)
         if len(seen) > limit:
             return None
+        if not nxt:
+            break
         layer = nxt
     return len(seen)

@@ -11,13 +11,14 @@ from cohab_belief.pddl import load_task
 from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
 from cohab_belief.scenario import load_scenario
 from cohab_belief.task import Fact
-from cohab_planner import factored
 from cohab_planner.factored import build, exactly_one_groups, solve_factored
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import SCALE, PlanningProblem, preset
 from cohab_planner.profiles_io import read_profiles
 from cohab_planner.random_tasks import random_problem
 from ortools.sat.python import cp_model
+
+from cohab_planner import factored
 
 DATA = Path(__file__).parent / 'data' / 'commander_profiles.yaml'
 SCENARIO = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'

@@ -56,7 +56,7 @@ LISTINGS = {'compromise': COMPROMISE, 'opportunism': OPPORTUNISM, 'negotiation':
 
 
 def commander_profiles(length: int = 14):
-    """The commander's predicted plan (room8 -> room2, mk1 held 7..12, dropped in room1)."""
+    """Build the commander's predicted plan (mk1 held 7..12, dropped in room1)."""
     usage, fluent = ProfileKind.USAGE, ProfileKind.FLUENT
     steps = range(length)
     return make_set(0, [

@@ -63,9 +63,11 @@ def test_refused_negotiation_falls_back_to_compromise(usar):
 
 
 def test_no_request_when_asking_costs_more_than_the_conflict(usar):
+    # k4 >= k2: H = G is optimal; the same plan (the only one (5a) allows) pays the conflict.
     result = solve(paper(usar, k4=20.0), encoding='factored')
     assert result.requests == ()
-    assert result.cost == 14 or result.status == 'INFEASIBLE' or result.terms['conflict'] == 0
+    assert (result.terms['conflict'], result.terms['deviation']) == (3.0, 0.0)
+    assert result.objective == pytest.approx(10 + 10 * 3 - 0.1)
 
 
 def test_one_request_per_agent(usar):
@@ -81,7 +83,8 @@ def test_one_request_per_agent(usar):
 
 def test_requests_split_into_intervals(usar):
     reqs = requests(paper(usar), {'mk1': [7, 9, 8, 11, 12]})
-    assert reqs[0].sentence == 'Can you please not use mk1 from step 7 to 9 and from step 11 to 12?'
+    assert reqs[0].sentence == ('Can you please not use mk1 from step 7 to 9 '
+                                'and from step 11 to 12?')
     assert requests(paper(usar), {'mk1': []}) == ()
 
 

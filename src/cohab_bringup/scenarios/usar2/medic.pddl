@@ -1,0 +1,28 @@
+; The robot's belief about the medic (scenario usar2): starts in room7 (four moves from mk2 in
+; room3: room7 hall5 hall4 room4 room3), believed goal: triage in room4, ending without a medkit.
+(define (problem medic)
+  (:domain usar)
+  (:objects
+    medic - agent
+    mk1 mk2 - medkit
+    room1 room2 room3 room4 room5 room6 room7 room8 hall1 hall2 hall3 hall4 hall5 - location)
+  (:init
+    (at medic room7)
+    (at mk1 room2)
+    (at mk2 room3)
+    (connected room1 hall1)
+    (connected room2 hall2)
+    (connected room3 room4)
+    (connected room4 hall4)
+    (connected room5 hall5)
+    (connected room7 hall5)
+    (connected room6 hall1)
+    (connected room7 room6)
+    (connected hall1 hall2)
+    (connected hall2 hall3)
+    (connected hall3 hall4)
+    (connected hall4 hall5)
+    (connected room8 room5)
+    (= (total-cost) 0))
+  (:goal (and (conducted_triage medic room4) (not (has_medkit medic))))
+  (:metric minimize (total-cost)))
