@@ -1,11 +1,11 @@
-"""Install cohab_bringup: tools, launch/, config/ and the nested scenarios/ tree."""
+"""Install cohab_bringup: tools, launch/, config/ and the nested scenarios/ and bags/ trees."""
 
 import os
 
 from setuptools import find_packages, setup
 
 PKG = 'cohab_bringup'
-DATA_DIRS = ('launch', 'config', 'scenarios')
+DATA_DIRS = ('launch', 'config', 'scenarios', 'bags')
 
 
 def tree(folder: str) -> list[tuple[str, list[str]]]:

@@ -12,39 +12,31 @@ remapped, feeding one recognition node; actions of other agents are ignored.
 
 from __future__ import annotations
 
-import rclpy
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType, SetParametersResult
-from rclpy.executors import ExternalShutdownException
-from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from cohab_msgs.msg import BeliefState, HumanAction
 from cohab_msgs.srv import ResetBelief
 
 from .belief import HumanBelief, load_beliefs
 from .errors import BeliefModelError
+from .lifecycle import GuardedLifecycleNode, run_node
 from .msg_convert import belief_to_msg, observation_from_msg
-from .scenario import load_scenario, resolve
+from .params import RECONFIGURE, scenario_descriptor, scenario_problem
+from .qos import STATE_QOS, event_qos
+from .scenario import load_scenario
 
-STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-OBSERVATION_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.VOLATILE)
+OBSERVATION_QOS = event_qos(100)
 """Events, deep enough that a replay at 10x the recorded rate loses nothing."""
 
-RECONFIGURE = 'set while inactive or unconfigured (takes effect on the next configure)'
 
-
-class BeliefNode(LifecycleNode):
+class BeliefNode(GuardedLifecycleNode):
     """Lifecycle node holding one HumanBelief and publishing it as BeliefState."""
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__('belief_node', **kwargs)
-        self.declare_parameter('scenario', 'usar', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description='scenario: path to scenario.yaml or its folder, or a bundled name; '
-                        + RECONFIGURE))
+        self.declare_parameter('scenario', 'usar', scenario_descriptor(RECONFIGURE))
         self.declare_parameter('agent', '', ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING,
             description="human this belief is about; '' = the scenario's first human; "
@@ -57,20 +49,12 @@ class BeliefNode(LifecycleNode):
         self._srv = None
 
     # -- parameters ---------------------------------------------------------------------
-    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
-        for p in params:
-            if p.name not in ('scenario', 'agent'):
-                continue
-            if self._active:
-                return SetParametersResult(
-                    successful=False, reason=f'{p.name}: cannot change while active; '
-                    'deactivate and clean up, then configure again')
-            if p.name == 'scenario':
-                try:
-                    resolve(p.value)
-                except BeliefModelError as err:
-                    return SetParametersResult(successful=False, reason=f'scenario: {err}')
-        return SetParametersResult(successful=True)
+    def _bad_param(self, p: Parameter) -> str:
+        if p.name not in ('scenario', 'agent'):
+            return ''
+        if self._active:
+            return 'cannot change while active; deactivate and clean up, then configure again'
+        return scenario_problem(p.value) if p.name == 'scenario' else ''
 
     # -- lifecycle ----------------------------------------------------------------------
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -108,24 +92,10 @@ class BeliefNode(LifecycleNode):
         self._active = False
         return super().on_deactivate(state)
 
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def teardown(self) -> None:
         """Forget the belief and destroy the entities made by configure."""
-        self._destroy()
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Destroy everything."""
         self._active = False
-        self._destroy()
-        return TransitionCallbackReturn.SUCCESS
-
-    def _destroy(self) -> None:
-        if self._pub is not None:
-            self.destroy_lifecycle_publisher(self._pub)
-        if self._sub is not None:
-            self.destroy_subscription(self._sub)
-        if self._srv is not None:
-            self.destroy_service(self._srv)
+        self.destroy_entities(self._pub, self._sub, self._srv)
         self._pub = self._sub = self._srv = None
         self._belief = None
 
@@ -191,12 +161,4 @@ class BeliefNode(LifecycleNode):
 
 def main(args: list[str] | None = None) -> None:
     """Run the belief node."""
-    rclpy.init(args=args)
-    node = BeliefNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(BeliefNode, args)

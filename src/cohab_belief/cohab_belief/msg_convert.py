@@ -27,6 +27,21 @@ from .profile import ProfileError, ProfileKind, ProfileSet, ResourceProfile
 from .task import Fact, Goal, Literal, goal_name
 
 
+# -- names ------------------------------------------------------------------------------
+def _is_name(text: str) -> bool:
+    """Whether a lower-cased, stripped text can be a PDDL name (no blanks, no parentheses)."""
+    return bool(text) and not any(c.isspace() or c in '()' for c in text)
+
+
+def _object_names(texts: Sequence[str], where: str) -> tuple[str, ...]:
+    """Object names read from a message field, lower-cased; a bad one is an error."""
+    names = tuple(t.strip().lower() for t in texts)
+    for i, name in enumerate(names):
+        if not _is_name(name):
+            raise BeliefModelError(f'{where}[{i}]: {texts[i]!r} is not an object name')
+    return names
+
+
 # -- atoms and goals --------------------------------------------------------------------
 def fact_to_msg(fact: Fact) -> GroundAtom:
     """Fact -> GroundAtom."""
@@ -36,14 +51,9 @@ def fact_to_msg(fact: Fact) -> GroundAtom:
 def fact_from_msg(msg: GroundAtom, where: str = 'GroundAtom') -> Fact:
     """GroundAtom -> Fact; an empty or blank name is an error naming ``where``."""
     predicate = msg.predicate.strip().lower()
-    if not predicate or any(c.isspace() or c in '()' for c in predicate):
+    if not _is_name(predicate):
         raise BeliefModelError(f'{where}.predicate: {msg.predicate!r} is not a predicate name')
-    args = tuple(a.strip().lower() for a in msg.arguments)
-    for i, arg in enumerate(args):
-        if not arg or any(c.isspace() or c in '()' for c in arg):
-            raise BeliefModelError(f'{where}.arguments[{i}]: {msg.arguments[i]!r} is not an '
-                                   'object name')
-    return Fact(predicate, args)
+    return Fact(predicate, _object_names(msg.arguments, f'{where}.arguments'))
 
 
 def goal_to_msg(goal: Goal, probability: float) -> GoalMsg:
@@ -93,14 +103,10 @@ def observation_from_msg(msg: HumanAction, where: str = 'HumanAction') -> Observ
     if not agent:
         raise BeliefModelError(f'{where}.agent: empty agent name')
     action = msg.action.strip().lower()
-    if not action or any(c.isspace() or c in '()' for c in action):
+    if not _is_name(action):
         raise BeliefModelError(f'{where}.action: {msg.action!r} is not an action name')
-    args = tuple(a.strip().lower() for a in msg.arguments)
-    for i, arg in enumerate(args):
-        if not arg or any(c.isspace() or c in '()' for c in arg):
-            raise BeliefModelError(f'{where}.arguments[{i}]: {msg.arguments[i]!r} is not an '
-                                   'object name')
-    return Observation(agent, action, args, int(msg.step))
+    return Observation(agent, action, _object_names(msg.arguments, f'{where}.arguments'),
+                       int(msg.step))
 
 
 # -- belief -----------------------------------------------------------------------------

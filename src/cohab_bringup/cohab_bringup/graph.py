@@ -263,7 +263,7 @@ class Runner:
 
     def subscribe(self) -> None:
         """Subscriptions for --print and --exit-after-plans."""
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from cohab_belief.qos import EVENT_QOS, state_qos
 
         from cohab_msgs.msg import (
             GoalDistribution,
@@ -272,10 +272,8 @@ class Runner:
             RobotPlan,
         )
 
-        latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        events = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.VOLATILE)
+        latched = state_qos(10)  # /recognition/goals has one latched sample per human
+        events = EVENT_QOS
         self.node.create_subscription(RobotPlan, '/robot/plan', self._on_plan, latched)
         if self.args.print:
             self.node.create_subscription(GoalDistribution, '/recognition/goals',

@@ -6,7 +6,6 @@ arrives or the timeout passes, so it must be used from the thread that owns the 
 
 from __future__ import annotations
 
-import contextlib
 import time
 from collections.abc import Callable
 
@@ -96,7 +95,10 @@ class LifecycleClient:
         was killed and restarted under the same name leaves stale service endpoints
         behind (until its DDS lease expires), so a first request may reach only the dead
         server. Before each re-send the state is read: a node already in the transition's
-        goal state (the answer, not the request, was lost) counts as done.
+        goal state (the answer, not the request, was lost) counts as done, and a node
+        between states (the request arrived, the transition runs) is waited for, not asked
+        again. A request that still arrives twice is refused by the node
+        (``cohab_belief.lifecycle.GuardedLifecycleNode``); then the state decides.
         """
         request = ChangeState.Request()
         request.transition.id = transition
@@ -111,10 +113,9 @@ class LifecycleClient:
             except _NoAnswerError:
                 if deadline - time.monotonic() <= 0:
                     raise _NoAnswerError(f'{self.target}: {name}: change_state did not answer '
-                                    f'within {timeout:g} s') from None
-                with contextlib.suppress(_NoAnswerError):
-                    if self.state(timeout=min(ATTEMPT, 0.5))[0] == goal:
-                        return
+                                         f'within {timeout:g} s') from None
+                if self._reached(goal, deadline):
+                    return
                 continue
             if success:
                 return
@@ -123,6 +124,23 @@ class LifecycleClient:
                 return
             raise LifecycleError(f'{self.target}: {name} failed (now {label}); see the '
                                  'node log for the reason')
+
+    def _reached(self, goal: int | None, deadline: float) -> bool:
+        """Whether the node is in ``goal``, waiting while it is between states.
+
+        False if it is in another primary state or does not answer: the request is to be
+        sent (again).
+        """
+        while True:
+            try:
+                state = self.state(timeout=min(ATTEMPT, 0.5))[0]
+            except _NoAnswerError:
+                return False
+            if state == goal:
+                return True
+            if state < State.TRANSITION_STATE_CONFIGURING or time.monotonic() > deadline:
+                return False
+            self._executor.spin_once(timeout_sec=0.05)  # a transition runs: ask again
 
     def configure(self, timeout: float = 15.0) -> None:
         """Unconfigured -> inactive."""

@@ -302,12 +302,10 @@ class Probe:
 
     def inbox(self, topic: str, msg_type: type, latched: bool = True, depth: int = 100) -> Inbox:
         """Subscribe a topic (reliable; transient_local when latched) and collect messages."""
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from cohab_belief.qos import event_qos, state_qos
 
         box = Inbox(topic)
-        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
-                                     else DurabilityPolicy.VOLATILE))
+        qos = state_qos(depth) if latched else event_qos(depth)
         self.node.create_subscription(
             msg_type, topic, lambda msg: box.items.append((time.monotonic(), msg)), qos)
         return box
@@ -364,9 +362,10 @@ class NodeGraph:
             args += ['-r', f'__node:={name}']
         # A node killed under this name leaves its participant (and lifecycle services) in
         # the graph until its DDS lease expires (~20 s): service_is_ready() is then true at
-        # once and a first request may go out before the new server is matched. So: client
-        # endpoints first (the new node learns them with the probe's participant), then wait
-        # until the probe sees one more node of that name, then let endpoint matching settle.
+        # once. So: client endpoints first (the new node learns them with the probe's
+        # participant), then wait until the probe sees one more node of that name. A request
+        # that still reaches only the dead server is re-sent by LifecycleClient.change, and
+        # one that arrives twice is refused by the node without harm (GuardedLifecycleNode).
         client = self.probe.lifecycle(node_name)
         before = self._count(node_name)
         proc = spawn(node_name, exe, *args, *ros_args, domain=self.domain, echo=self.echo)
@@ -375,7 +374,6 @@ class NodeGraph:
             if before:
                 self.probe.spin_until(lambda: self._count(node_name) > before or not proc.alive,
                                       timeout, f'restarted {node_name} discovered')
-                self.probe.spin_for(1.0)
             client.wait(timeout, alive=lambda: proc.alive)
             client.configure(timeout)
             client.activate(timeout)

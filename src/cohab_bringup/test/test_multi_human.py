@@ -1,23 +1,21 @@
 """Several humans (section 2.3): ``./cohab graph usar2`` with one belief node per human.
 
-Each test starts the runner as a process in a ROS domain of its own (domain_coordinator,
-localhost-only discovery) and always stops it, even when the test fails: the runner shuts
-its nodes down, and they die with it if it is killed. The test publishes HumanAction
-observations of both humans on the shared ``/human/observations`` and reads the shared
-``/belief/state``, ``/recognition/profiles`` and ``/robot/plan``.
+Each test starts the runner as a process in a ROS domain of its own (``free_domain``:
+domain_coordinator's scheme; localhost-only discovery) and always stops it, even when the
+test fails: the runner shuts its nodes down, and they die with it if it is killed. The test
+publishes HumanAction observations of both humans on the shared ``/human/observations`` and
+reads the shared ``/belief/state``, ``/recognition/profiles`` and ``/robot/plan``.
 """
 
 from __future__ import annotations
 
 import os
-import random
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-import domain_coordinator
 import pytest
 from cohab_belief.belief_node import OBSERVATION_QOS
-from cohab_bringup.testing import Inbox, Probe, Proc, spawn
+from cohab_bringup.testing import Inbox, Probe, Proc, free_domain, spawn
 
 from cohab_msgs.msg import BeliefState, GoalDistribution, HumanAction, ResourceProfiles, RobotPlan
 from cohab_msgs.srv import ResetBelief
@@ -29,17 +27,6 @@ OBSERVATIONS = [('commander', 'move', ('room8', 'room5')), ('medic', 'move', ('r
 """Interleaved actions of both humans, as the robot would see them."""
 UP = 60.0  # s for the graph to come up (three to four node processes, first solve)
 DISCOVERY = 5.0
-
-
-class _RandomStart:
-    """domain_coordinator selector starting at a random id (not the id just given back)."""
-
-    def __init__(self) -> None:
-        self._value = random.randrange(100)
-
-    def __call__(self) -> int:
-        self._value += 1
-        return self._value % 100 + 1
 
 
 @dataclass
@@ -128,7 +115,7 @@ def graph_args() -> list[str]:
 @pytest.fixture
 def graph(graph_args: list[str], monkeypatch: pytest.MonkeyPatch) -> Iterator[Graph]:
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    with domain_coordinator.domain_id(_RandomStart()) as domain:
+    with free_domain() as domain:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
         with Probe(domain, 'multi_human_probe') as probe:
             boxes = [probe.inbox('/belief/state', BeliefState),

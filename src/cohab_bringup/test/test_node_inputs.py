@@ -13,9 +13,10 @@ from pathlib import Path
 import pytest
 import rclpy
 from cohab_belief.belief import Observation, load_beliefs
-from cohab_belief.belief_node import OBSERVATION_QOS, STATE_QOS, BeliefNode
+from cohab_belief.belief_node import OBSERVATION_QOS, BeliefNode
 from cohab_belief.msg_convert import belief_to_msg, profiles_to_msg
 from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_belief.qos import STATE_QOS
 from cohab_belief.scenario import load_scenario
 from cohab_belief.task import Fact
 from domain_coordinator import domain_id

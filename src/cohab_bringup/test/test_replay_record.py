@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 import yaml
+from cohab_belief.qos import EVENT_QOS, STATE_QOS
 from cohab_bringup.testing import Probe, free_domain, run, spawn
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 
 from cohab_bringup import bagio
@@ -17,10 +17,6 @@ from cohab_msgs.msg import HumanAction, PlanStep, RobotPlan
 
 ROOT = Path(__file__).resolve().parents[3]
 USAR_BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
-STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-EVENT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
 
 
 @pytest.fixture(scope='module')

@@ -50,7 +50,7 @@ def solve_oracle(problem: PlanningProblem, max_states: int = 2_000_000) -> Oracl
 
     Raises PlanningError when more than ``max_states`` (state, step) pairs are visited.
     """
-    task, w, T = problem.task, problem.weights, problem.horizon
+    task, w, n_steps = problem.task, problem.weights, problem.horizon
     ops = task.operators
     masks = task.goal_masks()
     if masks is None:
@@ -83,7 +83,7 @@ def solve_oracle(problem: PlanningProblem, max_states: int = 2_000_000) -> Oracl
     # layers[t][key] = (cost, parent key, operator index or None)
     layers: list[dict[Key, tuple[float, Key | None, int | None]]] = [{start: (0.0, None, None)}]
     visited = 1
-    for t in range(1, T + 1):
+    for t in range(1, n_steps + 1):
         nxt: dict[Key, tuple[float, Key | None, int | None]] = {}
 
         def relax(key: Key, cost: float, parent: Key, k: int | None,
@@ -117,18 +117,18 @@ def solve_oracle(problem: PlanningProblem, max_states: int = 2_000_000) -> Oracl
         layers.append(nxt)
 
     best: Key | None = None
-    for key, (cost, _, _) in layers[T].items():
+    for key, (cost, _, _) in layers[n_steps].items():
         y, _, _, demanded = key
         if y & goal_pos != goal_pos or y & goal_neg or demanded & ~y:  # (3), (5a)
             continue
-        if best is None or cost < layers[T][best][0]:
+        if best is None or cost < layers[n_steps][best][0]:
             best = key
     if best is None:
         return OracleResult(False, states=visited)
-    value = layers[T][best][0]
+    value = layers[n_steps][best][0]
     plan: list[int | None] = []
     key = best
-    for t in range(T, 0, -1):
+    for t in range(n_steps, 0, -1):
         _, parent, k = layers[t][key]
         plan.append(k)
         key = parent
@@ -146,9 +146,9 @@ def plan_violations(problem: PlanningProblem, plan: list[int | None]) -> list[st
     the robot's model without ξ preconditions and with y_{f,0} = 0 for f ∈ ξ (2); then
     (11) for every demand, (9), the zero-conflict steps and, when negotiating, (5a).
     """
-    task, T = problem.task, problem.horizon
-    if len(plan) != T:
-        return [f'plan has {len(plan)} steps, horizon is {T}']
+    task, n_steps = problem.task, problem.horizon
+    if len(plan) != n_steps:
+        return [f'plan has {len(plan)} steps, horizon is {n_steps}']
     xi_mask = 0
     for i in problem.xi:
         xi_mask |= 1 << i

@@ -18,25 +18,25 @@ import math
 import threading
 from dataclasses import replace
 
-import rclpy
 from cohab_belief.errors import BeliefModelError
+from cohab_belief.lifecycle import WorkerLifecycleNode, run_node
 from cohab_belief.msg_convert import profiles_from_msg
+from cohab_belief.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
 from cohab_belief.pddl import load_task
 from cohab_belief.profile import ProfileError, ProfileSet
-from cohab_belief.scenario import Scenario, load_scenario, resolve
+from cohab_belief.qos import EVENT_QOS, STATE_QOS
+from cohab_belief.scenario import Scenario, load_scenario
 from cohab_belief.task import GroundTask
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
-    SetParametersResult,
 )
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
-from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from cohab_msgs.msg import NegotiationRequest as NegotiationMsg
 from cohab_msgs.msg import ObjectiveTerm, PlanStep, ResourceProfiles, RobotPlan, StepInterval
@@ -48,10 +48,6 @@ from .problem import PlanningProblem, Weights, preset
 from .result import NegotiationRequest, PlanResult
 from .solve import solve
 
-STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-EVENT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
 BEHAVIOURS = ('compromise', 'opportunism', 'negotiation', 'custom')
 ENCODINGS = ('auto', 'factored', 'stategraph')
 WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon')
@@ -88,30 +84,23 @@ def request_to_msg(request: NegotiationRequest, origin_step: int) -> Negotiation
         sentence=request.sentence)
 
 
-def _choice(name: str, choices: tuple[str, ...], default: str, text: str) -> tuple:
-    return name, default, ParameterDescriptor(
-        type=ParameterType.PARAMETER_STRING, description=text,
-        additional_constraints='one of: ' + ', '.join(choices))
-
-
-class PlannerNode(LifecycleNode):
+class PlannerNode(WorkerLifecycleNode):
     """Lifecycle node re-solving the robot's plan on every profile update."""
 
     def __init__(self, **kwargs: object) -> None:
-        super().__init__('planner_node', **kwargs)
-        self.declare_parameter('scenario', 'usar', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description='scenario: path to scenario.yaml or its folder, or a bundled name; '
-                        'set while unconfigured (takes effect on the next configure)'))
+        super().__init__(
+            'planner_node', work=lambda _, profiles: self._replan(profiles),
+            failure=lambda _, p: f'planning at step {p.origin_step} failed, last plan kept',
+            stop_timeout=lambda: self.get_parameter('time_limit').value + 30.0, **kwargs)
+        self.declare_parameter('scenario', 'usar', scenario_descriptor())
         self.declare_parameter('horizon', 0, ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
             description="plan length T in steps; 0 = the behaviour preset's (12, or 20 for "
                         'opportunism)',
             integer_range=[IntegerRange(from_value=0, to_value=200, step=1)]))
-        self.declare_parameter(*_choice(
-            'behaviour', BEHAVIOURS, 'compromise',
-            'objective preset of section 3; custom = the k1..k4, epsilon given (negotiating '
-            'iff k4 > 0)'))
+        self.declare_parameter('behaviour', 'compromise', choice_descriptor(
+            BEHAVIOURS, 'objective preset of section 3; custom = the k1..k4, epsilon given '
+            '(negotiating iff k4 > 0)'))
         for name, text in (('k1', 'weight of action cost'), ('k2', 'weight of conflicts'),
                            ('k3', 'reward of demanded resource fluents'),
                            ('k4', 'weight of negotiation deviation G - H'),
@@ -126,8 +115,8 @@ class PlannerNode(LifecycleNode):
         self.declare_parameter('workers', 2, ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER, description='CP-SAT search workers',
             integer_range=[IntegerRange(from_value=1, to_value=64, step=1)]))
-        self.declare_parameter(*_choice('encoding', ENCODINGS, 'auto',
-                                        'IP encoding; auto lets the solver module choose'))
+        self.declare_parameter('encoding', 'auto', choice_descriptor(
+            ENCODINGS, 'IP encoding; auto lets the solver module choose'))
         self.declare_parameter('negotiation_refused', False, ParameterDescriptor(
             type=ParameterType.PARAMETER_BOOL,
             description='the humans refused to negotiate: negotiation falls back to '
@@ -137,38 +126,21 @@ class PlannerNode(LifecycleNode):
         self._scenario: Scenario | None = None
         self._task: GroundTask | None = None
         self._profiles: ProfileSet | None = None  # latest valid profiles
-        self._pending: ProfileSet | None = None  # the one pending slot
         self._last: PlanResult | None = None  # previous solution: the hint
-        self._cond = threading.Condition()
         self._solve_lock = threading.Lock()
-        self._stop = False
-        self._active = False
-        self._worker: threading.Thread | None = None
         self._plan_pub = self._nego_pub = self._sub = self._srv = None
         self._service_group = MutuallyExclusiveCallbackGroup()
 
     # -- parameters ---------------------------------------------------------------------
-    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
-        for p in params:
-            reason = self._bad_param(p)
-            if reason:
-                return SetParametersResult(successful=False, reason=f'{p.name}: {reason}')
-        return SetParametersResult(successful=True)
-
     def _bad_param(self, p: Parameter) -> str:
         value = p.value
         if p.name == 'scenario':
-            if self._scenario is not None:
-                return 'cannot change while configured; clean up first'
-            try:
-                resolve(value)
-            except BeliefModelError as err:
-                return str(err)
-        elif p.name == 'behaviour' and value not in BEHAVIOURS:
-            return f'{value!r} is not one of {", ".join(BEHAVIOURS)}'
-        elif p.name == 'encoding' and value not in ENCODINGS:
-            return f'{value!r} is not one of {", ".join(ENCODINGS)}'
-        elif p.name in WEIGHTS:
+            return scenario_problem(value, configured=self._scenario is not None)
+        if p.name == 'behaviour':
+            return one_of(value, BEHAVIOURS)
+        if p.name == 'encoding':
+            return one_of(value, ENCODINGS)
+        if p.name in WEIGHTS:
             if math.isnan(value) or (value < 0 and value != -1.0):
                 return f'{value!r} must be >= 0, or -1 for the preset value'
             if p.name == 'epsilon' and value > 1:
@@ -176,11 +148,8 @@ class PlannerNode(LifecycleNode):
         return ''
 
     def _after_params(self, params: list[Parameter]) -> None:
-        if any(p.name in SOLVE_PARAMS for p in params):
-            with self._cond:  # re-solve the latest profiles with the new values
-                if self._pending is None and self._profiles is not None:
-                    self._pending = self._profiles
-                self._cond.notify()
+        if self._profiles is not None and any(p.name in SOLVE_PARAMS for p in params):
+            self.worker.put(self._profiles)  # re-solve the latest profiles with the new values
 
     def _problem(self, profiles: ProfileSet, horizon: int = 0,
                  behaviour: str = '') -> PlanningProblem:
@@ -233,62 +202,18 @@ class PlannerNode(LifecycleNode):
                                              self._on_profiles, STATE_QOS)
         self._srv = self.create_service(PlanRequest, 'robot/plan_request', self._on_request,
                                         callback_group=self._service_group)
-        self._stop = False
-        self._worker = threading.Thread(target=self._work, name='planner', daemon=True)
-        self._worker.start()
+        self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, robot '
                                f'{scenario.robot.agent!r}, {len(self._task.operators)} '
                                'ground actions')
         return TransitionCallbackReturn.SUCCESS
 
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Start publishing; profiles received while inactive are solved now."""
-        result = super().on_activate(state)
-        with self._cond:
-            self._active = True
-            self._cond.notify()
-        return result
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop publishing; profiles keep being stored."""
-        with self._cond:
-            self._active = False
-        return super().on_deactivate(state)
-
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def teardown(self) -> None:
         """Stop the worker and destroy what configure made."""
-        self._teardown()
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop everything."""
-        self._teardown()
-        return TransitionCallbackReturn.SUCCESS
-
-    def destroy_node(self) -> None:
-        """Stop the worker thread before the node goes."""
-        self._stop_worker()
-        super().destroy_node()
-
-    def _stop_worker(self) -> None:
-        with self._cond:
-            self._stop, self._active = True, False
-            self._cond.notify()
-        if self._worker is not None:
-            self._worker.join(timeout=self.get_parameter('time_limit').value + 30.0)
-            self._worker = None
-
-    def _teardown(self) -> None:
-        self._stop_worker()
-        for pub in (self._plan_pub, self._nego_pub):
-            if pub is not None:
-                self.destroy_lifecycle_publisher(pub)
-        if self._sub is not None:
-            self.destroy_subscription(self._sub)
-        if self._srv is not None:
-            self.destroy_service(self._srv)
+        super().teardown()
+        self.destroy_entities(self._plan_pub, self._nego_pub, self._sub, self._srv)
         self._plan_pub = self._nego_pub = self._sub = self._srv = None
-        self._scenario = self._task = self._profiles = self._pending = self._last = None
+        self._scenario = self._task = self._profiles = self._last = None
 
     # -- input ----------------------------------------------------------------------------
     def _on_profiles(self, msg: ResourceProfiles) -> None:
@@ -304,10 +229,8 @@ class PlannerNode(LifecycleNode):
         except ProfileError as err:
             self.get_logger().error(f'{topic}: rejected, last plan kept: {err}')
             return
-        with self._cond:
-            self._profiles = profiles
-            self._pending = profiles  # newest wins
-            self._cond.notify()
+        self._profiles = profiles
+        self.worker.put(profiles)  # newest wins
 
     def _on_request(self, request: PlanRequest.Request,
                     response: PlanRequest.Response) -> PlanRequest.Response:
@@ -327,20 +250,6 @@ class PlannerNode(LifecycleNode):
         return response
 
     # -- worker -----------------------------------------------------------------------------
-    def _work(self) -> None:
-        while True:
-            with self._cond:
-                self._cond.wait_for(lambda: self._stop or (self._active and
-                                                           self._pending is not None))
-                if self._stop:
-                    return
-                profiles, self._pending = self._pending, None
-            try:
-                self._replan(profiles)
-            except Exception as err:  # noqa: BLE001 - the worker must survive any input
-                self.get_logger().error(f'planning at step {profiles.origin_step} failed, '
-                                        f'last plan kept: {type(err).__name__}: {err}')
-
     def _solve(self, problem: PlanningProblem) -> PlanResult:
         with self._solve_lock:
             result = solve(problem, encoding=self.get_parameter('encoding').value,
@@ -362,7 +271,7 @@ class PlannerNode(LifecycleNode):
             self.get_logger().error(f'recognition/profiles at step {profiles.origin_step}: '
                                     f'not plannable, last plan kept: {err}')
             return
-        if not self._active:
+        if not self.worker.active:
             return
         msg = plan_to_msg(result, profiles.origin_step)
         msg.header.stamp = self.get_clock().now().to_msg()
@@ -380,15 +289,4 @@ class PlannerNode(LifecycleNode):
 
 def main(args: list[str] | None = None) -> None:
     """Run the planner node on a multi-threaded executor (the plan service solves)."""
-    rclpy.init(args=args)
-    node = PlannerNode()
-    executor = MultiThreadedExecutor(num_threads=2)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(PlannerNode, args, executor=lambda: MultiThreadedExecutor(num_threads=2))

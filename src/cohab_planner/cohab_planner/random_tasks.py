@@ -135,8 +135,8 @@ def random_problem(rng: random.Random, exact: bool = True) -> PlanningProblem:
 
 def rounding_bound(problem: PlanningProblem) -> float:
     """Largest gap between the real optimum and the optimum of the SCALE-rounded model."""
-    T = problem.horizon
-    terms = T * (1 + len(problem.usage_atom) + max((len(problem.demands(k))
+    n_steps = problem.horizon
+    terms = n_steps * (1 + len(problem.usage_atom) + max((len(problem.demands(k))
                                                     for k in range(len(problem.operators))),
                                                    default=0))
     return terms / SCALE
@@ -161,8 +161,8 @@ def usar_problem(horizon: int | None = None, medkits: int = 2, behaviour: str = 
         spots[name] = loc
     task = ground(domain, objects, init, problem.goal, f'usar_{medkits}mk')
     w, default_horizon = preset(behaviour, **weights)
-    T = default_horizon if horizon is None else horizon
-    length = max(T + 1, 14)
+    n_steps = default_horizon if horizon is None else horizon
+    length = max(n_steps + 1, 14)
     usage_mk1 = tuple(1.0 if 7 <= t <= 12 else 0.0 for t in range(length))
     profiles = [
         ResourceProfile('mk1', ProfileKind.USAGE, usage_mk1, None, 'commander'),
@@ -179,4 +179,4 @@ def usar_problem(horizon: int | None = None, medkits: int = 2, behaviour: str = 
         profiles.append(ResourceProfile(name, ProfileKind.FLUENT, (1.0,) * length,
                                         Fact('at', (name, spots[name])), 'commander'))
     resources = ResourceSpec(tuple(names), RESOURCES.influences, RESOURCES.in_use)
-    return PlanningProblem(task, T, make_set(0, profiles), resources, ROBOT, w, behaviour)
+    return PlanningProblem(task, n_steps, make_set(0, profiles), resources, ROBOT, w, behaviour)

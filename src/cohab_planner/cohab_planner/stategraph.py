@@ -179,7 +179,9 @@ def _build_graph(problem: PlanningProblem, locks: frozenset[str],
 
 
 BIG = 1 << 61
-"""Cost of an edge that does not exist (above every plan's cost, no int64 overflow)."""
+"""Cost of an edge that does not exist (no int64 overflow when two are added)."""
+FINITE = 1 << 60
+"""Sums at or above this are "no plan": real plan costs stay far below (|cost| < 2^50)."""
 
 
 @dataclass
@@ -275,25 +277,26 @@ def _scaled(factor: float, values: np.ndarray) -> np.ndarray:
 
 def _op_costs(problem: PlanningProblem, graph: _Graph) -> np.ndarray:
     """(K+1) x T: ``M (k1 C_a - k3 Σ_f G^f(t-1)) + t``, BIG where (11) forbids; NOOP last."""
-    w, T = problem.weights, problem.horizon
-    K = len(problem.operators)
-    M = T * (T + 1) // 2 + 1
-    opc = np.zeros((K + 1, T), dtype=np.int64)  # row K is NOOP (op = -1)
-    opc[:K] = np.array([round(SCALE * w.k1 * op.cost) for op in problem.operators],
+    w, n_steps = problem.weights, problem.horizon
+    n_ops = len(problem.operators)
+    tie_m = n_steps * (n_steps + 1) // 2 + 1
+    opc = np.zeros((n_ops + 1, n_steps), dtype=np.int64)  # row K is NOOP (op = -1)
+    opc[:n_ops] = np.array([round(SCALE * w.k1 * op.cost) for op in problem.operators],
                        dtype=np.int64)[:, None]
     xi = sorted(problem.xi)
     if xi:
         col = {i: c for c, i in enumerate(xi)}
-        fl = np.array([problem.fluent[i][:T] for i in xi])  # G^f(t-1), t = 1..T
-        reward = _scaled(SCALE * w.k3, fl).reshape(len(xi), T)
-        dem = np.zeros((K, len(xi)), dtype=np.int64)
+        fl = np.array([problem.fluent[i][:n_steps] for i in xi])  # G^f(t-1), t = 1..T
+        reward = _scaled(SCALE * w.k3, fl).reshape(len(xi), n_steps)
+        dem = np.zeros((n_ops, len(xi)), dtype=np.int64)
         for k, demanded in enumerate(graph.demands):
             for i in demanded:
                 dem[k, col[i]] = 1
-        opc[:K] -= dem @ reward
+        opc[:n_ops] -= dem @ reward
         blocked = dem @ (fl < w.epsilon).astype(np.int64) > 0  # (11)
-        opc[:K][blocked] = BIG
-    opc[:K] = np.where(opc[:K] < BIG, opc[:K] * M + np.arange(1, T + 1)[None, :], BIG)
+        opc[:n_ops][blocked] = BIG
+    ties = np.arange(1, n_steps + 1)[None, :]
+    opc[:n_ops] = np.where(opc[:n_ops] < BIG, opc[:n_ops] * tie_m + ties, BIG)
     return opc
 
 
@@ -302,22 +305,22 @@ def _costs(problem: PlanningProblem, graph: _Graph, max_states: int) -> _Costs |
 
     None when more than ``max_states`` composite states are reachable.
     """
-    w, T = problem.weights, problem.horizon
-    K = len(problem.operators)
-    M = T * (T + 1) // 2 + 1
+    w, n_steps = problem.weights, problem.horizon
+    n_ops = len(problem.operators)
+    tie_m = n_steps * (n_steps + 1) // 2 + 1
     rate = w.k4 if w.negotiate and w.k4 < w.k2 else w.k2
     opc = _op_costs(problem, graph)
-    usable = (opc[:K] < BIG).any(axis=1)
-    space = _space(graph, usable, T, max_states)
+    usable = (opc[:n_ops] < BIG).any(axis=1)
+    space = _space(graph, usable, n_steps, max_states)
     if space is None:
         return None
     hold = _scaled(SCALE * rate, np.array([problem.usage[lam][1:] for lam in graph.lams],
-                                          dtype=float)).reshape(len(graph.lams), T)
-    forb = np.array([[t in problem.forbidden[lam] for t in range(T + 1)]
-                     for lam in graph.lams], dtype=np.int64).reshape(len(graph.lams), T + 1)
-    state_hold = space.gmat @ hold * M  # S x T
+                                          dtype=float)).reshape(len(graph.lams), n_steps)
+    forb = np.array([[t in problem.forbidden[lam] for t in range(n_steps + 1)]
+                     for lam in graph.lams], dtype=np.int64).reshape(len(graph.lams), n_steps + 1)
+    state_hold = space.gmat @ hold * tie_m  # S x T
     state_forb = (space.gmat @ forb) > 0  # S x (T + 1)
-    op_rows = np.where(space.op < 0, K, space.op)
+    op_rows = np.where(space.op < 0, n_ops, space.op)
     cost = opc[op_rows].T + state_hold[space.dst].T  # T x E
     cost[(cost >= BIG) | state_forb[space.dst][:, 1:].T] = BIG
     return _Costs(space, cost, not state_forb[0, 0])
@@ -332,35 +335,37 @@ class _Layers:
     opt: int | None
 
 
-def _dp(costs: _Costs, T: int) -> _Layers:
+def _dp(costs: _Costs, n_steps: int) -> _Layers:
     """Forward DP from the start, backward DP from the goal states at T."""
-    sp, C = costs.space, costs.cost
-    S = len(sp.states)
-    f = np.full((T + 1, S), BIG, dtype=np.int64)
-    b = np.full((T + 1, S), BIG, dtype=np.int64)
+    sp, cost_tab = costs.space, costs.cost
+    n_states = len(sp.states)
+    f = np.full((n_steps + 1, n_states), BIG, dtype=np.int64)
+    b = np.full((n_steps + 1, n_states), BIG, dtype=np.int64)
     if costs.start_ok:
         f[0, 0] = 0
     perm_d, starts_d = sp.by_dst
     perm_s, starts_s = sp.by_src
-    for t in range(1, T + 1):
-        cand = np.minimum(f[t - 1][sp.src] + C[t - 1], BIG)
+    for t in range(1, n_steps + 1):
+        cand = f[t - 1][sp.src] + cost_tab[t - 1]
+        cand[cand >= FINITE] = BIG  # costs can be negative (demand rewards): re-saturate
         f[t] = np.minimum.reduceat(cand[perm_d], starts_d)
-    b[T][sp.goal] = 0
-    b[T][f[T] >= BIG] = BIG
-    for t in range(T, 0, -1):
-        cand = np.minimum(C[t - 1] + b[t][sp.dst], BIG)
+    b[n_steps][sp.goal] = 0
+    b[n_steps][f[n_steps] >= FINITE] = BIG
+    for t in range(n_steps, 0, -1):
+        cand = cost_tab[t - 1] + b[t][sp.dst]
+        cand[cand >= FINITE] = BIG
         b[t - 1] = np.minimum.reduceat(cand[perm_s], starts_s)
-    opt = int(b[0, 0]) if f[0, 0] == 0 and b[0, 0] < BIG else None
+    opt = int(b[0, 0]) if f[0, 0] == 0 and b[0, 0] < FINITE else None
     return _Layers(f, b, opt)
 
 
 def _kept(costs: _Costs, layers: _Layers, prune: bool) -> np.ndarray:
     """T x E mask of edges on some optimal plan (prune) or on some plan at all."""
-    sp, C, f, b = costs.space, costs.cost, layers.f, layers.b
-    through = f[:-1][:, sp.src] + C + b[1:][:, sp.dst]
+    sp, cost_tab, f, b = costs.space, costs.cost, layers.f, layers.b
+    through = f[:-1][:, sp.src] + cost_tab + b[1:][:, sp.dst]
     if prune:
         return through == layers.opt
-    return (f[:-1][:, sp.src] < BIG) & (C < BIG) & (b[1:][:, sp.dst] < BIG)
+    return (f[:-1][:, sp.src] < FINITE) & (cost_tab < FINITE) & (b[1:][:, sp.dst] < FINITE)
 
 
 def _simulate(problem: PlanningProblem, plan: list[int | None]) -> tuple[set[str], set[str]]:
@@ -403,7 +408,7 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
            locks_tracked: frozenset[str], time_limit: float, workers: int,
            hint: list[int | None] | None) -> tuple[str, list[int | None], int]:
     """Solve the flow model over the kept edges; returns (status, plan, #variables)."""
-    T = problem.horizon
+    n_steps = problem.horizon
     sp = costs.space
     steps, edges = np.nonzero(kept)
     src = sp.src[edges].tolist()
@@ -428,7 +433,7 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
             s = s2
     model = cp_model.CpModel()
     xs = [model.new_bool_var('') for _ in steps]
-    per_step: list[list] = [[] for _ in range(T + 1)]
+    per_step: list[list] = [[] for _ in range(n_steps + 1)]
     out_of: dict[tuple[int, int], list] = {}
     into: dict[tuple[int, int], list] = {}
     untracked = [j for j, lam in enumerate(graph.lams) if lam not in locks_tracked]
@@ -437,7 +442,7 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
         per_step[t].append(x)
         if t > 1:
             out_of.setdefault((t - 1, i), []).append(x)
-        if t < T:
+        if t < n_steps:
             into.setdefault((t, j), []).append(x)
         if k >= 0:
             gl = graph.locks[k]
@@ -446,7 +451,7 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
                     lock_edges.setdefault(lj, []).append(x)
         if (t, i, j, k) in hint_path:
             model.add_hint(x, 1)
-    for t in range(1, T + 1):
+    for t in range(1, n_steps + 1):
         model.add_exactly_one(per_step[t])  # (8): one action (or NOOP) per step
     for node, ins in into.items():  # flow conservation
         outs = out_of.get(node, [])
@@ -460,7 +465,7 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
     # One worker for small models: a second thread costs more than it saves there.
     solver.parameters.num_workers = max(1, workers if len(xs) > SMALL_MODEL else 1)
     status = _STATUS.get(solver.solve(model), 'UNKNOWN')
-    plan: list[int | None] = [None] * T
+    plan: list[int | None] = [None] * n_steps
     if status in ('OPTIMAL', 'FEASIBLE'):
         for x, t, k in zip(xs, steps, ops, strict=True):
             if solver.boolean_value(x):
@@ -468,11 +473,11 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
     return status, plan, len(xs)
 
 
-def _dp_plan(costs: _Costs, kept: np.ndarray, T: int) -> list[int | None]:
+def _dp_plan(costs: _Costs, kept: np.ndarray, n_steps: int) -> list[int | None]:
     """One optimal plan, read off the kept (optimal) edges."""
     sp = costs.space
     s, plan = 0, []
-    for t in range(T):
+    for t in range(n_steps):
         e = int(np.flatnonzero(kept[t] & (sp.src == s))[0])
         s = int(sp.dst[e])
         plan.append(None if sp.op[e] < 0 else int(sp.op[e]))
@@ -480,15 +485,15 @@ def _dp_plan(costs: _Costs, kept: np.ndarray, T: int) -> list[int | None]:
 
 
 def _infeasible_reason(problem: PlanningProblem, graph: _Graph, costs: _Costs) -> str:
-    T = problem.horizon
+    n_steps = problem.horizon
     if not costs.start_ok:
         return 'the robot holds a resource a zero-conflict profile uses at step 0'
     layer = {graph.start}
-    for _ in range(T):
+    for _ in range(n_steps):
         layer |= {s2 for s in layer for s2, _ in graph.successors(s)}
     if not any(graph.is_goal(s) for s in layer):
-        return f'the goal is not reachable within T = {T} steps'
-    return (f'the goal is not reachable within T = {T} steps under the profiles (demanded '
+        return f'the goal is not reachable within T = {n_steps} steps'
+    return (f'the goal is not reachable within T = {n_steps} steps under the profiles (demanded '
             f'fluents below epsilon (11), zero-conflict steps, or (5a)/(9))')
 
 
@@ -503,11 +508,11 @@ def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers
     (use the factored encoding then).
     """
     t0 = time.perf_counter()
-    T = problem.horizon
+    n_steps = problem.horizon
     key = _task_key(problem)
     locks, demands = _TRACKED.get(key, (frozenset(), frozenset()))
     hint_plan = _plan_indices(problem, hint)
-    common = {'horizon': T, 'behaviour': problem.behaviour, 'encoding': ENCODING}
+    common = {'horizon': n_steps, 'behaviour': problem.behaviour, 'encoding': ENCODING}
     if problem.task.goal_masks() is None:
         return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0,
                           reason='the goal contradicts a static fact of the task', **common)
@@ -520,15 +525,15 @@ def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers
             return PlanResult('UNKNOWN', seconds=time.perf_counter() - t0,
                               reason=f'more than {max_states} composite states; the state-'
                                      f'graph encoding does not apply', **common)
-        layers = _dp(costs, T)
-        reached = int(((layers.f < BIG).any(axis=0)).sum())
+        layers = _dp(costs, n_steps)
+        reached = int(((layers.f < FINITE).any(axis=0)).sum())
         if layers.opt is None:
             _record(sizes, reached, 0, 0, rounds)
             return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0,
                               reason=_infeasible_reason(problem, graph, costs), **common)
         kept = _kept(costs, layers, prune)
         if prune:
-            bad_l, bad_d = _simulate(problem, _dp_plan(costs, kept, T))
+            bad_l, bad_d = _simulate(problem, _dp_plan(costs, kept, n_steps))
             bad_l -= locks
             if bad_l or bad_d - demands:
                 locks, demands = locks | bad_l, demands | bad_d
@@ -574,10 +579,10 @@ def reachable_state_count(problem: PlanningProblem, limit: int) -> int | None:
     locks, demands = _TRACKED.get(_task_key(problem), (frozenset(), frozenset()))
     graph = _graph(problem, locks, demands)
     usable = (_op_costs(problem, graph)[:-1] < BIG).any(axis=1).tolist()
-    T = problem.horizon
+    n_steps = problem.horizon
     seen = {graph.start}
     layer = [graph.start]
-    for _ in range(T):
+    for _ in range(n_steps):
         nxt = []
         for s in layer:
             for s2, ks in graph.successors(s):

@@ -163,3 +163,19 @@ def test_equals_the_oracle_on_random_problems(seed):
         assert result.status == 'OPTIMAL'
         assert result.objective == pytest.approx(oracle.objective, abs=1e-9)
         assert plan_violations(problem, indices(problem, result)) == []
+
+
+def test_hint_shifted_to_a_later_origin(usar):
+    from cohab_planner.result import PlanResult
+    from cohab_planner.solve import shift_hint, solve
+
+    earlier = solve(paper(usar, 'compromise'), encoding='factored')
+    assert earlier.origin == 0
+    profiles = read_profiles(DATA)
+    later = paper(usar, 'compromise', profiles=make_set(3, profiles.profiles))
+    shifted = shift_hint(later, earlier)
+    assert [None if k is None else later.operators[k].listing_name for k in shifted] == [
+        line.split()[1] for line in earlier.listing()[3:]] + [None] * 3
+    assert shift_hint(later, PlanResult('INFEASIBLE')) is None
+    result = solve(later, encoding='factored', hint=earlier)
+    assert result.origin == 3 and result.status == 'OPTIMAL'

@@ -24,7 +24,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 
-
 def _settings(examples: int) -> settings:
     return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -7,11 +7,12 @@ from dataclasses import replace
 import pytest
 from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
 from cohab_belief.task import Fact
-from cohab_planner import stategraph
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import PlanningProblem, Weights
 from cohab_planner.random_tasks import usar_problem
 from cohab_planner.stategraph import ModelSize, reachable_state_count, solve_stategraph
+
+from cohab_planner import stategraph
 
 COMPROMISE = """01 MOVE_ROBOT_ROOM1_HALL1
 02 MOVE_ROBOT_HALL1_HALL2

@@ -16,32 +16,30 @@ arrive while it runs are coalesced, the newest wins.
 from __future__ import annotations
 
 import dataclasses
-import threading
 import time
 
-import rclpy
 from cohab_belief.belief import load_beliefs
 from cohab_belief.errors import BeliefModelError
+from cohab_belief.lifecycle import WorkerLifecycleNode, run_node
 from cohab_belief.msg_convert import (
     BeliefSnapshot,
     belief_from_msg,
     goal_to_msg,
     profiles_to_msg,
 )
+from cohab_belief.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
 from cohab_belief.profile import ProfileError, ProfileSet, ResourceProfile, make_set
-from cohab_belief.scenario import Scenario, load_scenario, resolve
+from cohab_belief.qos import STATE_QOS, state_qos
+from cohab_belief.scenario import Scenario, load_scenario
 from cohab_belief.task import GroundTask
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
-    SetParametersResult,
 )
-from rclpy.executors import ExternalShutdownException
-from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles
 
@@ -50,88 +48,55 @@ from .pipeline import DEFAULT_MAX_PLANS, RecognitionOutput, RecognitionPipeline
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
 from .recognizer import METHODS
 
-STATE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RERUN = ('beta', 'method', 'max_plans_per_goal', 'likelihood')
-RECONFIGURE = 'set while inactive or unconfigured (takes effect on the next configure)'
 
 
-def _state_qos(depth: int) -> QoSProfile:
-    """STATE_QOS with a deeper history: one latched sample per publisher of a shared topic."""
-    return QoSProfile(depth=max(1, depth), reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-class RecognitionNode(LifecycleNode):
+class RecognitionNode(WorkerLifecycleNode):
     """Lifecycle node turning BeliefStates into goal posteriors and resource profiles."""
 
     def __init__(self, **kwargs: object) -> None:
-        super().__init__('recognition_node', **kwargs)
-        self.declare_parameter('scenario', 'usar', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description='scenario: path to scenario.yaml or its folder, or a bundled name; '
-                        + RECONFIGURE))
+        super().__init__('recognition_node', work=lambda _, snapshot: self._recognize(snapshot),
+                         failure=lambda agent, _: f'recognition for {agent!r} failed', **kwargs)
+        self.declare_parameter('scenario', 'usar', scenario_descriptor())
         self.declare_parameter('beta', 1.0, ParameterDescriptor(
             type=ParameterType.PARAMETER_DOUBLE,
             description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1000.0)]))
-        self.declare_parameter('method', 'exact', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description='cost computation: exact (optimal plans with and without the '
-                        'observations) or fast (approximation)',
-            additional_constraints='one of: ' + ', '.join(METHODS)))
+        self.declare_parameter('method', 'exact', choice_descriptor(
+            METHODS, 'cost computation: exact (optimal plans with and without the '
+            'observations) or fast (approximation)'))
         self.declare_parameter('max_plans_per_goal', DEFAULT_MAX_PLANS, ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
             description='most predicted plans per goal that the profiles average over',
             integer_range=[IntegerRange(from_value=1, to_value=1000, step=1)]))
-        self.declare_parameter('likelihood', DEFAULT_LIKELIHOOD, ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description='weight of each predicted plan of a goal (spread, goal, length)',
-            additional_constraints='one of: ' + ', '.join(LIKELIHOODS)))
+        self.declare_parameter('likelihood', DEFAULT_LIKELIHOOD, choice_descriptor(
+            LIKELIHOODS, 'weight of each predicted plan of a goal (spread, goal, length)'))
         self.add_on_set_parameters_callback(self._check_params)
         self.add_post_set_parameters_callback(self._after_params)
         self._scenario: Scenario | None = None
         self._tasks: dict[str, GroundTask] = {}
         self._pipelines: dict[str, RecognitionPipeline] = {}
         self._outputs: dict[str, RecognitionOutput] = {}
-        self._latest: dict[str, BeliefSnapshot] = {}
-        self._pending: dict[str, BeliefSnapshot] = {}
-        self._rebuild = False
-        self._cond = threading.Condition()
-        self._stop = False
-        self._worker: threading.Thread | None = None
-        self._active = False
+        self._latest: dict[str, BeliefSnapshot] = {}  # agent -> its latest belief
+        self._rebuild = False  # the parameters changed: new pipelines before the next run
         self._goals_pub = self._profiles_pub = self._sub = None
 
     # -- parameters ---------------------------------------------------------------------
-    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
-        for p in params:
-            if p.name == 'scenario':
-                if self._scenario is not None:
-                    return SetParametersResult(successful=False, reason='scenario: cannot '
-                                               'change while configured; clean up first')
-                try:
-                    resolve(p.value)
-                except BeliefModelError as err:
-                    return SetParametersResult(successful=False, reason=f'scenario: {err}')
-            elif p.name == 'beta' and not p.value > 0.0:
-                return SetParametersResult(successful=False,
-                                           reason=f'beta = {p.value!r} must be > 0')
-            elif p.name == 'method' and p.value not in METHODS:
-                return SetParametersResult(successful=False, reason=f'method {p.value!r} is '
-                                           f'not one of {", ".join(METHODS)}')
-            elif p.name == 'likelihood' and p.value not in LIKELIHOODS:
-                return SetParametersResult(successful=False, reason=f'likelihood {p.value!r} '
-                                           f'is not one of {", ".join(LIKELIHOODS)}')
-        return SetParametersResult(successful=True)
+    def _bad_param(self, p: Parameter) -> str:
+        if p.name == 'scenario':
+            return scenario_problem(p.value, configured=self._scenario is not None)
+        if p.name == 'beta' and not p.value > 0.0:
+            return f'{p.value!r} must be > 0'
+        if p.name == 'method':
+            return one_of(p.value, METHODS)
+        if p.name == 'likelihood':
+            return one_of(p.value, LIKELIHOODS)
+        return ''
 
     def _after_params(self, params: list[Parameter]) -> None:
-        if self._scenario is not None and any(
-                p.name in RERUN for p in params):
-            with self._cond:  # the worker rebuilds the pipelines and reruns the latest beliefs
-                self._rebuild = True
-                self._pending.update(self._latest)
-                self._cond.notify()
+        if self._scenario is not None and any(p.name in RERUN for p in params):
+            self._rebuild = True  # the worker rebuilds the pipelines, reruns the latest beliefs
+            self.worker.put_all(dict(self._latest))
 
     # -- lifecycle ----------------------------------------------------------------------
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -149,65 +114,23 @@ class RecognitionNode(LifecycleNode):
             return TransitionCallbackReturn.FAILURE
         humans = len(scenario.humans)
         self._goals_pub = self.create_lifecycle_publisher(
-            GoalDistribution, 'recognition/goals', _state_qos(humans))
+            GoalDistribution, 'recognition/goals', state_qos(humans))
         self._profiles_pub = self.create_lifecycle_publisher(
             ResourceProfiles, 'recognition/profiles', STATE_QOS)
         self._sub = self.create_subscription(BeliefState, 'belief/state', self._on_belief,
-                                             _state_qos(max(10, humans)))
-        self._stop = False
-        self._worker = threading.Thread(target=self._work, name='recognition', daemon=True)
-        self._worker.start()
+                                             state_qos(max(10, humans)))
+        self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, humans '
                                f'{", ".join(h.agent for h in scenario.humans)}')
         return TransitionCallbackReturn.SUCCESS
 
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Start publishing: beliefs received while inactive are processed now."""
-        result = super().on_activate(state)
-        with self._cond:
-            self._active = True
-            self._cond.notify()
-        return result
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop publishing; beliefs keep being stored."""
-        with self._cond:
-            self._active = False
-        return super().on_deactivate(state)
-
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def teardown(self) -> None:
         """Stop the worker, destroy publishers and subscription, forget all state."""
-        self._teardown()
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop everything."""
-        self._teardown()
-        return TransitionCallbackReturn.SUCCESS
-
-    def destroy_node(self) -> None:
-        """Stop the worker thread before the node goes."""
-        self._stop_worker()
-        super().destroy_node()
-
-    def _stop_worker(self) -> None:
-        with self._cond:
-            self._stop, self._active = True, False
-            self._cond.notify()
-        if self._worker is not None:
-            self._worker.join(timeout=30.0)
-            self._worker = None
-
-    def _teardown(self) -> None:
-        self._stop_worker()
-        for pub in (self._goals_pub, self._profiles_pub):
-            if pub is not None:
-                self.destroy_lifecycle_publisher(pub)
-        if self._sub is not None:
-            self.destroy_subscription(self._sub)
+        super().teardown()
+        self.destroy_entities(self._goals_pub, self._profiles_pub, self._sub)
         self._goals_pub = self._profiles_pub = self._sub = None
         self._scenario = None
-        self._pipelines, self._outputs, self._latest, self._pending = {}, {}, {}, {}
+        self._pipelines, self._outputs, self._latest = {}, {}, {}
 
     def _make_pipelines(self) -> dict[str, RecognitionPipeline]:
         scenario = self._scenario
@@ -234,32 +157,14 @@ class RecognitionNode(LifecycleNode):
                 f'{topic}: BeliefState.agent {snapshot.agent!r} is not a human of the '
                 'scenario; ignored', throttle_duration_sec=5.0)
             return
-        with self._cond:
-            self._latest[snapshot.agent] = snapshot
-            self._pending[snapshot.agent] = snapshot
-            self._cond.notify()
+        self._latest[snapshot.agent] = snapshot
+        self.worker.put(snapshot, key=snapshot.agent)
 
     # -- worker -----------------------------------------------------------------------------
-    def _work(self) -> None:
-        while True:
-            with self._cond:
-                self._cond.wait_for(lambda: self._stop or (self._active and (
-                    self._pending or self._rebuild)))
-                if self._stop:
-                    return
-                rebuild, self._rebuild = self._rebuild, False
-                agent = next(iter(self._pending), None)
-                snapshot = self._pending.pop(agent) if agent is not None else None
-            try:
-                if rebuild:
-                    self._pipelines = self._make_pipelines()
-                if snapshot is not None:
-                    self._recognize(snapshot)
-            except Exception as err:  # noqa: BLE001 - the worker must survive any input
-                self.get_logger().error(f'recognition for {agent!r} failed: '
-                                        f'{type(err).__name__}: {err}')
-
     def _recognize(self, snapshot: BeliefSnapshot) -> None:
+        if self._rebuild:
+            self._rebuild = False
+            self._pipelines = self._make_pipelines()
         start = time.monotonic()
         pipeline = self._pipelines[snapshot.agent]
         try:
@@ -269,7 +174,7 @@ class RecognitionNode(LifecycleNode):
                                     f'recognition failed, last profiles kept: {err}')
             return
         self._outputs[snapshot.agent] = output
-        if not self._active:
+        if not self.worker.active:
             return
         stamp = self.get_clock().now().to_msg()
         goals = GoalDistribution(
@@ -302,12 +207,4 @@ class RecognitionNode(LifecycleNode):
 
 def main(args: list[str] | None = None) -> None:
     """Run the recognition node."""
-    rclpy.init(args=args)
-    node = RecognitionNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(RecognitionNode, args)

@@ -1,0 +1,234 @@
+"""What the three cohab lifecycle nodes share: guarded base classes, the worker, ``run_node``.
+
+Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core modules never
+import it. cohab_belief is a dependency of every cohab package, so the nodes of
+cohab_recognition and cohab_planner import it from here.
+
+- ``GuardedLifecycleNode``: a LifecycleNode that answers a transition request that is
+  invalid in its current state with failure (logged) instead of dying on it; cleanup and
+  shutdown both end in ``teardown``; parameter sets are checked one parameter at a time.
+- ``WorkerLifecycleNode`` and ``CoalescingWorker``: the input of a node handled by one
+  worker thread with one pending slot per key (newest wins), taken only while active.
+- ``run_node``: the ``main()`` of every node (STYLE.md, Node shape).
+
+Their parameter helpers are in ``params``, their QoS profiles in ``qos``.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Hashable, Mapping
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle.publisher import LifecyclePublisher
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.service import Service
+from rclpy.subscription import Subscription
+
+
+# -- the node classes ---------------------------------------------------------------------
+class GuardedLifecycleNode(LifecycleNode):
+    """A LifecycleNode that refuses an invalid transition instead of dying on it.
+
+    rclpy's ``change_state`` service callback hands the request to ``__change_state``,
+    whose ``trigger_transition_by_id`` raises ``RCLError`` for a transition that is not
+    valid in the current state (e.g. a second configure, re-sent by
+    ``LifecycleClient.change`` after the answer to the first was lost); the error leaves
+    the service callback, the executor raises it and the node's process dies. The
+    callback looks the mangled name ``_LifecycleNodeMixin__change_state`` up on ``self``,
+    so the override below sees every request (and every ``trigger_*`` call): an invalid
+    one is logged and answered ``success=False`` (``FAILURE``), the state stays.
+
+    Cleanup and shutdown both end in ``teardown`` (what configure made is destroyed,
+    e.g. with ``destroy_entities``).
+    ``_check_params`` is an on-set-parameters callback refusing a set with the reason
+    ``_bad_param`` gives for its first bad parameter; a node registers it after declaring
+    its parameters (callbacks also run on declare).
+    """
+
+    def _LifecycleNodeMixin__change_state(  # noqa: N802 - overrides rclpy's private method
+            self, transition_id: int) -> TransitionCallbackReturn:
+        machine = self._state_machine
+        if transition_id not in {t[0] for t in machine.available_transitions}:
+            state_id, state = machine.current_state
+            label = next((t[1] for t in machine.transition_graph if t[0] == transition_id),
+                         'unknown')
+            self.get_logger().warning(
+                f'change_state: transition {transition_id} ({label}) is not valid in state '
+                f'{state} ({state_id}); refused, state kept')
+            return TransitionCallbackReturn.FAILURE
+        return super()._LifecycleNodeMixin__change_state(transition_id)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy what configure made and forget the configuration."""
+        self.teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy everything (from any primary state)."""
+        self.teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def teardown(self) -> None:
+        """Destroy what on_configure made; nodes extend it (the default has nothing to do)."""
+
+    def destroy_entities(self, *entities: LifecyclePublisher | Subscription | Service | None
+                         ) -> None:
+        """Destroy lifecycle publishers, subscriptions and services; None is skipped."""
+        for entity in entities:
+            if isinstance(entity, LifecyclePublisher):
+                self.destroy_lifecycle_publisher(entity)
+            elif isinstance(entity, Subscription):
+                self.destroy_subscription(entity)
+            elif isinstance(entity, Service):
+                self.destroy_service(entity)
+            elif entity is not None:
+                raise TypeError(f'cannot destroy {entity!r}')
+
+    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            reason = self._bad_param(p)
+            if reason:
+                return SetParametersResult(successful=False, reason=f'{p.name}: {reason}')
+        return SetParametersResult(successful=True)
+
+    def _bad_param(self, param: Parameter) -> str:
+        """Why ``param`` may not be set now; '' if it may (the default: always)."""
+        return ''
+
+
+class WorkerLifecycleNode(GuardedLifecycleNode):
+    """A GuardedLifecycleNode whose input is handled by ``self.worker`` (a CoalescingWorker).
+
+    The node's on_configure starts the worker when all else is set up; the worker takes
+    items while the node is active: after activate has enabled the lifecycle publishers,
+    until deactivate, which stops it before disabling them. Cleanup, shutdown and
+    destroy_node stop the worker thread first; ``work(key, item)`` handles one item,
+    ``failure(key, item)`` says what failed when it raised.
+    """
+
+    def __init__(self, node_name: str, *, work: Callable[[Hashable, Any], None],
+                 failure: Callable[[Hashable, Any], str],
+                 stop_timeout: Callable[[], float] = lambda: 30.0, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.worker = CoalescingWorker(node_name, work, failure, self.get_logger().error,
+                                       stop_timeout)
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start publishing; items received while inactive are handled now."""
+        result = super().on_activate(state)
+        self.worker.set_active(True)
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop handling items and publishing; new items keep being stored."""
+        self.worker.set_active(False)
+        return super().on_deactivate(state)
+
+    def teardown(self) -> None:
+        """Stop the worker (items pending are dropped); nodes extend it."""
+        self.worker.stop()
+
+    def destroy_node(self) -> None:
+        """Stop the worker thread before the node goes."""
+        self.worker.stop()
+        super().destroy_node()
+
+
+# -- the worker -----------------------------------------------------------------------------
+class CoalescingWorker:
+    """A worker thread with one pending slot per key: the newest item for a key wins.
+
+    Items put while the worker is busy wait in their key's slot, a newer item replacing
+    the waiting one; slots are taken oldest key first, and only while active. An exception
+    of ``work`` is logged (``failure(key, item)``: what failed) and the worker goes on:
+    it must survive any input.
+    """
+
+    def __init__(self, name: str, work: Callable[[Hashable, Any], None],
+                 failure: Callable[[Hashable, Any], str], log_error: Callable[[str], object],
+                 stop_timeout: Callable[[], float] = lambda: 30.0) -> None:
+        self._name = name
+        self._work = work
+        self._failure = failure
+        self._log_error = log_error
+        self._stop_timeout = stop_timeout
+        self._cond = threading.Condition()
+        self._pending: dict[Hashable, Any] = {}
+        self._active = False
+        self._stop = False
+        self._thread: threading.Thread | None = None
+
+    @property
+    def active(self) -> bool:
+        """Whether items are being taken (the node is active)."""
+        return self._active
+
+    def start(self) -> None:
+        """Start the thread (inactive: items wait until set_active(True))."""
+        with self._cond:
+            self._stop = False
+        self._thread = threading.Thread(target=self._run, name=self._name, daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """End the thread after the item at hand, dropping the pending ones; idempotent."""
+        with self._cond:
+            self._stop, self._active = True, False
+            self._pending.clear()
+            self._cond.notify()
+        if self._thread is not None:
+            self._thread.join(timeout=self._stop_timeout())
+            self._thread = None
+
+    def set_active(self, active: bool) -> None:
+        """Take items (True) or let them wait (False)."""
+        with self._cond:
+            self._active = active
+            self._cond.notify()
+
+    def put(self, item: Any, key: Hashable = None) -> None:
+        """Put an item in its key's slot, replacing one waiting there."""
+        self.put_all({key: item})
+
+    def put_all(self, items: Mapping[Hashable, Any]) -> None:
+        """Put several items, each in its key's slot."""
+        with self._cond:
+            self._pending.update(items)
+            self._cond.notify()
+
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                self._cond.wait_for(lambda: self._stop or (self._active and self._pending))
+                if self._stop:
+                    return
+                key = next(iter(self._pending))
+                item = self._pending.pop(key)
+            try:
+                self._work(key, item)
+            except Exception as err:  # noqa: BLE001 - the worker must survive any input
+                self._log_error(f'{self._failure(key, item)}: {type(err).__name__}: {err}')
+
+
+# -- main -----------------------------------------------------------------------------------
+def run_node(node_cls: Callable[[], Node], args: list[str] | None = None,
+             executor: Callable[[], Executor] = SingleThreadedExecutor) -> None:
+    """Init rclpy, spin one node on ``executor()`` until Ctrl-C or shutdown, clean up."""
+    rclpy.init(args=args)
+    node = node_cls()
+    spinner = executor()
+    spinner.add_node(node)
+    try:
+        spinner.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        spinner.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
