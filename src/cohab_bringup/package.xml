@@ -13,6 +13,8 @@
   <exec_depend>cohab_belief</exec_depend>
   <exec_depend>cohab_recognition</exec_depend>
   <exec_depend>cohab_planner</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: rosbags (no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -11,6 +11,9 @@
   <exec_depend>cohab_msgs</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>cohab_belief</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: ortools (no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
 

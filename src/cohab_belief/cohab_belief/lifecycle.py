@@ -44,11 +44,10 @@ class GuardedLifecycleNode(LifecycleNode):
     so the override below sees every request (and every ``trigger_*`` call): an invalid
     one is logged and answered ``success=False`` (``FAILURE``), the state stays.
 
-    Cleanup and shutdown both end in ``teardown`` (what configure made is destroyed,
-    e.g. with ``destroy_entities``).
-    ``_check_params`` is an on-set-parameters callback refusing a set with the reason
-    ``_bad_param`` gives for its first bad parameter; a node registers it after declaring
-    its parameters (callbacks also run on declare).
+    Cleanup and shutdown both end in ``teardown``, which destroys what configure made
+    (``destroy_entities`` helps). ``_check_params`` is an on-set-parameters callback
+    refusing a set with the reason ``_bad_param`` gives for its first bad parameter; a
+    node registers it after declaring its parameters (callbacks also run on declare).
     """
 
     def _LifecycleNodeMixin__change_state(  # noqa: N802 - overrides rclpy's private method
@@ -77,8 +76,7 @@ class GuardedLifecycleNode(LifecycleNode):
     def teardown(self) -> None:
         """Destroy what on_configure made; nodes extend it (the default has nothing to do)."""
 
-    def destroy_entities(self, *entities: LifecyclePublisher | Subscription | Service | None
-                         ) -> None:
+    def destroy_entities(self, *entities: object) -> None:
         """Destroy lifecycle publishers, subscriptions and services; None is skipped."""
         for entity in entities:
             if isinstance(entity, LifecyclePublisher):
