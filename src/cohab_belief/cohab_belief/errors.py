@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 
-class BeliefModelError(Exception):
-    """A domain, problem, scenario or observation the belief layer cannot accept.
+class LocatedError(Exception):
+    """An error about some input; the message leads with ``file:line:`` when it has one.
 
-    The message leads with ``file:line:`` whenever the input came from a file.
+    Base of each layer's own exception type (BeliefModelError here, RecognitionError in
+    cohab_recognition): ``reason`` is the message without the location.
     """
 
     def __init__(self, message: str, path: str | None = None, line: int | None = None) -> None:
@@ -17,3 +18,7 @@ class BeliefModelError(Exception):
         if path is not None:
             where = f'{path}:{line}: ' if line is not None else f'{path}: '
         super().__init__(where + message)
+
+
+class BeliefModelError(LocatedError):
+    """A domain, problem, scenario or observation the belief layer cannot accept."""

@@ -148,7 +148,7 @@ class PlanningProblem:
                             for lam, i in usage_atom.items()})
         set_(self, 'free', {lam: frozenset(k for k, op in enumerate(ops) if i in op.delete)
                             for lam, i in usage_atom.items()})
-        for k, op in enumerate(ops):
+        for op in ops:
             bad = [self.task.facts[i] for i in op.pre_neg if i in xi]
             if bad:
                 raise PlanningError(f'{op.label}: negative precondition on resource fluent '

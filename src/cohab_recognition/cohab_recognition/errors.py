@@ -2,18 +2,11 @@
 
 from __future__ import annotations
 
+from cohab_belief.errors import LocatedError
 
-class RecognitionError(Exception):
+
+class RecognitionError(LocatedError):
     """Input or a state the recognition layer cannot accept.
 
     The message leads with ``file:line:`` whenever the input came from a file.
     """
-
-    def __init__(self, message: str, path: str | None = None, line: int | None = None) -> None:
-        self.path = path
-        self.line = line
-        self.reason = message
-        where = ''
-        if path is not None:
-            where = f'{path}:{line}: ' if line is not None else f'{path}: '
-        super().__init__(where + message)
