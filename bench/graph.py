@@ -25,8 +25,8 @@ import sys
 import time
 from pathlib import Path
 
+from cohab_belief.belief_node import OBSERVATION_QOS
 from cohab_bringup.testing import NodeGraph, Probe, free_domain
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from cohab_bringup import bagio
@@ -35,8 +35,6 @@ from cohab_msgs.srv import ResetBelief
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
-EVENT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -67,7 +65,7 @@ def main(argv: list[str]) -> int:
     every: list[float] = []
     with free_domain() as domain, Probe(domain, 'bench_probe') as probe:
         plans = probe.inbox('/robot/plan', RobotPlan)
-        pub = probe.node.create_publisher(HumanAction, '/human/observations', EVENT_QOS)
+        pub = probe.node.create_publisher(HumanAction, '/human/observations', OBSERVATION_QOS)
         with NodeGraph(domain, probe, params) as graph:
             graph.start_all(timeout=60.0)
             probe.spin_until(lambda: any(p.origin_step == 0 for p in plans.messages),

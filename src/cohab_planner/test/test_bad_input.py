@@ -3,33 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
-from cohab_belief.pddl import load_task
 from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet, ResourceProfile, make_set
-from cohab_belief.scenario import load_scenario
 from cohab_planner.errors import PlanningError
 from cohab_planner.factored import solve_factored
 from cohab_planner.problem import PlanningProblem, Weights, preset
 from cohab_planner.profiles_io import loads, read_profiles
 from cohab_planner.solve import solve
 
-DATA = Path(__file__).parent / 'data' / 'commander_profiles.yaml'
-SCENARIO = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'
-
-
-@pytest.fixture(scope='module')
-def usar():
-    scenario = load_scenario(SCENARIO)
-    return scenario, load_task(scenario.robot.domain, scenario.robot.problem)
-
-
-def paper(usar, behaviour='compromise', horizon=None, profiles=None) -> PlanningProblem:
-    scenario, task = usar
-    weights, default = preset(behaviour)
-    return PlanningProblem(task, horizon or default, profiles or read_profiles(DATA),
-                           scenario.resources, 'robot', weights, behaviour)
+from .conftest import DATA, paper
 
 
 def test_profiles_of_different_lengths():

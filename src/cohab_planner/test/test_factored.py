@@ -4,42 +4,20 @@ from __future__ import annotations
 
 import random
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
-from cohab_belief.pddl import load_task
 from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
-from cohab_belief.scenario import load_scenario
 from cohab_belief.task import Fact
 from cohab_planner.factored import build, exactly_one_groups, solve_factored
 from cohab_planner.oracle import plan_violations, solve_oracle
-from cohab_planner.problem import SCALE, PlanningProblem, preset
+from cohab_planner.problem import SCALE
 from cohab_planner.profiles_io import read_profiles
 from cohab_planner.random_tasks import random_problem
 from ortools.sat.python import cp_model
 
 from cohab_planner import factored
 
-DATA = Path(__file__).parent / 'data' / 'commander_profiles.yaml'
-SCENARIO = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'
-
-
-@pytest.fixture(scope='module')
-def usar():
-    scenario = load_scenario(SCENARIO)
-    return scenario, load_task(scenario.robot.domain, scenario.robot.problem)
-
-
-def paper(usar, behaviour: str, horizon: int | None = None, profiles=None,
-          **weights: float) -> PlanningProblem:
-    scenario, task = usar
-    w, default = preset(behaviour, **weights)
-    return PlanningProblem(task, horizon or default, profiles or read_profiles(DATA),
-                           scenario.resources, 'robot', w, behaviour)
-
-
-def indices(problem, result):
-    return [None if op is None else problem.operators.index(op) for op in result.steps]
+from .conftest import DATA, indices, paper
 
 
 def held(problem, plan, lam):
@@ -62,7 +40,7 @@ def test_reduction_keeps_the_optimum(usar, behaviour, reduce_model):
     reference = solve_factored(problem, reduce_model=not reduce_model)
     assert result.status == reference.status == 'OPTIMAL'
     assert result.listing() == reference.listing()
-    assert plan_violations(problem, indices(problem, result)) == []
+    assert plan_violations(problem, indices(problem, result.steps)) == []
 
 
 @pytest.mark.parametrize('horizon', [12, 16, 20])
@@ -118,7 +96,7 @@ def test_zero_conflict_profile_is_a_hard_constraint(usar):
     problem = paper(usar, 'compromise', profiles=hard, k2=0.01)  # conflicts nearly free
     result = solve_factored(problem)
     assert result.status == 'OPTIMAL'
-    plan = indices(problem, result)
+    plan = indices(problem, result.steps)
     assert all(not g for t, g in enumerate(held(problem, plan, 'mk1'), start=1)
                if 7 <= t <= 12)
     soft = solve_factored(paper(usar, 'compromise', k2=0.01))
@@ -137,7 +115,7 @@ def test_priority_weights_the_profiles(usar):
 def test_hint_from_the_previous_plan(usar):
     problem = paper(usar, 'opportunism')
     first = solve_factored(problem)
-    again = solve_factored(problem, hint=indices(problem, first))
+    again = solve_factored(problem, hint=indices(problem, first.steps))
     assert again.listing() == first.listing()
     assert again.status == 'OPTIMAL'
 
@@ -162,7 +140,7 @@ def test_equals_the_oracle_on_random_problems(seed):
             continue
         assert result.status == 'OPTIMAL'
         assert result.objective == pytest.approx(oracle.objective, abs=1e-9)
-        assert plan_violations(problem, indices(problem, result)) == []
+        assert plan_violations(problem, indices(problem, result.steps)) == []
 
 
 def test_hint_shifted_to_a_later_origin(usar):

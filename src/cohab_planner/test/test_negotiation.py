@@ -2,42 +2,19 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
-from cohab_belief.pddl import load_task
 from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
-from cohab_belief.scenario import load_scenario
 from cohab_planner.negotiation import asked_steps, requests, without_negotiation
-from cohab_planner.problem import PlanningProblem, preset
 from cohab_planner.profiles_io import read_profiles
 from cohab_planner.result import StepInterval
 from cohab_planner.solve import fallback, solve
 
-DATA = Path(__file__).parent / 'data' / 'commander_profiles.yaml'
-SCENARIO = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'
-
-
-@pytest.fixture(scope='module')
-def usar():
-    scenario = load_scenario(SCENARIO)
-    return scenario, load_task(scenario.robot.domain, scenario.robot.problem)
-
-
-def paper(usar, behaviour: str = 'negotiation', profiles=None, **weights) -> PlanningProblem:
-    scenario, task = usar
-    w, horizon = preset(behaviour, **weights)
-    return PlanningProblem(task, horizon, profiles or read_profiles(DATA), scenario.resources,
-                           'robot', w, behaviour)
-
-
-def indices(problem, result):
-    return [None if op is None else problem.operators.index(op) for op in result.steps]
+from .conftest import DATA, indices, paper
 
 
 @pytest.mark.parametrize('encoding', ['factored', 'auto'])
 def test_request_sentence(usar, encoding):
-    result = solve(paper(usar), encoding=encoding)
+    result = solve(paper(usar, 'negotiation'), encoding=encoding)
     assert len(result.requests) == 1
     request = result.requests[0]
     assert (request.resource, request.agent) == ('mk1', 'commander')
@@ -46,13 +23,14 @@ def test_request_sentence(usar, encoding):
 
 
 def test_asked_steps_match_the_n_variables(usar):
-    problem = paper(usar)
+    problem = paper(usar, 'negotiation')
     result = solve(problem, encoding='factored')  # requests from n_{λ,t}
-    assert requests(problem, asked_steps(problem, indices(problem, result))) == result.requests
+    asked = asked_steps(problem, indices(problem, result.steps))
+    assert requests(problem, asked) == result.requests
 
 
 def test_refused_negotiation_falls_back_to_compromise(usar):
-    problem = paper(usar)
+    problem = paper(usar, 'negotiation')
     result = fallback(problem, encoding='factored')
     assert result.behaviour == 'compromise'
     assert result.requests == ()
@@ -64,7 +42,7 @@ def test_refused_negotiation_falls_back_to_compromise(usar):
 
 def test_no_request_when_asking_costs_more_than_the_conflict(usar):
     # k4 >= k2: H = G is optimal; the same plan (the only one (5a) allows) pays the conflict.
-    result = solve(paper(usar, k4=20.0), encoding='factored')
+    result = solve(paper(usar, 'negotiation', k4=20.0), encoding='factored')
     assert result.requests == ()
     assert (result.terms['conflict'], result.terms['deviation']) == (3.0, 0.0)
     assert result.objective == pytest.approx(10 + 10 * 3 - 0.1)
@@ -74,7 +52,7 @@ def test_one_request_per_agent(usar):
     base = read_profiles(DATA).profiles
     nurse = ResourceProfile('mk1', ProfileKind.USAGE,
                             tuple(1.0 if t == 9 else 0.0 for t in range(14)), None, 'nurse')
-    problem = paper(usar, profiles=make_set(0, [*base, nurse]))
+    problem = paper(usar, 'negotiation', profiles=make_set(0, [*base, nurse]))
     reqs = requests(problem, {'mk1': [7, 8, 9]})
     assert [(r.agent, r.sentence) for r in reqs] == [
         ('commander', 'Can you please not use mk1 from step 7 to 9?'),
@@ -82,10 +60,10 @@ def test_one_request_per_agent(usar):
 
 
 def test_requests_split_into_intervals(usar):
-    reqs = requests(paper(usar), {'mk1': [7, 9, 8, 11, 12]})
+    reqs = requests(paper(usar, 'negotiation'), {'mk1': [7, 9, 8, 11, 12]})
     assert reqs[0].sentence == ('Can you please not use mk1 from step 7 to 9 '
                                 'and from step 11 to 12?')
-    assert requests(paper(usar), {'mk1': []}) == ()
+    assert requests(paper(usar, 'negotiation'), {'mk1': []}) == ()
 
 
 def test_compromise_has_no_asked_steps(usar):

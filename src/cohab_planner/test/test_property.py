@@ -23,6 +23,8 @@ from cohab_planner.stategraph import solve_stategraph
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from .conftest import indices
+
 
 def _settings(examples: int) -> settings:
     return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
@@ -42,8 +44,7 @@ def _check(problem: PlanningProblem, result: PlanResult, tolerance: float = 1e-6
     assert result.status == 'OPTIMAL'
     assert abs(result.objective - oracle.objective) <= tolerance, (result.objective,
                                                                    oracle.objective)
-    index = {op: k for k, op in enumerate(problem.operators)}
-    plan = [None if op is None else index[op] for op in result.steps]
+    plan = indices(problem, result.steps)
     assert plan_violations(problem, plan) == []
     assert abs(problem.objective(plan)['objective'] - result.objective) <= 1e-9
 

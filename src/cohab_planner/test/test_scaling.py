@@ -11,33 +11,17 @@ and with profile values that are not multiples of 1 / SCALE.
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
-from cohab_belief.pddl import load_task
 from cohab_belief.profile import make_set
-from cohab_belief.scenario import load_scenario
 from cohab_planner.factored import build, solve_factored
-from cohab_planner.problem import SCALE, PlanningProblem, preset
+from cohab_planner.problem import SCALE
 from cohab_planner.profiles_io import read_profiles
 from ortools.sat.python import cp_model
 
-DATA = Path(__file__).parent / 'data' / 'commander_profiles.yaml'
-SCENARIO = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'
+from .conftest import DATA, paper
+
 BEHAVIOURS = ['compromise', 'opportunism', 'negotiation']
-
-
-@pytest.fixture(scope='module')
-def usar():
-    scenario = load_scenario(SCENARIO)
-    return scenario, load_task(scenario.robot.domain, scenario.robot.problem)
-
-
-def paper(usar, behaviour: str, profiles=None) -> PlanningProblem:
-    scenario, task = usar
-    weights, horizon = preset(behaviour)
-    return PlanningProblem(task, horizon, profiles or read_profiles(DATA), scenario.resources,
-                           'robot', weights, behaviour)
 
 
 def noisy_profiles():
@@ -50,7 +34,7 @@ def noisy_profiles():
 @pytest.mark.parametrize('noisy', [False, True])
 @pytest.mark.parametrize('behaviour', BEHAVIOURS)
 def test_finer_scale_gives_the_same_plan(usar, behaviour, noisy):
-    problem = paper(usar, behaviour, noisy_profiles() if noisy else None)
+    problem = paper(usar, behaviour, profiles=noisy_profiles() if noisy else None)
     coarse = solve_factored(problem)
     fine = solve_factored(problem, scale=SCALE * 100)
     assert coarse.status == fine.status == 'OPTIMAL'
@@ -60,7 +44,7 @@ def test_finer_scale_gives_the_same_plan(usar, behaviour, noisy):
 
 @pytest.mark.parametrize('behaviour', BEHAVIOURS)
 def test_rounding_error_within_the_bound(usar, behaviour):
-    problem = paper(usar, behaviour, noisy_profiles())
+    problem = paper(usar, behaviour, profiles=noisy_profiles())
     fm = build(problem)
     solver = cp_model.CpSolver()
     solver.solve(fm.model)

@@ -14,44 +14,7 @@ from cohab_planner.stategraph import ModelSize, reachable_state_count, solve_sta
 
 from cohab_planner import stategraph
 
-COMPROMISE = """01 MOVE_ROBOT_ROOM1_HALL1
-02 MOVE_ROBOT_HALL1_HALL2
-03 MOVE_ROBOT_HALL2_HALL3
-04 MOVE_ROBOT_HALL3_HALL4
-05 MOVE_REVERSE_ROBOT_HALL4_ROOM4
-06 MOVE_REVERSE_ROBOT_ROOM4_ROOM3
-07 PICK_UP_MEDKIT_ROBOT_MK2_ROOM3
-08 MOVE_ROBOT_ROOM3_ROOM4
-09 MOVE_ROBOT_ROOM4_HALL4
-10 MOVE_REVERSE_ROBOT_HALL4_HALL3
-11 CONDUCT_TRIAGE_ROBOT_HALL3
-12 DROP_OFF_ROBOT_MK2_HALL3""".splitlines()
-
-OPPORTUNISM = [f'{t:02d} NOOP' for t in range(1, 14)] + """14 PICK_UP_MEDKIT_ROBOT_MK1_ROOM1
-15 MOVE_ROBOT_ROOM1_HALL1
-16 MOVE_ROBOT_HALL1_HALL2
-17 MOVE_ROBOT_HALL2_HALL3
-18 CONDUCT_TRIAGE_ROBOT_HALL3
-19 DROP_OFF_ROBOT_MK1_HALL3
-20 NOOP""".splitlines()
-
-NEGOTIATION = """01 MOVE_ROBOT_ROOM1_HALL1
-02 MOVE_ROBOT_HALL1_HALL2
-03 MOVE_REVERSE_ROBOT_HALL2_ROOM2
-04 PICK_UP_MEDKIT_ROBOT_MK1_ROOM2
-05 MOVE_ROBOT_ROOM2_HALL2
-06 MOVE_ROBOT_HALL2_HALL3
-07 CONDUCT_TRIAGE_ROBOT_HALL3
-08 MOVE_REVERSE_ROBOT_HALL3_HALL2
-09 MOVE_REVERSE_ROBOT_HALL2_ROOM2
-10 DROP_OFF_ROBOT_MK1_ROOM2
-11 NOOP
-12 NOOP""".splitlines()
-
-
-def _indices(problem: PlanningProblem, steps) -> list[int | None]:
-    index = {op: k for k, op in enumerate(problem.operators)}
-    return [None if op is None else index[op] for op in steps]
+from .conftest import COMPROMISE, NEGOTIATION, OPPORTUNISM, indices
 
 
 @pytest.mark.parametrize('prune', [True, False])
@@ -88,7 +51,7 @@ def test_equals_oracle_on_the_paper_instances(behaviour):
     problem = usar_problem(12, behaviour=behaviour)
     result = solve_stategraph(problem)
     assert result.objective == pytest.approx(solve_oracle(problem).objective, abs=1e-6)
-    assert plan_violations(problem, _indices(problem, result.steps)) == []
+    assert plan_violations(problem, indices(problem, result.steps)) == []
 
 
 def test_cache_serves_changed_profiles():
@@ -108,7 +71,7 @@ def test_cache_serves_changed_profiles():
     assert len(stategraph._GRAPHS) == cached  # same task: transitions reused
     assert second.status == 'OPTIMAL'
     assert second.objective == pytest.approx(11.9)  # mk1 too late: back to mk2
-    assert plan_violations(updated, _indices(updated, second.steps)) == []
+    assert plan_violations(updated, indices(updated, second.steps)) == []
 
 
 def test_hint_from_the_previous_solve():
@@ -166,7 +129,7 @@ def test_lazy_lock_tracking_is_exact():
     result = solve_stategraph(problem, sizes=sizes)
     assert sizes[-1].rounds > 1
     assert result.objective == pytest.approx(solve_oracle(problem).objective, abs=1e-6)
-    assert plan_violations(problem, _indices(problem, result.steps)) == []
+    assert plan_violations(problem, indices(problem, result.steps)) == []
 
 
 def test_reachable_state_count():

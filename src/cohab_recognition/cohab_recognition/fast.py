@@ -31,77 +31,19 @@ are not propagated.
 
 from __future__ import annotations
 
-import heapq
-import math
 from collections.abc import Sequence
 
 from cohab_belief.task import Goal, GroundTask, Operator, State, indices
 
 from .costs import CostPair
+from .relaxed import INF, RelaxedCosts
 
-INF = math.inf
 
-
-class HaddCache:
-    """h_add fact-cost tables of one task, cached by state."""
+class HaddCache(RelaxedCosts):
+    """h_add fact-cost tables of one task, cached by state (``relaxed``, combination sum)."""
 
     def __init__(self, task: GroundTask, max_entries: int = 50_000) -> None:
-        self.task = task
-        self.max_entries = max_entries
-        ops = task.operators
-        nf = len(task.facts)
-        self._pre = [tuple(op.pre) for op in ops]
-        self._add = [tuple(op.add) for op in ops]
-        self._cost = [op.cost for op in ops]
-        self._pre_of: list[list[int]] = [[] for _ in range(nf)]
-        for j, op in enumerate(ops):
-            for i in op.pre:
-                self._pre_of[i].append(j)
-        self._deleters: list[list[int]] = [[] for _ in range(nf)]
-        for j, op in enumerate(ops):
-            for i in op.delete:
-                self._deleters[i].append(j)
-        self._tables: dict[State, list[float]] = {}
-
-    def table(self, state: State) -> list[float]:
-        """h_add cost of every fact from ``state``."""
-        found = self._tables.get(state)
-        if found is None:
-            if len(self._tables) >= self.max_entries:
-                self._tables.clear()
-            found = self._tables[state] = self._compute(state)
-        return found
-
-    def _compute(self, state: State) -> list[float]:
-        cost = [INF] * len(self.task.facts)
-        heap: list[tuple[float, int]] = []
-        for i in indices(state):
-            cost[i] = 0.0
-            heap.append((0.0, i))
-        waiting = [len(p) for p in self._pre]
-        total = [0.0] * len(waiting)
-        for j, pre in enumerate(self._pre):
-            if not pre:
-                for a in self._add[j]:
-                    if self._cost[j] < cost[a]:
-                        cost[a] = self._cost[j]
-                        heapq.heappush(heap, (cost[a], a))
-        done = [False] * len(cost)
-        while heap:
-            c, i = heapq.heappop(heap)
-            if done[i] or c > cost[i]:
-                continue
-            done[i] = True
-            for j in self._pre_of[i]:
-                waiting[j] -= 1
-                total[j] += c
-                if not waiting[j]:
-                    nc = total[j] + self._cost[j]
-                    for a in self._add[j]:
-                        if nc < cost[a]:
-                            cost[a] = nc
-                            heapq.heappush(heap, (nc, a))
-        return cost
+        super().__init__(task, 'sum', max_entries)
 
     def goal_cost(self, goal: Goal, state: State) -> float:
         """h_add of a conjunction of literals from ``state`` (inf: unreachable).
@@ -118,8 +60,7 @@ class HaddCache:
         for i in indices(pos & ~state):
             total += cost[i]
         for i in indices(neg & state):
-            total += min((self._cost[j] + sum(cost[p] for p in self._pre[j])
-                          for j in self._deleters[i]), default=INF)
+            total += self.deleter_cost(cost, i)
         return total
 
 

@@ -27,7 +27,6 @@ the node and time limits end a search with ``complete=False`` and cost ``math.in
 from __future__ import annotations
 
 import heapq
-import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -35,8 +34,7 @@ from dataclasses import dataclass
 from cohab_belief.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode
-
-INF = math.inf
+from .relaxed import INF, RelaxedCosts
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,72 +63,11 @@ class SearchResult:
         return self.cost < INF
 
 
-class HmaxCache:
+class HmaxCache(RelaxedCosts):
     """h_max fact-cost tables of one task, cached by the state's precondition facts."""
 
     def __init__(self, task: GroundTask, max_entries: int = 200_000) -> None:
-        self.task = task
-        self.max_entries = max_entries
-        ops = task.operators
-        nf = len(task.facts)
-        self.pre_mask = 0
-        for op in ops:
-            self.pre_mask |= op.pre_mask
-        self._pre = [tuple(op.pre) for op in ops]
-        self._add = [tuple(op.add) for op in ops]
-        self._cost = [op.cost for op in ops]
-        self._pre_of: list[list[int]] = [[] for _ in range(nf)]
-        for j, op in enumerate(ops):
-            for i in op.pre:
-                self._pre_of[i].append(j)
-        self._free = [j for j, op in enumerate(ops) if not op.pre]
-        self._deleters: list[list[int]] = [[] for _ in range(nf)]
-        for j, op in enumerate(ops):
-            for i in op.delete:
-                self._deleters[i].append(j)
-        self._tables: dict[int, list[float]] = {}
-
-    def table(self, state: State) -> list[float]:
-        """h_max cost of every fact from ``state`` (facts of the state cost 0)."""
-        key = state & self.pre_mask
-        found = self._tables.get(key)
-        if found is None:
-            found = self._compute(key)
-            if len(self._tables) >= self.max_entries:
-                self._tables.clear()
-            self._tables[key] = found
-        return found
-
-    def _compute(self, key: State) -> list[float]:
-        cost = [INF] * len(self.task.facts)
-        heap: list[tuple[float, int]] = []
-        for i in indices(key):
-            cost[i] = 0.0
-            heap.append((0.0, i))
-        waiting = [len(p) for p in self._pre]
-        reach = [0.0] * len(waiting)
-        pre_of, add, op_cost = self._pre_of, self._add, self._cost
-        for j in self._free:
-            c = op_cost[j]
-            for i in add[j]:
-                if c < cost[i]:
-                    cost[i] = c
-                    heapq.heappush(heap, (c, i))
-        while heap:
-            c, i = heapq.heappop(heap)
-            if c > cost[i]:
-                continue
-            for j in pre_of[i]:
-                waiting[j] -= 1
-                if c > reach[j]:
-                    reach[j] = c
-                if not waiting[j]:
-                    nc = reach[j] + op_cost[j]
-                    for a in add[j]:
-                        if nc < cost[a]:
-                            cost[a] = nc
-                            heapq.heappush(heap, (nc, a))
-        return cost
+        super().__init__(task, 'max', max_entries)
 
     def literal_cost(self, table: list[float], state: State, fact: int, positive: bool) -> float:
         """h_max cost of one goal literal: reach a fact, or run an operator deleting it."""
@@ -138,11 +75,7 @@ class HmaxCache:
             return 0.0
         if positive:
             return table[fact]
-        best = INF
-        for j in self._deleters[fact]:
-            c = self._cost[j] + max((table[i] for i in self._pre[j]), default=0.0)
-            best = min(best, c)
-        return best
+        return self.deleter_cost(table, fact)
 
 
 def relevant_facts(task: GroundTask, goal_mask: int, keep: Sequence[Operator] = ()) -> int:
