@@ -127,6 +127,22 @@ def pad(values: Sequence[float], length: int) -> tuple[float, ...]:
     return values + (values[-1],) * max(0, length - len(values))
 
 
+def priority_mean(sources: Sequence[ResourceProfile], steps: int) -> tuple[float, ...]:
+    """Σ_i w_i G_i(t) for t = 0..steps-1, w_i = priority_i / Σ_j priority_j (section 2.3).
+
+    The weights are the normalised priorities of the sources given (equal weights if they
+    are all 0); no source gives zeros. The one weighting rule of several humans' profiles,
+    shared by the planner and ``cohab_recognition.profiles.combine``.
+    """
+    if not sources:
+        return (0.0,) * steps
+    total = math.fsum(p.priority for p in sources)
+    weights = ([p.priority / total for p in sources] if total > 0
+               else [1.0 / len(sources)] * len(sources))
+    return tuple(min(1.0, math.fsum(w * p.at(t) for w, p in zip(weights, sources, strict=True)))
+                 for t in range(steps))
+
+
 def make_set(origin_step: int, profiles: Iterable[ResourceProfile]) -> ProfileSet:
     """A ProfileSet whose profiles are padded to the longest one."""
     profiles = list(profiles)

@@ -11,6 +11,7 @@ from cohab_belief.profile import (
     ProfileSet,
     ResourceProfile,
     make_set,
+    priority_mean,
 )
 from cohab_belief.task import Fact
 
@@ -53,3 +54,13 @@ def test_set_lengths_and_padding():
 def test_duplicate_profiles_rejected():
     with pytest.raises(ProfileError, match='duplicate'):
         ProfileSet(0, (usage([0.0]), usage([1.0])))
+
+
+def test_priority_mean():
+    """Priorities 1.0 and 0.5 weigh 2/3 and 1/3: (1, 0) and (0, 1) give (2/3, 1/3), then 1/3."""
+    a = usage([1.0, 0.0], source_agent='commander', priority=1.0)
+    b = usage([0.0, 1.0], source_agent='medic', priority=0.5)
+    assert priority_mean([a, b], 3) == pytest.approx((2 / 3, 1 / 3, 1 / 3))
+    zero = [usage([1.0], priority=0.0), usage([0.0], source_agent='x', priority=0.0)]
+    assert priority_mean(zero, 1) == (0.5,)
+    assert priority_mean([], 2) == (0.0, 0.0)

@@ -41,7 +41,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from cohab_belief.profile import ProfileSet
+from cohab_belief.profile import ProfileSet, priority_mean
 from cohab_belief.scenario import ResourceSpec
 from cohab_belief.task import GroundTask, Operator, matches
 
@@ -157,12 +157,12 @@ class PlanningProblem:
         usage, forbidden = {}, {}
         for lam in self.resources.objects:
             sources = self.profiles.usage(lam)
-            usage[lam] = _weighted(sources, T)
+            usage[lam] = priority_mean(sources, T + 1)
             forbidden[lam] = frozenset(t for t in range(T + 1)
                                        if any(p.zero_conflict and p.at(t) > 0 for p in sources))
         set_(self, 'usage', usage)
         set_(self, 'forbidden', forbidden)
-        set_(self, 'fluent', {i: _weighted(self.profiles.fluent(self.task.facts[i]), T)
+        set_(self, 'fluent', {i: priority_mean(self.profiles.fluent(self.task.facts[i]), T + 1)
                               for i in xi})
 
     # -- helpers shared by the encodings and the oracle -----------------------------------
@@ -213,14 +213,4 @@ class PlanningProblem:
         total = w.k1 * cost + w.k2 * conflict - w.k3 * demand + w.k4 * deviation
         return {'cost': float(cost), 'conflict': conflict, 'demand': demand,
                 'deviation': deviation, 'objective': total}
-
-
-def _weighted(sources: list, horizon: int) -> tuple[float, ...]:
-    """Σ_i w_i G_i(t) for t = 0..T with w_i the normalised priorities; zeros if none."""
-    if not sources:
-        return (0.0,) * (horizon + 1)
-    total = sum(p.priority for p in sources)
-    if total <= 0:
-        return (0.0,) * (horizon + 1)
-    return tuple(sum(p.priority * p.at(t) for p in sources) / total for t in range(horizon + 1))
 

@@ -18,8 +18,9 @@ of observations (the human's step of "now").
 Several humans (section 2.3, notes on usefulness): each human's profiles carry
 ``source_agent``, ``priority`` and ``zero_conflict``; ``merge`` keeps them side by side
 (the planner weighs each by its priority, and forbids overlap with zero-conflict ones),
-``combine`` folds them into one profile per resource and fluent, the average weighted by
-normalised priority w_α = priority_α / sum priorities (zero_conflict if any source has it).
+``combine`` folds them into one profile per resource and fluent with
+``cohab_belief.profile.priority_mean``, the average weighted by normalised priority
+w_α = priority_α / sum priorities (zero_conflict if any source has it).
 """
 
 from __future__ import annotations
@@ -27,7 +28,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
+from cohab_belief.profile import (
+    ProfileKind,
+    ProfileSet,
+    ResourceProfile,
+    make_set,
+    priority_mean,
+)
 from cohab_belief.scenario import ResourceSpec
 from cohab_belief.task import Fact, GroundTask, State, matches
 
@@ -116,26 +123,17 @@ def merge(sets: Sequence[ProfileSet]) -> ProfileSet:
 
 
 def combine(sets: Sequence[ProfileSet], agent: str = 'humans') -> ProfileSet:
-    """One profile per (resource, kind, fluent): sum_α w_α G_α(t), w_α normalised priority.
+    """One profile per (resource, kind, fluent): ``priority_mean`` of the humans' profiles.
 
-    w_α = priority_α / sum of the priorities of all humans with profiles (equal weights if
-    they are all 0); a human without a profile for some key contributes 0 to it.
+    w_α = priority_α / the sum over the humans with a profile for that key (equal weights
+    if they are all 0) — the same rule the planner applies; the result has the largest
+    priority of its sources and is zero_conflict if any of them is.
     """
     merged = merge(sets)
-    priority: dict[str, float] = {}
-    for p in merged.profiles:
-        priority.setdefault(p.source_agent, p.priority)
-    total = math.fsum(priority.values())
-    weight = ({a: w / total for a, w in priority.items()} if total > 0.0
-              else {a: 1.0 / len(priority) for a in priority})
     groups: dict[tuple, list[ResourceProfile]] = {}
     for p in merged.profiles:
         groups.setdefault(p.key, []).append(p)
-    out = []
-    for (resource, kind, fluent), group in groups.items():
-        values = [min(1.0, math.fsum(weight[p.source_agent] * p.values[t] for p in group))
-                  for t in range(merged.length)]
-        out.append(ResourceProfile(resource, kind, tuple(values), fluent, agent,
-                                   max(p.priority for p in group),
-                                   any(p.zero_conflict for p in group)))
+    out = [ResourceProfile(resource, kind, priority_mean(group, merged.length), fluent, agent,
+                           max(p.priority for p in group), any(p.zero_conflict for p in group))
+           for (resource, kind, fluent), group in groups.items()]
     return ProfileSet(merged.origin_step, tuple(out))
