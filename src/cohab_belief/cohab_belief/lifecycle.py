@@ -22,7 +22,7 @@ from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.lifecycle.publisher import LifecyclePublisher
 from rclpy.node import Node
@@ -215,12 +215,15 @@ class CoalescingWorker:
 
 
 # -- main -----------------------------------------------------------------------------------
-def run_node(node_cls: Callable[[], Node], args: list[str] | None = None,
-             executor: Callable[[], Executor] = SingleThreadedExecutor) -> None:
-    """Init rclpy, spin one node on ``executor()`` until Ctrl-C or shutdown, clean up."""
+def run_node(node_cls: Callable[[], Node], args: list[str] | None = None) -> None:
+    """Init rclpy, spin one node until Ctrl-C or shutdown, clean up.
+
+    A single-threaded executor: long work runs in the node's CoalescingWorker thread, and
+    Jazzy's MultiThreadedExecutor busy-loops with the GIL held (ros2/rclpy#1547).
+    """
     rclpy.init(args=args)
     node = node_cls()
-    spinner = executor()
+    spinner = SingleThreadedExecutor()
     spinner.add_node(node)
     try:
         spinner.spin()

@@ -33,8 +33,6 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     ParameterType,
 )
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
@@ -129,7 +127,6 @@ class PlannerNode(WorkerLifecycleNode):
         self._last: PlanResult | None = None  # previous solution: the hint
         self._solve_lock = threading.Lock()
         self._plan_pub = self._nego_pub = self._sub = self._srv = None
-        self._service_group = MutuallyExclusiveCallbackGroup()
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -200,8 +197,7 @@ class PlannerNode(WorkerLifecycleNode):
                                                          EVENT_QOS)
         self._sub = self.create_subscription(ResourceProfiles, 'recognition/profiles',
                                              self._on_profiles, STATE_QOS)
-        self._srv = self.create_service(PlanRequest, 'robot/plan_request', self._on_request,
-                                        callback_group=self._service_group)
+        self._srv = self.create_service(PlanRequest, 'robot/plan_request', self._on_request)
         self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, robot '
                                f'{scenario.robot.agent!r}, {len(self._task.operators)} '
@@ -288,5 +284,12 @@ class PlannerNode(WorkerLifecycleNode):
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the planner node on a multi-threaded executor (the plan service solves)."""
-    run_node(PlannerNode, args, executor=lambda: MultiThreadedExecutor(num_threads=2))
+    """Run the planner node on a single-threaded executor.
+
+    Not rclpy's MultiThreadedExecutor: in Jazzy its spin loop re-yields a handed-off task
+    until a pool thread starts it, busy-looping with the GIL held, which delayed each
+    profiles callback by 0.1-1.6 s (issue 5; ros2/rclpy#1547). Profile updates are solved
+    by the worker thread; the plan service solves in the executor thread under the same
+    solve lock, so a request only defers callbacks that would wait for that lock anyway.
+    """
+    run_node(PlannerNode, args)
