@@ -27,14 +27,13 @@ WORLD = ROOT / 'src' / 'cohab_bringup' / 'scenarios' / 'usar_gr'
 try:
     import cohab_recognition  # noqa: F401
 except ImportError:  # run from a plain checkout
-    sys.path[:0] = [str(ROOT / 'src' / 'cohab_belief'), str(ROOT / 'src' / 'cohab_recognition'),
-                    str(ROOT / 'scripts')]
+    sys.path[:0] = [str(ROOT / 'src' / 'cohab_belief'), str(ROOT / 'src' / 'cohab_recognition')]
 
 from cohab_belief.belief import Observation  # noqa: E402
 from cohab_belief.hypotheses import Hypothesis  # noqa: E402
 from cohab_belief.pddl import load_task  # noqa: E402
 from cohab_belief.scenario import ResourceSpec  # noqa: E402
-from cohab_belief.task import GroundTask  # noqa: E402
+from cohab_belief.task import GroundTask, goal_name  # noqa: E402
 from cohab_recognition.benchmark import Generated, generate  # noqa: E402
 from cohab_recognition.pipeline import RecognitionPipeline  # noqa: E402
 
@@ -75,12 +74,6 @@ def case(task: GroundTask, psi: int, obs: int, repeats: int, method: str,
             1000 * statistics.median(t[1] for t in times))
 
 
-def ranks(out, real) -> int:
-    """1-based rank of the real goal, ties counted optimistically."""
-    p = next(g.posterior for g in out.posterior if g.goal == real)
-    return 1 + sum(1 for g in out.posterior if g.posterior > p)
-
-
 def compare(task: GroundTask, repeats: int, seed: int) -> None:
     """Exact vs fast: top-1 agreement and the real goal's rank over drawn instances."""
     rng = random.Random(seed)
@@ -97,7 +90,8 @@ def compare(task: GroundTask, repeats: int, seed: int) -> None:
                 tops = {m: {g.goal for g in o.posterior
                             if g.posterior >= max(x.posterior for x in o.posterior) - 1e-12}
                         for m, o in outs.items()}
-                rows.append((obs, ranks(outs['exact'], made.real), ranks(outs['fast'], made.real),
+                real = goal_name(made.real)
+                rows.append((obs, outs['exact'].rank_of(real), outs['fast'].rank_of(real),
                              bool(tops['exact'] & tops['fast']),
                              1000 * outs['exact'].seconds, 1000 * outs['fast'].seconds))
     n = len(rows)

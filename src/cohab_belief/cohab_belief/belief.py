@@ -42,6 +42,29 @@ class Observation:
         return cls(agent, words[0], tuple(words[1:]), step)
 
 
+def check_action(problem: Problem, obs: Observation) -> None:
+    """Raise BeliefModelError (no location) unless ``obs`` is an action of the problem's domain.
+
+    Checks the action's name, its arity and the type of each argument object.
+    """
+    domain = problem.domain
+    schema = domain.actions.get(obs.action)
+    if schema is None:
+        known = ', '.join(sorted(domain.actions))
+        raise BeliefModelError(f'unknown action {obs.action!r} (domain {domain.name!r} '
+                               f'has: {known})')
+    if len(obs.args) != len(schema.parameters):
+        raise BeliefModelError(f'action {obs.action!r} takes {len(schema.parameters)} '
+                               f'argument(s), given {len(obs.args)}')
+    for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
+        otype = problem.object_type(arg)
+        if otype is None:
+            raise BeliefModelError(f'unknown object {arg!r}')
+        if not domain.is_subtype(otype, ptype):
+            raise BeliefModelError(f'{arg!r} is a {otype}, parameter {var} of {obs.action!r} '
+                                   f'needs a {ptype}')
+
+
 @dataclass(frozen=True, slots=True)
 class Rejection:
     """An observation the belief did not apply, and why."""
@@ -94,25 +117,13 @@ class HumanBelief:
 
     def check(self, obs: Observation) -> None:
         """Raise BeliefModelError if the observation is malformed for this human's domain."""
-        domain = self.problem.domain
         where = f'observation {obs.label} of {obs.agent!r}'
         if obs.agent != self.agent:
             raise BeliefModelError(f'{where}: belief is about {self.agent!r}')
-        schema = domain.actions.get(obs.action)
-        if schema is None:
-            known = ', '.join(sorted(domain.actions))
-            raise BeliefModelError(f'{where}: unknown action {obs.action!r} (domain '
-                                   f'{domain.name!r} has: {known})')
-        if len(obs.args) != len(schema.parameters):
-            raise BeliefModelError(f'{where}: action {obs.action!r} takes '
-                                   f'{len(schema.parameters)} argument(s), given {len(obs.args)}')
-        for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
-            otype = self.problem.object_type(arg)
-            if otype is None:
-                raise BeliefModelError(f'{where}: unknown object {arg!r}')
-            if not domain.is_subtype(otype, ptype):
-                raise BeliefModelError(f'{where}: {arg!r} is a {otype}, parameter {var} of '
-                                       f'{obs.action!r} needs a {ptype}')
+        try:
+            check_action(self.problem, obs)
+        except BeliefModelError as err:
+            raise BeliefModelError(f'{where}: {err.reason}') from None
 
     def observe(self, obs: Observation) -> ObservationResult:
         """Advance the believed state by an observed action (δ of section 2.1).

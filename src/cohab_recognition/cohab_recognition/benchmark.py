@@ -18,16 +18,14 @@ also writes instances, and makes them by simulating an optimal plan toward a rea
 
 from __future__ import annotations
 
-import os
 import random
 import re
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
-from cohab_belief.belief import Observation
+from cohab_belief.belief import Observation, check_action
 from cohab_belief.errors import BeliefModelError
 from cohab_belief.hypotheses import Hypothesis, load_hypotheses, priors
 from cohab_belief.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
@@ -35,7 +33,7 @@ from cohab_belief.scenario import ResourceSpec
 from cohab_belief.task import Goal, GroundTask, goal_name, parse_goal, parse_pattern
 
 from .errors import RecognitionError
-from .search import astar
+from .search import HmaxCache, astar
 
 PLACEHOLDER = '<HYPOTHESIS>'
 
@@ -55,11 +53,6 @@ class Instance:
     agent: str
 
 
-def _relocate(err: BeliefModelError, tmp: str, path: Path) -> RecognitionError:
-    where = str(path) if err.path == tmp else err.path
-    return RecognitionError(err.reason, where, err.line)
-
-
 def load_template(path: Path, domain: Domain) -> Problem:
     """The template problem with an empty goal in place of ``<HYPOTHESIS>``."""
     try:
@@ -68,25 +61,18 @@ def load_template(path: Path, domain: Domain) -> Problem:
         raise RecognitionError(f'cannot read template: {err.strerror}', str(path)) from err
     if PLACEHOLDER not in text:
         raise RecognitionError(f'no {PLACEHOLDER} placeholder in the goal', str(path))
-    fd, tmp = tempfile.mkstemp(suffix='.pddl', prefix='template-')
     try:
-        with os.fdopen(fd, 'w') as out:
-            out.write(text.replace(PLACEHOLDER, ''))
-        try:
-            return load_problem(tmp, domain)
-        except BeliefModelError as err:
-            raise _relocate(err, tmp, path) from err
-    finally:
-        os.unlink(tmp)
+        return load_problem(path, domain, text.replace(PLACEHOLDER, ''))
+    except BeliefModelError as err:
+        raise RecognitionError(err.reason, err.path, err.line) from err
 
 
 def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observation, ...]:
-    """θ from obs.dat, each action checked against the domain (name, arity, object types)."""
+    """θ from obs.dat, each action checked by ``check_action`` (name, arity, object types)."""
     try:
         lines = path.read_text().splitlines()
     except OSError as err:
         raise RecognitionError(f'cannot read observations: {err.strerror}', str(path)) from err
-    domain = problem.domain
     out = []
     for number, line in enumerate(lines, start=1):
         text = line.strip()
@@ -96,22 +82,10 @@ def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observa
             raise RecognitionError(f'expected an action "(name arg ...)", found {text!r}',
                                    str(path), number)
         obs = Observation.parse(agent, text, len(out) + 1)
-        schema = domain.actions.get(obs.action)
-        if schema is None:
-            known = ', '.join(sorted(domain.actions))
-            raise RecognitionError(f'unknown action {obs.action!r} (domain {domain.name!r} '
-                                   f'has: {known})', str(path), number)
-        if len(obs.args) != len(schema.parameters):
-            raise RecognitionError(f'action {obs.action!r} takes {len(schema.parameters)} '
-                                   f'argument(s), given {len(obs.args)}', str(path), number)
-        for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
-            otype = problem.object_type(arg)
-            if otype is None:
-                raise RecognitionError(f'unknown object {arg!r} in {obs.label}', str(path),
-                                       number)
-            if not domain.is_subtype(otype, ptype):
-                raise RecognitionError(f'{arg!r} is a {otype}, parameter {var} of '
-                                       f'{obs.action!r} needs a {ptype}', str(path), number)
+        try:
+            check_action(problem, obs)
+        except BeliefModelError as err:
+            raise RecognitionError(err.reason, str(path), number) from err
         out.append(obs)
     return tuple(out)
 
@@ -190,10 +164,11 @@ def load_instance(folder: str | Path) -> Instance:
     real = None
     if (folder / 'real_hyp.dat').is_file():
         real = load_real_goal(folder / 'real_hyp.dat', problem)
-        if not any(same_goal(real, g) for g in goals):
+        listed = next((g for g in goals if same_goal(real, g)), None)
+        if listed is None:
             raise RecognitionError(f'the real goal {goal_name(real)} is not in hyps.dat',
                                    str(folder / 'real_hyp.dat'), 1)
-        real = next(g for g in goals if same_goal(real, g))
+        real = listed
     try:
         # FD needs a goal to normalise; any goal of Ψ will do (grounding is goal-free).
         task = ground(domain, problem.objects, problem.init, goals[0], problem.name,
@@ -243,11 +218,12 @@ def generate(task: GroundTask, candidates: Sequence[Goal], size: int, observatio
     Ψ: ``size`` random solvable candidates; the real goal: one of them at random; θ: the
     first ``observations`` actions of one of its optimal plans (at random among up to 8).
     """
-    solvable = [g for g in candidates if astar(task, g).solved]
+    cache = HmaxCache(task)
+    solvable = [g for g in candidates if astar(task, g, cache=cache).solved]
     if size > len(solvable):
         raise RecognitionError(f'|Ψ| = {size} but only {len(solvable)} solvable candidates')
     goals = tuple(rng.sample(solvable, size))
     real = rng.choice(goals)
-    plans = astar(task, real, max_plans=8).plans
+    plans = astar(task, real, max_plans=8, cache=cache).plans
     plan = rng.choice(plans)
     return Generated(goals, real, tuple(op.label for op in plan[:observations]))

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 
 from cohab_belief.errors import BeliefModelError
 from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet
+from cohab_belief.task import goal_name
 
 from .benchmark import load_instance
 from .errors import RecognitionError
@@ -134,8 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'recognize: {err}', file=sys.stderr)
         return EXIT_INPUT
     seconds = time.perf_counter() - start
-    real_name = None if inst.real_goal is None else out.posterior[
-        [h.goal for h in inst.hypotheses].index(inst.real_goal)].name
+    real_name = None if inst.real_goal is None else goal_name(inst.real_goal)
     rank = out.rank_of(real_name) if real_name is not None else None
     if args.json:
         print(json.dumps(to_json(out, rank, real_name, seconds)))

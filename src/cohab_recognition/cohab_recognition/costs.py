@@ -17,16 +17,15 @@ prefixes it shares.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cohab_belief.task import Goal, GroundTask, Operator
 
 from .compile import ObservationMode, embeds
+from .relaxed import INF
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult, astar
 
-INF = math.inf
 ObsKey = tuple[tuple[str, tuple[str, ...]] | None, ...]
 
 

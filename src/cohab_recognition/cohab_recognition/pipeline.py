@@ -28,9 +28,16 @@ from cohab_belief.scenario import ResourceSpec, Scenario, load_scenario
 from cohab_belief.task import GroundTask
 
 from .errors import RecognitionError
-from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS, Continuations, GoalPrediction, predict
+from .prediction import (
+    DEFAULT_LIKELIHOOD,
+    Continuations,
+    GoalPrediction,
+    check_likelihood,
+    check_max_plans,
+    predict,
+)
 from .profiles import resource_profiles
-from .recognizer import METHODS, GoalPosterior, Recognizer, check_beta
+from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
 DEFAULT_MAX_PLANS = 8
@@ -70,25 +77,17 @@ class RecognitionPipeline:
                  zero_conflict: bool = False, max_plans_per_goal: int = DEFAULT_MAX_PLANS,
                  likelihood: str = DEFAULT_LIKELIHOOD,
                  limits: SearchLimits = DEFAULT_LIMITS) -> None:
-        if method not in METHODS:
-            raise RecognitionError(f'unknown recognition method {method!r} '
-                                   f'(known: {", ".join(METHODS)})')
-        if likelihood not in LIKELIHOODS:
-            raise RecognitionError(f'unknown plan likelihood {likelihood!r} '
-                                   f'(known: {", ".join(LIKELIHOODS)})')
+        self.method = check_method(method)
+        self.likelihood = check_likelihood(likelihood)
         if not 0.0 <= priority <= 1.0:
             raise RecognitionError(f'priority must be in [0, 1], got {priority!r}')
-        if max_plans_per_goal < 1:
-            raise RecognitionError(f'max_plans_per_goal must be >= 1, got {max_plans_per_goal}')
+        self.max_plans_per_goal = int(check_max_plans(max_plans_per_goal))
         self.task = task
         self.resources = resources
         self.agent = agent
-        self.method = method
         self.beta = check_beta(beta)
         self.priority = float(priority)
         self.zero_conflict = bool(zero_conflict)
-        self.max_plans_per_goal = int(max_plans_per_goal)
-        self.likelihood = likelihood
         self.limits = limits
         self._cache = HmaxCache(task)
         self._memo: dict[tuple, Continuations] = {}

@@ -116,12 +116,25 @@ def continuations(task: GroundTask, goal: Goal, observed: Sequence[Operator | No
     return Continuations(tuple(dict.fromkeys(out)), found.complete)
 
 
-def plan_weights(posteriors: Sequence[float], plan_lengths: Sequence[Sequence[int]],
-                 likelihood: str = DEFAULT_LIKELIHOOD) -> list[list[float]]:
-    """l(π) for each plan of each goal (module docstring); sums to 1 over all plans."""
+def check_likelihood(likelihood: str) -> str:
+    """The plan likelihood must be one of LIKELIHOODS."""
     if likelihood not in LIKELIHOODS:
         raise RecognitionError(f'unknown plan likelihood {likelihood!r} '
                                f'(known: {", ".join(LIKELIHOODS)})')
+    return likelihood
+
+
+def check_max_plans(max_plans: int) -> int:
+    """At least one predicted plan per goal."""
+    if max_plans < 1:
+        raise RecognitionError(f'max_plans_per_goal must be >= 1, got {max_plans}')
+    return max_plans
+
+
+def plan_weights(posteriors: Sequence[float], plan_lengths: Sequence[Sequence[int]],
+                 likelihood: str = DEFAULT_LIKELIHOOD) -> list[list[float]]:
+    """l(π) for each plan of each goal (module docstring); sums to 1 over all plans."""
+    check_likelihood(likelihood)
     if likelihood == 'spread':
         raw = [[p / len(ls)] * len(ls) if ls else [] for p, ls in
                zip(posteriors, plan_lengths, strict=True)]
@@ -144,8 +157,7 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
             memo: dict[tuple[Goal, object], Continuations] | None = None,
             ) -> tuple[GoalPrediction, ...]:
     """Ψ_α^P with l(π): predicted plans of every goal with a non-zero posterior."""
-    if max_plans < 1:
-        raise RecognitionError(f'max_plans_per_goal must be >= 1, got {max_plans}')
+    check_max_plans(max_plans)
     state = current_state(task, observed)
     key_obs: object = state if state is not None else tuple(
         None if o is None else o.label for o in observed)

@@ -66,6 +66,14 @@ def check_beta(beta: float) -> float:
     return float(beta)
 
 
+def check_method(method: str) -> str:
+    """The method must be one of METHODS."""
+    if method not in METHODS:
+        raise RecognitionError(f'unknown recognition method {method!r} '
+                               f'(known: {", ".join(METHODS)})')
+    return method
+
+
 def goal_posterior(goals: Sequence[Goal], costs: Sequence[CostPair], priors: Sequence[float],
                    beta: float) -> tuple[GoalPosterior, ...]:
     """P(G | θ) ∝ P(θ | G) P(G) for each goal (section 2.2.2), normalised to sum 1."""
@@ -90,9 +98,7 @@ class Recognizer:
     def __init__(self, task: GroundTask, hypotheses: Sequence[Hypothesis], *,
                  beta: float = 1.0, method: str = 'exact',
                  limits: SearchLimits = DEFAULT_LIMITS, cache: HmaxCache | None = None) -> None:
-        if method not in METHODS:
-            raise RecognitionError(f'unknown recognition method {method!r} '
-                                   f'(known: {", ".join(METHODS)})')
+        check_method(method)
         if not hypotheses:
             raise RecognitionError('empty hypothesis goal set Ψ')
         self.task = task
