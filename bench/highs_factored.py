@@ -44,6 +44,7 @@ class _Builder:
         self.starts: list[int] = [0]
         self.index: list[int] = []
         self.value: list[float] = []
+        self.offset = 0.0
 
     def var(self, lo: float = 0.0, hi: float = 1.0, cost: float = 0.0,
             integer: bool = True) -> int:
@@ -76,7 +77,6 @@ def solve_highs(problem: PlanningProblem, time_limit: float = 60.0) -> HighsResu
         return HighsResult('INFEASIBLE', float('nan'), (), time.perf_counter() - t0, 0, 0)
     goal_pos, goal_neg = masks
     m = _Builder()
-    rate_conflict = w.k2
     # x_{a,t} with cost k1 C_a - k3 Σ_f G^f(t-1); (11) as an upper bound of 0.
     x = {}
     for t in range(1, n_steps + 1):
@@ -131,9 +131,9 @@ def solve_highs(problem: PlanningProblem, time_limit: float = 60.0) -> HighsResu
                 h_t = m.var(0.0, g_t, cost=-w.k4, integer=False)  # (16), (17)
                 prod = m.var(0.0, INF, cost=w.k2, integer=False)  # w = g H
                 m.row([(prod, 1.0), (h_t, -1.0), (g, -g_t)], -g_t, INF)
-                m.cost_offset = getattr(m, 'cost_offset', 0.0) + w.k4 * g_t
+                m.offset += w.k4 * g_t
             else:
-                g = m.var(0.0, hi, cost=rate_conflict * g_t)
+                g = m.var(0.0, hi, cost=w.k2 * g_t)
             lock = [(x[k, t], 1.0) for k in problem.lock[lam]]
             free = [(x[k, t], 1.0) for k in problem.free[lam]]
             m.row([(g, 1.0)] + [(j, -1.0) for j, _ in lock], 0.0, INF)
@@ -154,7 +154,7 @@ def solve_highs(problem: PlanningProblem, time_limit: float = 60.0) -> HighsResu
     lp.col_upper_ = np.array(m.upper)
     lp.row_lower_ = np.array(m.rows_lo)
     lp.row_upper_ = np.array(m.rows_hi)
-    lp.offset_ = getattr(m, 'cost_offset', 0.0)
+    lp.offset_ = m.offset
     lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
     lp.a_matrix_.start_ = np.array(m.starts, dtype=np.int32)
     lp.a_matrix_.index_ = np.array(m.index, dtype=np.int32)

@@ -22,7 +22,7 @@ from cohab_belief.profile import ProfileError, ProfileSet, make_set
 from cohab_belief.scenario import Scenario, load_scenario
 
 from .errors import PlanningError
-from .problem import PRESETS, PlanningProblem, preset
+from .problem import PRESETS, WEIGHTS, PlanningProblem, preset
 from .profiles_io import read_profiles
 from .result import PlanResult
 from .solve import ENCODINGS, solve
@@ -44,7 +44,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument('--encoding', choices=ENCODINGS, default='auto')
     p.add_argument('--time-limit', type=float, default=10.0, metavar='S')
     p.add_argument('--workers', type=int, default=2)
-    for name in ('k1', 'k2', 'k3', 'k4', 'epsilon'):
+    for name in WEIGHTS:
         p.add_argument(f'--{name}', type=float, help=f'override the preset weight {name}')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     return p
@@ -79,7 +79,7 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
     if scenario.robot is None:
         raise PlanningError(f'{scenario.path}: the scenario has no robot')
     behaviour = args.behaviour or str(scenario.parameters.get('behaviour', 'compromise'))
-    overrides = {n: getattr(args, n) for n in ('k1', 'k2', 'k3', 'k4', 'epsilon')
+    overrides = {n: getattr(args, n) for n in WEIGHTS
                  if getattr(args, n) is not None}
     weights, horizon = preset(behaviour, **overrides)
     if args.horizon is not None:

@@ -71,11 +71,13 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from cohab_belief.task import indices
 from ortools.sat.python import cp_model
 
 from .errors import PlanningError
-from .problem import SCALE, PlanningProblem
-from .result import NegotiationRequest, PlanResult
+from .negotiation import requests
+from .problem import SCALE, PlanningProblem, tiebreak_weight
+from .result import PlanResult
 
 Var = cp_model.IntVar
 LinearExpr = cp_model.LinearExpr
@@ -113,11 +115,6 @@ def coefficients(problem: PlanningProblem, scale: int = SCALE) -> Coefficients:
         {lam: row(w.k4, g) for lam, g in problem.usage.items()})
 
 
-def tiebreak_weight(horizon: int) -> int:
-    """M = T (T + 1) / 2 + 1 > the largest tie-break value Σ_t t."""
-    return horizon * (horizon + 1) // 2 + 1
-
-
 @dataclass(frozen=True)
 class Reduction:
     """Which x_{a,t} and y_{f,t} the model creates."""
@@ -142,25 +139,17 @@ def full(problem: PlanningProblem) -> Reduction:
 def reduce(problem: PlanningProblem, coef: Coefficients | None = None) -> Reduction:
     """Forward reachability and backward relevance per step (see the module docstring)."""
     coef = coef or coefficients(problem)
-    actions, reachable = _forward(problem)
-    actions, last = _backward(problem, actions, coef)
+    xi_mask = problem.xi_mask
+    pres = [op.pre_mask & ~xi_mask for op in problem.operators]  # non-ξ preconditions
+    actions, reachable = _forward(problem, pres)
+    actions, last = _backward(problem, actions, coef, pres)
     return Reduction(actions, reachable, last)
 
 
-def _non_xi_pre(problem: PlanningProblem, k: int) -> int:
-    op = problem.operators[k]
-    mask = op.pre_mask
-    for i in op.pre:
-        if i in problem.xi:
-            mask &= ~(1 << i)
-    return mask
-
-
-def _forward(problem: PlanningProblem) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
+def _forward(problem: PlanningProblem,
+             pres: list[int]) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
     """A_t and R_t of the relaxed planning graph; step 1 is exact from I_R."""
-    xi_mask = sum(1 << i for i in problem.xi)
-    state0 = problem.task.init & ~xi_mask  # (2): y_{f,0} = 0 for f ∈ ξ
-    pres = [_non_xi_pre(problem, k) for k in range(len(problem.operators))]
+    state0 = problem.task.init & ~problem.xi_mask  # (2): y_{f,0} = 0 for f ∈ ξ
     reached, reach, acts = state0, [state0], []
     for t in range(1, problem.horizon + 1):
         kept = []
@@ -178,7 +167,8 @@ def _forward(problem: PlanningProblem) -> tuple[tuple[frozenset[int], ...], tupl
 
 
 def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
-              coef: Coefficients) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
+              coef: Coefficients,
+              pres: list[int]) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
     """Drop operators irrelevant at their step; return kept sets and last-read steps."""
     ops, horizon = problem.operators, problem.horizon
     pos_goal, neg_goal = _goal_masks(problem)
@@ -191,7 +181,6 @@ def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
     for op in ops:
         neg_rel |= op.neg_mask
     frees = frozenset().union(*problem.free.values()) if problem.free else frozenset()
-    pres = [_non_xi_pre(problem, k) for k in range(len(ops))]
     n = len(problem.task.facts)
     last = [-1] * n
     for i in range(n):
@@ -208,13 +197,9 @@ def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
                 kept.append(k)
         kept_by_step[t - 1] = frozenset(kept)
         for k in kept:
-            new = pres[k] & ~need
-            need |= pres[k]
-            while new:
-                low = new & -new
-                i = low.bit_length() - 1
+            for i in indices(pres[k] & ~need):
                 last[i] = max(last[i], t - 1)
-                new ^= low
+            need |= pres[k]
     return tuple(kept_by_step), tuple(last)
 
 
@@ -279,10 +264,11 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
     fm = FactoredModel(problem, cp_model.CpModel(), coef, red)
     horizon, ops, m = problem.horizon, problem.operators, fm.model
     n_facts = len(problem.task.facts)
-    if problem.task.goal_masks() is None:
+    masks = problem.task.goal_masks()
+    if masks is None:
         fm.infeasible = 'the goal contradicts the static facts'
         return fm
-    pos_goal, neg_goal = problem.task.goal_masks()
+    pos_goal, neg_goal = masks
 
     # (13) x_{a,t} and NOOP; (8) exactly one action per step.
     for t in range(1, horizon + 1):
@@ -518,15 +504,13 @@ def solve_factored(problem: PlanningProblem, *, time_limit: float = 10.0, worker
         return PlanResult(status, seconds=seconds, reason=reason, **common)
     plan = decode(fm, solver)
     terms = problem.objective(plan)
-    from .negotiation import requests  # local import: negotiation imports nothing of ours
-
     asked: dict[str, list[int]] = {}
     for (lam, t), nv in sorted(fm.n.items()):
         if solver.value(nv):
             asked.setdefault(lam, []).append(t)
-    reqs: tuple[NegotiationRequest, ...] = requests(problem, asked)
     return PlanResult(status, tuple(None if k is None else problem.operators[k] for k in plan),
-                      terms['objective'], terms, seconds, requests=reqs, **common)
+                      terms['objective'], terms, seconds, requests=requests(problem, asked),
+                      **common)
 
 
 def decode(fm: FactoredModel, solver: cp_model.CpSolver) -> list[int | None]:

@@ -40,18 +40,12 @@ def asked_steps(problem: PlanningProblem, plan: Sequence[int | None]) -> dict[st
     and asking costs less than the conflict (k4 < k2); encodings that do not expose n use
     this.
     """
-    w = problem.weights
-    if not w.negotiate or w.k4 >= w.k2:
+    if not problem.weights.asking_pays:
         return {}
-    held = {lam: bool(problem.task.init >> i & 1) for lam, i in problem.usage_atom.items()}
     asked: dict[str, list[int]] = {}
-    for t, k in enumerate(plan, start=1):
+    for t, held in enumerate(problem.held(plan)[1:], start=1):
         for lam in held:
-            if k is not None and k in problem.lock[lam]:
-                held[lam] = True
-            elif k is not None and k in problem.free[lam]:
-                held[lam] = False
-            if held[lam] and problem.usage[lam][t] > 0:
+            if problem.usage[lam][t] > 0:
                 asked.setdefault(lam, []).append(t)
     return asked
 

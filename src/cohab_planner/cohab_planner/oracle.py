@@ -56,12 +56,10 @@ def solve_oracle(problem: PlanningProblem, max_states: int = 2_000_000) -> Oracl
     if masks is None:
         return OracleResult(False)
     goal_pos, goal_neg = masks
-    xi_mask = 0
-    for i in problem.xi:
-        xi_mask |= 1 << i
+    xi_mask = problem.xi_mask
     lams = sorted(problem.usage_atom)
     bit = {lam: 1 << j for j, lam in enumerate(lams)}
-    rate = w.k4 if w.negotiate and w.k4 < w.k2 else w.k2
+    rate = w.k4 if w.asking_pays else w.k2
 
     def hold(g: int, t: int) -> float:
         return sum(rate * problem.usage[lam][t] for lam in lams if g & bit[lam])
@@ -149,34 +147,27 @@ def plan_violations(problem: PlanningProblem, plan: list[int | None]) -> list[st
     task, n_steps = problem.task, problem.horizon
     if len(plan) != n_steps:
         return [f'plan has {len(plan)} steps, horizon is {n_steps}']
-    xi_mask = 0
-    for i in problem.xi:
-        xi_mask |= 1 << i
     stripped = tuple(Operator.make(op.schema, op.args, op.cost, op.pre - problem.xi.keys(),
                                    op.pre_neg, op.add, op.delete) for op in task.operators)
-    model = GroundTask(task.facts, stripped, task.init & ~xi_mask, task.goal, task.objects,
+    model = GroundTask(task.facts, stripped, task.init & ~problem.xi_mask, task.goal, task.objects,
                        task.static, task.name)
     out = []
     check = validate_plan(model, [NOOP if k is None else stripped[k] for k in plan])
     if not check:
         out.append(check.message)
     locks: dict[str, int] = {}
-    held = {lam: bool(task.init >> i & 1) for lam, i in problem.usage_atom.items()}
     demanded: set[int] = set()
-    for t, k in enumerate([None, *plan]):
+    for t, (k, held) in enumerate(zip([None, *plan], problem.held(plan), strict=True)):
         if k is not None:
             if not problem.allowed(k, t):
                 out.append(f'step {t}: {task.operators[k].label} demands a fluent with '
                            f'G^f({t - 1}) < epsilon (11)')
             demanded |= problem.demands(k)
-            for lam in held:
+            for lam in problem.usage_atom:
                 if k in problem.lock[lam]:
-                    held[lam] = True
                     locks[lam] = locks.get(lam, 0) + 1
-                elif k in problem.free[lam]:
-                    held[lam] = False
-        out += [f'step {t}: holds {lam} at a zero-conflict step' for lam, g in held.items()
-                if g and t in problem.forbidden[lam]]
+        out += [f'step {t}: holds {lam} at a zero-conflict step' for lam in held
+                if t in problem.forbidden[lam]]
     out += [f'{lam} locked {n} times (9)' for lam, n in locks.items() if n > 1]
     if problem.weights.negotiate:
         out += [f'{task.facts[i]} demanded but not restored at T (5a)' for i in sorted(demanded)

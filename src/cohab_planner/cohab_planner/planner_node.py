@@ -42,13 +42,11 @@ from cohab_msgs.srv import PlanRequest
 
 from .errors import PlanningError
 from .negotiation import without_negotiation
-from .problem import PlanningProblem, Weights, preset
+from .problem import WEIGHTS, PlanningProblem, Weights, preset
 from .result import NegotiationRequest, PlanResult
-from .solve import solve
+from .solve import ENCODINGS, solve
 
 BEHAVIOURS = ('compromise', 'opportunism', 'negotiation', 'custom')
-ENCODINGS = ('auto', 'factored', 'stategraph')
-WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon')
 SOLVE_PARAMS = ('horizon', 'behaviour', *WEIGHTS, 'time_limit', 'workers', 'encoding',
                 'negotiation_refused')
 
@@ -250,14 +248,11 @@ class PlannerNode(WorkerLifecycleNode):
         with self._solve_lock:
             result = solve(problem, encoding=self.get_parameter('encoding').value,
                            time_limit=self.get_parameter('time_limit').value,
-                           workers=self.get_parameter('workers').value, hint=self._hint())
+                           workers=self.get_parameter('workers').value,
+                           hint=self._last)  # solve() shifts it to the new origin
             if result.solved:
                 self._last = result
         return result
-
-    def _hint(self) -> PlanResult | None:
-        """The previous solution; solve() shifts it to the new origin."""
-        return self._last
 
     def _replan(self, profiles: ProfileSet) -> None:
         try:

@@ -39,16 +39,24 @@ Ties are broken towards acting early: among optimal plans the one with the small
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 from cohab_belief.profile import ProfileSet, priority_mean
 from cohab_belief.scenario import ResourceSpec
-from cohab_belief.task import GroundTask, Operator, matches
+from cohab_belief.task import GroundTask, Operator, bits, matches
 
 from .errors import PlanningError
 
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
+WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon')
+"""The real-valued weights of :class:`Weights`, settable by name (CLI, node parameters)."""
+
+
+def tiebreak_weight(horizon: int) -> int:
+    """M = T (T + 1) / 2 + 1 > the largest tie-break value Σ_t t."""
+    return horizon * (horizon + 1) // 2 + 1
 
 
 @dataclass(frozen=True)
@@ -63,12 +71,17 @@ class Weights:
     negotiate: bool = False
 
     def __post_init__(self) -> None:
-        for name in ('k1', 'k2', 'k3', 'k4', 'epsilon'):
+        for name in WEIGHTS:
             value = getattr(self, name)
             if not isinstance(value, int | float) or math.isnan(value) or value < 0:
                 raise PlanningError(f'weight {name} = {value!r} must be a number >= 0')
         if self.epsilon > 1:
             raise PlanningError(f'epsilon = {self.epsilon} must be in [0, 1]')
+
+    @property
+    def asking_pays(self) -> bool:
+        """Negotiating and k4 < k2: an optimum asks (H = 0) wherever the robot holds λ."""
+        return self.negotiate and self.k4 < self.k2
 
 
 PRESETS: dict[str, tuple[Weights, int]] = {
@@ -167,6 +180,11 @@ class PlanningProblem:
 
     # -- helpers shared by the encodings and the oracle -----------------------------------
     @property
+    def xi_mask(self) -> int:
+        """ξ as a bit set of robot facts."""
+        return bits(self.xi)
+
+    @property
     def operators(self) -> tuple[Operator, ...]:
         """The robot's ground operators A_R (NOOP is implicit: index None)."""
         return self.task.operators
@@ -194,23 +212,27 @@ class PlanningProblem:
         demand = sum(self.fluent[i][t - 1] for t, k in enumerate(plan, start=1)
                      if k is not None for i in self.demands(k))
         conflict = deviation = 0.0
-        state = self.task.init
-        held = {lam: bool(state >> i & 1) for lam, i in self.usage_atom.items()}
-        for t, k in enumerate(plan, start=1):
-            if k is not None:
-                for lam in self.usage_atom:
-                    if k in self.lock[lam]:
-                        held[lam] = True
-                    elif k in self.free[lam]:
-                        held[lam] = False
-            for lam, g in held.items():
-                if g:
-                    G = self.usage[lam][t]
-                    if w.negotiate and w.k4 < w.k2:
-                        deviation += G
-                    else:
-                        conflict += G
+        for t, held in enumerate(self.held(plan)[1:], start=1):
+            for lam in held:
+                if w.asking_pays:
+                    deviation += self.usage[lam][t]
+                else:
+                    conflict += self.usage[lam][t]
         total = w.k1 * cost + w.k2 * conflict - w.k3 * demand + w.k4 * deviation
         return {'cost': float(cost), 'conflict': conflict, 'demand': demand,
                 'deviation': deviation, 'objective': total}
+
+    def held(self, plan: Sequence[int | None]) -> list[tuple[str, ...]]:
+        """Index t = 0..len(plan): the resources λ with g_{λ,t} = 1, by (10) from Ω^±_λ."""
+        g = {lam: bool(self.task.init >> i & 1) for lam, i in self.usage_atom.items()}
+        out = [tuple(lam for lam, on in g.items() if on)]
+        for k in plan:
+            if k is not None:
+                for lam in g:
+                    if k in self.lock[lam]:
+                        g[lam] = True
+                    elif k in self.free[lam]:
+                        g[lam] = False
+            out.append(tuple(lam for lam, on in g.items() if on))
+        return out
 

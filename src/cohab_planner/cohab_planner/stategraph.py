@@ -47,13 +47,10 @@ import numpy as np
 from ortools.sat.python import cp_model
 
 from .negotiation import asked_steps, requests
-from .problem import SCALE, PlanningProblem
+from .problem import SCALE, PlanningProblem, tiebreak_weight
 from .result import PlanResult
 
 ENCODING = 'stategraph'
-_STATUS = {cp_model.OPTIMAL: 'OPTIMAL', cp_model.FEASIBLE: 'FEASIBLE',
-           cp_model.INFEASIBLE: 'INFEASIBLE', cp_model.UNKNOWN: 'UNKNOWN',
-           cp_model.MODEL_INVALID: 'MODEL_INVALID'}
 _CACHE_SIZE = 32
 SMALL_MODEL = 2_000
 """Models with at most this many edge variables are solved with one CP-SAT worker."""
@@ -145,9 +142,7 @@ def _build_graph(problem: PlanningProblem, locks: frozenset[str],
     n = len(task.facts)
     lams = tuple(sorted(problem.usage_atom))
     g_shift, l_shift, d_shift = n, n + len(lams), n + 2 * len(lams)
-    xi = 0
-    for i in problem.xi:
-        xi |= 1 << i
+    xi = problem.xi_mask
     tracked_xi = 0  # ξ fluents whose (5a) is tracked: their y bits and D bits
     if problem.weights.negotiate:
         for i, lam in problem.xi.items():
@@ -163,7 +158,7 @@ def _build_graph(problem: PlanningProblem, locks: frozenset[str],
         gl = sum(1 << j for j, lam in enumerate(lams) if k in problem.lock[lam])
         gf = sum(1 << j for j, lam in enumerate(lams) if k in problem.free[lam])
         lbits = sum(1 << j for j, lam in enumerate(lams) if gl >> j & 1 and lam in locks)
-        demanded = tuple(sorted(i for i in op.pre if i in problem.xi))
+        demanded = tuple(sorted(problem.demands(k)))
         dbits = sum(1 << i for i in demanded) & tracked_xi
         clear = (op.del_mask & keep) | (gf << g_shift)
         set_ = ((op.add_mask & keep) | (gl << g_shift) | (lbits << l_shift)
@@ -279,7 +274,7 @@ def _op_costs(problem: PlanningProblem, graph: _Graph) -> np.ndarray:
     """(K+1) x T: ``M (k1 C_a - k3 Σ_f G^f(t-1)) + t``, BIG where (11) forbids; NOOP last."""
     w, n_steps = problem.weights, problem.horizon
     n_ops = len(problem.operators)
-    tie_m = n_steps * (n_steps + 1) // 2 + 1
+    tie_m = tiebreak_weight(n_steps)
     opc = np.zeros((n_ops + 1, n_steps), dtype=np.int64)  # row K is NOOP (op = -1)
     opc[:n_ops] = np.array([round(SCALE * w.k1 * op.cost) for op in problem.operators],
                        dtype=np.int64)[:, None]
@@ -300,6 +295,11 @@ def _op_costs(problem: PlanningProblem, graph: _Graph) -> np.ndarray:
     return opc
 
 
+def _usable(opc: np.ndarray) -> np.ndarray:
+    """Per operator: whether (11) allows it at some step (``opc`` from ``_op_costs``)."""
+    return (opc[:-1] < BIG).any(axis=1)
+
+
 def _costs(problem: PlanningProblem, graph: _Graph, max_states: int) -> _Costs | None:
     """Edge costs ``M (k1 C_a - k3 Σ G^f(t-1) + Σ_λ g_λ c_λ(t)) + t [a != NOOP]``.
 
@@ -307,11 +307,10 @@ def _costs(problem: PlanningProblem, graph: _Graph, max_states: int) -> _Costs |
     """
     w, n_steps = problem.weights, problem.horizon
     n_ops = len(problem.operators)
-    tie_m = n_steps * (n_steps + 1) // 2 + 1
-    rate = w.k4 if w.negotiate and w.k4 < w.k2 else w.k2
+    tie_m = tiebreak_weight(n_steps)
+    rate = w.k4 if w.asking_pays else w.k2
     opc = _op_costs(problem, graph)
-    usable = (opc[:n_ops] < BIG).any(axis=1)
-    space = _space(graph, usable, n_steps, max_states)
+    space = _space(graph, _usable(opc), n_steps, max_states)
     if space is None:
         return None
     hold = _scaled(SCALE * rate, np.array([problem.usage[lam][1:] for lam in graph.lams],
@@ -371,10 +370,7 @@ def _kept(costs: _Costs, layers: _Layers, prune: bool) -> np.ndarray:
 def _simulate(problem: PlanningProblem, plan: list[int | None]) -> tuple[set[str], set[str]]:
     """Resources whose (9) or (5a) the plan violates, in the real semantics."""
     ops = problem.operators
-    xi = 0
-    for i in problem.xi:
-        xi |= 1 << i
-    y = problem.task.init & ~xi
+    y = problem.task.init & ~problem.xi_mask
     counts: dict[str, int] = {}
     demanded: set[int] = set()
     for k in plan:
@@ -464,7 +460,7 @@ def _cpsat(problem: PlanningProblem, graph: _Graph, costs: _Costs, kept: np.ndar
     solver.parameters.max_time_in_seconds = max(0.01, time_limit)
     # One worker for small models: a second thread costs more than it saves there.
     solver.parameters.num_workers = max(1, workers if len(xs) > SMALL_MODEL else 1)
-    status = _STATUS.get(solver.solve(model), 'UNKNOWN')
+    status = solver.status_name(solver.solve(model))
     plan: list[int | None] = [None] * n_steps
     if status in ('OPTIMAL', 'FEASIBLE'):
         for x, t, k in zip(xs, steps, ops, strict=True):
@@ -573,25 +569,12 @@ def _record(sizes: list[ModelSize] | None, states: int, edges: int, variables: i
 def reachable_state_count(problem: PlanningProblem, limit: int) -> int | None:
     """Composite states reachable within T under the profiles; None if more than ``limit``.
 
-    Explores breadth-first with the transitions (11) allows at some step, stopping as soon
-    as ``limit`` is exceeded, so a large task costs little.
+    The breadth-first exploration stops as soon as ``limit`` is exceeded, so a large task
+    costs little; otherwise the explored space is cached for the solve that follows.
     """
     locks, demands = _TRACKED.get(_task_key(problem), (frozenset(), frozenset()))
     graph = _graph(problem, locks, demands)
-    usable = (_op_costs(problem, graph)[:-1] < BIG).any(axis=1).tolist()
-    n_steps = problem.horizon
-    seen = {graph.start}
-    layer = [graph.start]
-    for _ in range(n_steps):
-        nxt = []
-        for s in layer:
-            for s2, ks in graph.successors(s):
-                if s2 not in seen and any(usable[k] for k in ks):
-                    seen.add(s2)
-                    nxt.append(s2)
-        if len(seen) > limit:
-            return None
-        if not nxt:
-            break
-        layer = nxt
-    return len(seen)
+    space = _space(graph, _usable(_op_costs(problem, graph)), problem.horizon, limit)
+    if space is None or len(space.states) > limit:
+        return None
+    return len(space.states)
