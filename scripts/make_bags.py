@@ -76,9 +76,6 @@ def uniform_cost(task: GroundTask) -> list[Operator]:
 def write_bag(path: Path, agent: str, plan: Sequence[Operator], spacing: float,
               storage: str = 'mcap', topic: str = bagio.OBSERVATIONS_TOPIC) -> None:
     """Write one HumanAction per plan step into a new bag at path (replacing it)."""
-    store = bagio.typestore()
-    human_action = store.types[bagio.HUMAN_ACTION]
-    header, stamp = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
     with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
         staged = Path(tmp) / path.name
         writer = bagio.open_writer(staged, storage)
@@ -86,10 +83,8 @@ def write_bag(path: Path, agent: str, plan: Sequence[Operator], spacing: float,
             conn = bagio.add_connection(writer, topic, bagio.HUMAN_ACTION, [bagio.event_qos()])
             for step, op in enumerate(plan, start=1):
                 t = EPOCH_NS + round((step - 1) * spacing * 1e9)
-                msg = human_action(
-                    header=header(stamp=stamp(sec=t // 10**9, nanosec=t % 10**9), frame_id=''),
-                    agent=agent, action=op.schema, arguments=list(op.args), step=step)
-                writer.write(conn, t, bytes(store.serialize_cdr(msg, bagio.HUMAN_ACTION)))
+                writer.write(conn, t, bagio.human_action_cdr(agent, op.schema, list(op.args),
+                                                             step, t))
         finally:
             writer.close()
         if path.exists():

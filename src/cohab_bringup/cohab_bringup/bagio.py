@@ -81,6 +81,17 @@ def typestore() -> Typestore:
     return store
 
 
+def human_action_cdr(agent: str, action: str, arguments: list[str], step: int, t_ns: int,
+                     frame_id: str = '') -> bytes:
+    """A HumanAction stamped ``t_ns``, CDR-serialized by the typestore (as a bag stores it)."""
+    store = typestore()
+    header, stamp = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
+    msg = store.types[HUMAN_ACTION](
+        header=header(stamp=stamp(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id=frame_id),
+        agent=agent, action=action, arguments=arguments, step=step)
+    return bytes(store.serialize_cdr(msg, HUMAN_ACTION))
+
+
 def message_class(msgtype: str) -> type:
     """The rclpy message class of ``pkg/msg/Name`` (imported from the generated module)."""
     parts = msgtype.split('/')

@@ -229,7 +229,8 @@ def format_plan(msg: object) -> str:
 class Runner:
     """The runner's own (plain) node: lifecycle clients and the --print subscriptions."""
 
-    def __init__(self, args: argparse.Namespace, children: list[Child]) -> None:
+    def __init__(self, args: argparse.Namespace, children: list[Child],
+                 stopping: list[str]) -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
@@ -244,7 +245,7 @@ class Runner:
                         for c in children}
         self.plans = 0
         self.stop_reason = ''
-        self.stopping: list[str] = []  # names of the signals received (set by main)
+        self.stopping = stopping  # names of the signals received (main's handler appends)
 
     def out(self, text: str) -> None:
         """Print a block to stdout, flushed (scripts wait for lines)."""
@@ -252,10 +253,9 @@ class Runner:
 
     def bring_up(self) -> None:
         """Wait for the lifecycle services, configure all, activate all (data-flow order)."""
-        by_name = {c.name: c for c in self.children}
-        for name, client in self.clients.items():
-            child = by_name[name]
-            client.wait(self.args.wait, alive=lambda c=child: c.alive() and not self.stopping)
+        for child in self.children:
+            self.clients[child.name].wait(
+                self.args.wait, alive=lambda c=child: c.alive() and not self.stopping)
         for client in self.clients.values():
             client.configure()
         for client in self.clients.values():
@@ -291,13 +291,13 @@ class Runner:
         if self.args.exit_after_plans and self.plans >= self.args.exit_after_plans:
             self.stop_reason = f'{self.plans} plans received'
 
-    def run(self, stopping: list[str]) -> int:
+    def run(self) -> int:
         """Spin until a signal, a stop condition or a dead child; the exit status."""
         deadline = time.monotonic() + self.args.timeout if self.args.timeout else None
         while True:
             self.executor.spin_once(timeout_sec=0.1)
-            if stopping:
-                self.log(f'{stopping[0]}: shutting down')
+            if self.stopping:
+                self.log(f'{self.stopping[0]}: shutting down')
                 return 0
             if self.stop_reason:
                 self.log(f'{self.stop_reason}: shutting down')
@@ -407,15 +407,14 @@ def main(argv: list[str] | None = None) -> int:
 
         from .lifecycle_client import LifecycleError
         rclpy.init(args=None, signal_handler_options=SignalHandlerOptions.NO)
-        runner = Runner(args, children)
-        runner.stopping = stopping
+        runner = Runner(args, children, stopping)
         try:
             runner.subscribe()
             runner.bring_up()
             if stopping:
                 raise LifecycleError(f'{stopping[0]} during bring-up')
             runner.out('graph active')
-            status = runner.run(stopping)
+            status = runner.run()
         except LifecycleError as err:
             runner.log(f'{stopping[0]}: shutting down' if stopping else str(err))
             status = 0 if stopping else 1

@@ -327,12 +327,6 @@ class Probe:
 
         return LifecycleClient(self.node, self.executor, '/' + node_name.lstrip('/'))
 
-    def wait_for_publishers(self, topic: str, count: int = 1, timeout: float = 10.0) -> int:
-        """Wait until a topic has ``count`` publishers (discovery done)."""
-        return self.spin_until(lambda: self.node.count_publishers(topic) >= count and
-                               self.node.count_publishers(topic), timeout,
-                               f'{count} publisher(s) on {topic}')
-
 
 # -- the node graph as separate processes -------------------------------------------------------
 class NodeGraph:

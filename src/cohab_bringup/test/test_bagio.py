@@ -22,27 +22,16 @@ ROOT = Path(__file__).resolve().parents[3]
 SHIPPED = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
 
 
-def rosbags_action(step: int, action: str, args: list[str], t_ns: int) -> object:
-    """A HumanAction built with the rosbags typestore's classes."""
-    store = bagio.typestore()
-    header = store.types['std_msgs/msg/Header']
-    stamp = store.types['builtin_interfaces/msg/Time']
-    return store.types[bagio.HUMAN_ACTION](
-        header=header(stamp=stamp(sec=t_ns // 10**9, nanosec=t_ns % 10**9), frame_id='f'),
-        agent='commander', action=action, arguments=args, step=step)
-
-
 def write_actions(path: Path, storage: str, qos: bagio.Qos | None = None, n: int = 5) -> None:
     """A bag of n HumanActions 0.1 s apart, serialized by rosbags."""
-    store = bagio.typestore()
     writer = bagio.open_writer(path, storage)
     try:
         conn = bagio.add_connection(writer, '/human/observations', bagio.HUMAN_ACTION,
                                     [qos or bagio.event_qos()])
         for i in range(n):
             t = 10**18 + i * 10**8
-            msg = rosbags_action(i + 1, 'move', ['commander', f'room{i}', f'hall{i}'], t)
-            writer.write(conn, t, bytes(store.serialize_cdr(msg, bagio.HUMAN_ACTION)))
+            writer.write(conn, t, bagio.human_action_cdr(
+                'commander', 'move', ['commander', f'room{i}', f'hall{i}'], i + 1, t, 'f'))
     finally:
         writer.close()
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import rclpy
 from cohab_bringup.lifecycle_client import LifecycleClient
-from domain_coordinator import domain_id
+from cohab_bringup.testing import free_domain
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.executors import SingleThreadedExecutor
@@ -62,7 +62,7 @@ class Ros:
 
 @pytest.fixture
 def ros(monkeypatch: pytest.MonkeyPatch) -> Iterator[Ros]:
-    with domain_id() as free:
+    with free_domain() as free:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(free))
         monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
         context = rclpy.Context()

@@ -5,13 +5,11 @@ probe publishes on the real topics with the nodes' QoS and collects their output
 """
 
 import math
-import os
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
-import rclpy
 from cohab_belief.belief import Observation, load_beliefs
 from cohab_belief.belief_node import OBSERVATION_QOS, BeliefNode
 from cohab_belief.msg_convert import belief_to_msg, profiles_to_msg
@@ -19,7 +17,7 @@ from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_belief.qos import STATE_QOS
 from cohab_belief.scenario import load_scenario
 from cohab_belief.task import Fact
-from domain_coordinator import domain_id
+from cohab_bringup.testing import Probe, free_domain
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -33,15 +31,9 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 @pytest.fixture
 def graph() -> Iterator:
     """(context, executor, probe node, start(cls, **params) -> active node)."""
-    with domain_id() as free:
-        os.environ['ROS_DOMAIN_ID'] = str(free)
-        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx)
-        executor = SingleThreadedExecutor(context=ctx)
-        probe = rclpy.create_node('probe', context=ctx)
-        executor.add_node(probe)
-        nodes = [probe]
+    with free_domain() as free, Probe(free) as own:
+        ctx, executor, probe = own.context, own.executor, own.node
+        nodes = []
 
         def start(cls: type, **params: object):
             node = cls(context=ctx, parameter_overrides=[
@@ -55,10 +47,9 @@ def graph() -> Iterator:
         try:
             yield ctx, executor, probe, start
         finally:
-            executor.shutdown()
+            executor.shutdown()  # before the nodes go, as Probe.close does for its own
             for node in nodes:
                 node.destroy_node()
-            rclpy.try_shutdown(context=ctx)
 
 
 def spin_until(executor: SingleThreadedExecutor, done: Callable[[], bool],

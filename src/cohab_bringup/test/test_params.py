@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import rclpy
 from cohab_belief.belief_node import BeliefNode
-from domain_coordinator import domain_id
+from cohab_bringup.testing import free_domain
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
@@ -20,7 +20,7 @@ USAR = str(Path(__file__).resolve().parents[1] / 'scenarios' / 'usar')
 
 @pytest.fixture(scope='module')
 def context() -> Iterator[rclpy.Context]:
-    with domain_id() as free:
+    with free_domain() as free:
         os.environ['ROS_DOMAIN_ID'] = str(free)
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         ctx = rclpy.Context()

@@ -34,18 +34,13 @@ def probe(domain: int) -> Iterator[Probe]:
 def action_bag(path: Path, storage: str, n: int, spacing_ns: int = 100_000_000,
                topic: str = '/human/observations') -> None:
     """N HumanActions (steps 1..n) serialized by rosbags."""
-    store = bagio.typestore()
-    cls = store.types[bagio.HUMAN_ACTION]
-    header, stamp = store.types['std_msgs/msg/Header'], store.types['builtin_interfaces/msg/Time']
     writer = bagio.open_writer(path, storage)
     try:
         conn = bagio.add_connection(writer, topic, bagio.HUMAN_ACTION, [bagio.event_qos()])
         for i in range(n):
             t = 10**18 + i * spacing_ns
-            msg = cls(header=header(stamp=stamp(sec=t // 10**9, nanosec=t % 10**9), frame_id=''),
-                      agent='commander', action='move', arguments=['commander', f'r{i}'],
-                      step=i + 1)
-            writer.write(conn, t, bytes(store.serialize_cdr(msg, bagio.HUMAN_ACTION)))
+            writer.write(conn, t, bagio.human_action_cdr('commander', 'move',
+                                                         ['commander', f'r{i}'], i + 1, t))
     finally:
         writer.close()
 
