@@ -1,10 +1,13 @@
 # cohab workspace: ROS 2 Jazzy from PyPI wheels in .venv (Python 3.11), colcon workspace src/.
 #
 #   make bootstrap   .venv from requirements.txt, patch the wheels' CMake files, colcon build
-#   make test        bootstrap, then pytest over src/*/test and tests/
+#   make test        bootstrap, pytest over src/*/test and tests/, then make test-install
+#   make test-install the packages installed as copies (no --symlink-install) in .test-install/,
+#                    tested the ROS way: colcon test, colcon test-result --verbose; then tests/
 #   make demo        bootstrap, then the USAR graph + bag replay (scripts/demo.py), < 60 s
 #   make lint        ruff check
-#   make clean       remove build/ install/ log/ (keeps .venv); make distclean also removes .venv
+#   make clean       remove build/ install/ log/ .test-install/ (keeps .venv); make distclean
+#                    also removes .venv
 #
 # A second `make bootstrap` with nothing changed does nothing: .stamps/venv depends on
 # requirements.txt, .stamps/build on every file under src/ (and on the list of those files).
@@ -26,12 +29,12 @@ STAMPS := .stamps
 COLCON_FLAGS := --symlink-install --base-paths src \
 	--cmake-args -DPython3_EXECUTABLE=$(VENV)/bin/python3 -DBUILD_TESTING=OFF
 
-SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc' \
-	-not -name '*.swp' -not -name '*~' 2>/dev/null | LC_ALL=C sort)
+SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -path '*/.*' \
+	-not -name '*.pyc' -not -name '*.swp' -not -name '*~' 2>/dev/null | LC_ALL=C sort)
 TEST_DIRS := $(wildcard src/*/test) $(wildcard tests)
 LINT_DIRS := $(wildcard src bench tests scripts)
 
-.PHONY: bootstrap test demo lint clean distclean FORCE
+.PHONY: bootstrap test test-install demo lint clean distclean FORCE
 
 bootstrap: $(STAMPS)/build
 
@@ -87,8 +90,44 @@ $(STAMPS)/build: $(STAMPS)/venv $(STAMPS)/src-files $(SRC_FILES)
 	AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV) colcon build $$args
 	@touch $@
 
+# One pytest run over every package's test/ and tests/ against install/ (measured faster than
+# colcon test there, and one summary line), then the same tests against a copy install.
 test: bootstrap
 	$(IN_FREE_DOMAIN) ./cohab pytest $(TEST_DIRS)
+	@$(MAKE) --no-print-directory test-install
+
+# The packages as they install, not as they sit in src/: a build without --symlink-install in
+# .test-install/ (build/ install/ log/ results/; install/ and every Python package's build
+# folder are made afresh, so no module deleted from src/ survives; build/cohab_msgs is kept for
+# CMake to rebuild incrementally). Then the ROS convention: `colcon test` runs each package's
+# pytest from its source folder (tests stay in src/, as colcon test runs them) in the
+# environment of the package and its declared dependencies only (the copy install's, nothing of
+# install/ or src/: PYTHONSAFEPATH=1 keeps `python -m pytest` from putting the package folder
+# on sys.path), packages in parallel (drop_test_deps: tests need installed dependencies, not
+# tested ones); `colcon test-result --verbose` lists every failure and fails the target. Last,
+# tests/ against the copy: tests/test_installed.py checks every cohab package comes from it.
+COPY := .test-install
+COPY_FLAGS := --base-paths src --build-base $(COPY)/build --install-base $(COPY)/install
+IN_COPY := COHAB_INSTALL=$(COPY)/install PYTHONSAFEPATH=1 \
+	HYPOTHESIS_STORAGE_DIRECTORY=$(CURDIR)/.hypothesis
+ONLY_DEPENDENCIES := env -u PYTHONPATH -u COLCON_PREFIX_PATH -u CMAKE_PREFIX_PATH \
+	AMENT_PREFIX_PATH=$(VENV) COLCON_FEATURE_FLAGS=drop_test_deps
+
+test-install: $(STAMPS)/venv
+	@rm -rf $(COPY)/install $(COPY)/results \
+	  $(filter-out $(COPY)/build/cohab_msgs,$(wildcard $(COPY)/build/*))
+	@echo "colcon build (copies) into $(COPY)/"
+	@source $(VENV)/bin/activate; \
+	AMENT_PREFIX_PATH=$(VENV) CMAKE_PREFIX_PATH=$(VENV) colcon --log-base $(COPY)/log build \
+	  $(COPY_FLAGS) --cmake-args -DPython3_EXECUTABLE=$(VENV)/bin/python3 -DBUILD_TESTING=OFF
+	@rc=0; \
+	$(IN_COPY) $(IN_FREE_DOMAIN) $(ONLY_DEPENDENCIES) colcon --log-base $(COPY)/log test \
+	  $(COPY_FLAGS) --test-result-base $(COPY)/results --event-handlers console_cohesion+ \
+	  || rc=$$?; \
+	$(VENV)/bin/colcon --log-base $(COPY)/log test-result --test-result-base $(COPY)/results \
+	  --verbose || rc=1; \
+	$(IN_COPY) $(IN_FREE_DOMAIN) ./cohab pytest tests || rc=1; \
+	exit $$rc
 
 # The graph (./cohab graph usar --print) + replay of the shipped USAR bag, until the final plan.
 DEMO_ARGS ?=
@@ -99,7 +138,7 @@ lint: $(STAMPS)/venv
 	$(VENV)/bin/ruff check $(LINT_DIRS)
 
 clean:
-	rm -rf build install log $(STAMPS)/build $(STAMPS)/src-files
+	rm -rf build install log $(COPY) $(STAMPS)/build $(STAMPS)/src-files
 
 distclean: clean
 	rm -rf $(VENV) $(STAMPS)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Latency of the node graph: an observation's publication to the resulting RobotPlan (issue 5).
+"""Latency of the node graph: an observation's publication to the resulting RobotPlan.
 
     ./cohab python bench/graph.py [--rounds 5] [--horizon 16] [--scenario usar]
 
@@ -33,8 +33,7 @@ from cohab_bringup import bagio
 from cohab_msgs.msg import HumanAction, RobotPlan
 from cohab_msgs.srv import ResetBelief
 
-ROOT = Path(__file__).resolve().parents[1]
-BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
+BAG = bagio.bundled_bag()
 
 
 def percentile(values: list[float], q: float) -> float:

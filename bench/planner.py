@@ -1,59 +1,47 @@
-"""Planner benchmark (issue 4): solve times to proven optimality on the scaled USAR scenario.
+"""Planner benchmark: solve times to proven optimality on the scaled USAR scenario.
 
     ./cohab python bench/planner.py                       # curves, both encodings
     ./cohab python bench/planner.py --horizon 16 --medkits 2 [--vs-highs]
 
 One case prints details and, as its last line, ``cpsat_ms=X`` (median over ``--repeats``
-solves with the default state-graph encoding; the first solve of a task builds the cached
-transition graph, later ones reuse it as the node does on a profile update), or with
-``--vs-highs`` ``cpsat_ms=X highs_ms=Y ratio=Z`` where Y is the median HiGHS time on the
-paper's factored MIP of the same instance (``highs_factored.py``) and Z = Y / X. Times
-include model building, not PDDL grounding.
+solves with the default state-graph encoding by one Planner: the first solve of a task
+builds its transition graph, later ones reuse it as the node does on a profile update),
+or with ``--vs-highs`` ``cpsat_ms=X highs_ms=Y ratio=Z`` where Y is the median HiGHS time
+on the paper's factored MIP of the same instance (``highs_factored.py``) and Z = Y / X.
+Times include model building, not PDDL grounding.
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from cohab_planner.random_tasks import usar_problem  # noqa: E402
-from cohab_planner.stategraph import ModelSize, solve_stategraph  # noqa: E402
-
-from cohab_planner import stategraph  # noqa: E402
-
-try:
-    from cohab_planner.factored import solve_factored  # noqa: E402
-except ImportError:  # helper 4a's module not there yet
-    solve_factored = None
+from cohab_planner.factored import build
+from cohab_planner.problem import PlanningProblem
+from cohab_planner.random_tasks import usar_problem
+from cohab_planner.result import PlanResult
+from cohab_planner.solve import Planner
+from cohab_planner.stategraph import ModelSize
 
 HORIZONS = (10, 16, 20, 30, 40, 50, 60)
 MEDKITS = (2, 4, 6, 8)
 
 
-def stategraph_times(problem, repeats: int) -> tuple[list[float], ModelSize, object]:
-    """Solve ``repeats`` times from a cold cache; seconds per solve, sizes, last result."""
-    stategraph._GRAPHS.clear()
-    stategraph._TRACKED.clear()
+def stategraph_times(problem: PlanningProblem,
+                     repeats: int) -> tuple[list[float], ModelSize, PlanResult]:
+    """Solve ``repeats`` times with a new Planner; seconds per solve, sizes, last result."""
+    planner = Planner()
     times, sizes, result = [], [], None
     for _ in range(repeats):
-        result = solve_stategraph(problem, sizes=sizes)
+        result = planner.solve(problem, encoding='stategraph', sizes=sizes)
         times.append(result.seconds)
     return times, sizes[-1], result
 
 
-def factored_time(problem, limit: float) -> tuple[float, str, int]:
-    """One solve with 4a's factored encoding: seconds, status, model variables."""
-    result = solve_factored(problem, time_limit=limit, workers=2)
-    try:
-        from cohab_planner.factored import build
-        variables = len(build(problem).model.proto.variables)
-    except Exception:  # noqa: BLE001 (sizes are informative only)
-        variables = -1
-    return result.seconds, result.status, variables
+def factored_time(problem: PlanningProblem, limit: float) -> tuple[float, str, int]:
+    """One solve with the factored encoding: seconds, status, model variables."""
+    result = Planner().solve(problem, encoding='factored', time_limit=limit, workers=2)
+    return result.seconds, result.status, len(build(problem).model.proto.variables)
 
 
 def curves(args: argparse.Namespace) -> None:
@@ -67,7 +55,7 @@ def curves(args: argparse.Namespace) -> None:
             line = (f'{medkits:>2} {horizon:>3} | {times[0] * 1e3:8.1f} '
                     f'{statistics.median(times) * 1e3:7.1f} {size.states:>6} {size.edges:>6} '
                     f'{size.variables:>4} | ')
-            if solve_factored is not None and horizon <= args.factored_max_horizon:
+            if horizon <= args.factored_max_horizon:
                 seconds, status, variables = factored_time(problem, args.factored_limit)
                 line += f'{seconds * 1e3:8.1f} {status:>8} {variables:>6} | '
             else:

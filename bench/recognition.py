@@ -1,4 +1,4 @@
-"""Benchmark of one recognition update on the USAR world (issue 3 targets, section 4 setup).
+"""Benchmark of one recognition update on the USAR world (the setup of section 4).
 
 An *update* is ``RecognitionPipeline.run`` after the k-th observation, given that the
 pipeline processed observations 1..k-1 before (the node's situation): posterior over Ψ,
@@ -20,25 +20,15 @@ import random
 import statistics
 import sys
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-WORLD = ROOT / 'src' / 'cohab_bringup' / 'scenarios' / 'usar_gr'
-try:
-    import cohab_recognition  # noqa: F401
-except ImportError:  # run from a plain checkout
-    sys.path[:0] = [str(ROOT / 'src' / 'cohab_belief'), str(ROOT / 'src' / 'cohab_recognition')]
+from cohab_core.human import Hypothesis, Observation
+from cohab_core.pddl import load_task
+from cohab_core.scenario import ResourceSpec, resolve
+from cohab_core.task import GroundTask, goal_name
+from cohab_recognition.benchmark import Generated, generate, triage_goals
+from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
 
-from cohab_belief.belief import Observation  # noqa: E402
-from cohab_belief.hypotheses import Hypothesis  # noqa: E402
-from cohab_belief.pddl import load_task  # noqa: E402
-from cohab_belief.scenario import ResourceSpec  # noqa: E402
-from cohab_belief.task import GroundTask, goal_name  # noqa: E402
-from cohab_recognition.benchmark import Generated, generate  # noqa: E402
-from cohab_recognition.pipeline import RecognitionPipeline  # noqa: E402
-
-sys.path.insert(0, str(ROOT / 'scripts'))
-from make_gr_instances import triage_goals  # noqa: E402
+WORLD = resolve('usar').parent.parent / 'usar_gr'
 
 RESOURCES = ResourceSpec(('mk1', 'mk2'), ('(at {resource} ?l)',), ('(has ?agent {resource})',))
 AGENT = 'commander'
@@ -53,13 +43,14 @@ def sample(task: GroundTask, made: Generated, method: str) -> tuple[float, float
     """(incremental update seconds, cold seconds) of the last observation of an instance."""
     hyps = [Hypothesis(g, 1.0 / len(made.goals)) for g in made.goals]
     obs = [Observation.parse(AGENT, o, i + 1) for i, o in enumerate(made.observations)]
-    pipe = RecognitionPipeline(task, RESOURCES, AGENT, method=method)
+    settings = RecognitionSettings(method=method)
+    pipe = RecognitionPipeline(task, RESOURCES, AGENT, settings)
     for k in range(len(obs)):
         pipe.run(hyps, obs[:k])
     start = time.perf_counter()
     pipe.run(hyps, obs)
     update = time.perf_counter() - start
-    cold = RecognitionPipeline(task, RESOURCES, AGENT, method=method)
+    cold = RecognitionPipeline(task, RESOURCES, AGENT, settings)
     start = time.perf_counter()
     cold.run(hyps, obs)
     return update, time.perf_counter() - start
@@ -85,8 +76,8 @@ def compare(task: GroundTask, repeats: int, seed: int) -> None:
                 hyps = [Hypothesis(g, 1.0 / psi) for g in made.goals]
                 theta = [Observation.parse(AGENT, o, i + 1)
                          for i, o in enumerate(made.observations)]
-                outs = {m: RecognitionPipeline(task, RESOURCES, AGENT, method=m).run(hyps, theta)
-                        for m in ('exact', 'fast')}
+                outs = {m: RecognitionPipeline(task, RESOURCES, AGENT, RecognitionSettings(m))
+                        .run(hyps, theta) for m in ('exact', 'fast')}
                 tops = {m: {g.goal for g in o.posterior
                             if g.posterior >= max(x.posterior for x in o.posterior) - 1e-12}
                         for m, o in outs.items()}

@@ -32,7 +32,8 @@ WORKDIR /cohab
 COPY src/ /cohab/src/
 RUN source /opt/ros/jazzy/setup.bash \
  && colcon build --base-paths src --cmake-args -DBUILD_TESTING=OFF \
-      --packages-select cohab_msgs cohab_belief cohab_recognition cohab_planner cohab_bringup \
+      --packages-select cohab_msgs cohab_scenarios cohab_core cohab_ros cohab_belief \
+      cohab_recognition cohab_planner cohab_sim cohab_bringup \
  && rm -rf build log
 
 COPY docker/entrypoint.sh /cohab_entrypoint.sh

@@ -27,8 +27,7 @@ from cohab_bringup.testing import Probe, free_domain, spawn
 
 from cohab_bringup import bagio
 
-ROOT = Path(__file__).resolve().parents[1]
-BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
+BAG = bagio.bundled_bag()
 
 
 @contextlib.contextmanager

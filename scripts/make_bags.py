@@ -22,14 +22,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from cohab_belief.belief import load_beliefs
-from cohab_belief.scenario import load_scenario
-from cohab_belief.task import GroundTask, Operator
+from cohab_core.scenario import load_scenario
+from cohab_core.task import GroundTask, Operator
 
 from cohab_bringup import bagio
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = ROOT / 'src' / 'cohab_bringup' / 'bags'
-SCENARIO = ROOT / 'src' / 'cohab_bringup' / 'scenarios' / 'usar'
 EPOCH_NS = 1_462_752_000 * 10**9
 """2016-05-09 00:00:00 UTC (AAMAS 2016): the first observation's time."""
 
@@ -95,8 +94,8 @@ def write_bag(path: Path, agent: str, plan: Sequence[Operator], spacing: float,
 def main(argv: list[str]) -> int:
     """Regenerate the bags."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--scenario', default=str(SCENARIO),
-                        help='scenario folder or bundled name; default the source tree\'s usar')
+    parser.add_argument('--scenario', default='usar',
+                        help='scenario folder or bundled name (default usar)')
     parser.add_argument('--out', type=Path, default=BAGS / 'usar_observations',
                         help='bag directory to (re)write')
     parser.add_argument('--spacing', type=float, default=0.5, help='seconds between actions')

@@ -3,7 +3,7 @@
 Each instance: Ψ = random triage goals ``(conducted_triage commander L), (not (has_medkit
 commander))`` of size 2..11, a real goal picked at random in Ψ, and θ = the first 1..5
 actions of an optimal plan for it from the commander's start (room7). Output folders
-``pNN_psiP_obsK`` go under src/cohab_bringup/scenarios/usar_gr/ (or ``--out``).
+``pNN_psiP_obsK`` go under src/cohab_scenarios/scenarios/usar_gr/ (or ``--out``).
 
     ./cohab python scripts/make_gr_instances.py [--count 10] [--seed 2016] [--out DIR]
 """
@@ -16,25 +16,11 @@ import re
 import sys
 from pathlib import Path
 
+from cohab_core.pddl import load_task
+from cohab_recognition.benchmark import PLACEHOLDER, generate, triage_goals, write_instance
+
 ROOT = Path(__file__).resolve().parent.parent
-WORLD = ROOT / 'src' / 'cohab_bringup' / 'scenarios' / 'usar_gr'
-try:
-    import cohab_recognition  # noqa: F401
-except ImportError:  # run from a plain checkout
-    sys.path[:0] = [str(ROOT / 'src' / 'cohab_belief'), str(ROOT / 'src' / 'cohab_recognition')]
-
-from cohab_belief.pddl import load_task  # noqa: E402
-from cohab_belief.task import Fact, Goal, Literal  # noqa: E402
-from cohab_recognition.benchmark import PLACEHOLDER, generate, write_instance  # noqa: E402
-
-LOCATIONS = ('room1', 'room2', 'room3', 'room4', 'room5', 'room6', 'room7',
-             'hall1', 'hall2', 'hall3', 'hall4', 'hall5')
-
-
-def triage_goals(agent: str = 'commander') -> list[Goal]:
-    """The candidate goals: triage somewhere, ending without a medkit."""
-    free = Literal(Fact('has_medkit', (agent,)), False)
-    return [(Literal(Fact('conducted_triage', (agent, loc))), free) for loc in LOCATIONS]
+WORLD = ROOT / 'src' / 'cohab_scenarios' / 'scenarios' / 'usar_gr'
 
 
 def template(problem_text: str) -> str:

@@ -3,18 +3,18 @@
 <package format="3">
   <name>cohab_belief</name>
   <version>0.1.0</version>
-  <description>Belief over a human agent: PDDL model, observed actions, believed state and goal hypotheses (section 2.1).</description>
+  <description>Belief over a human agent: believed state, goal hypotheses (section 2.1) and the belief node.</description>
   <maintainer email="cohab-maintainers@example.com">cohab maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>cohab_msgs</exec_depend>
-  <exec_depend>lifecycle_msgs</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
-  <!-- pip: fast-downward-translate (no rosdep key) -->
+  <exec_depend>cohab_core</exec_depend>
+  <exec_depend>cohab_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>cohab_scenarios</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -16,10 +16,7 @@ setup(
     zip_safe=True,
     maintainer='cohab maintainers',
     maintainer_email='cohab-maintainers@example.com',
-    description=(
-        'Belief over a human agent: PDDL model, observed actions, believed state and '
-        'goal hypotheses (section 2.1).'
-    ),
+    description='Belief over a human agent: believed state, Ψ and the belief node (section 2.1).',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

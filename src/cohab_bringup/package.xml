@@ -8,8 +8,14 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>cohab_msgs</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>cohab_msgs</exec_depend>
+  <exec_depend>cohab_core</exec_depend>
+  <exec_depend>cohab_ros</exec_depend>
+  <exec_depend>cohab_scenarios</exec_depend>
   <exec_depend>cohab_belief</exec_depend>
   <exec_depend>cohab_recognition</exec_depend>
   <exec_depend>cohab_planner</exec_depend>
@@ -17,6 +23,7 @@
   <!-- pip: rosbags (no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-ruamel.yaml</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

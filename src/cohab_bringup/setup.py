@@ -1,11 +1,11 @@
-"""Install cohab_bringup: tools, launch/, config/ and the nested scenarios/ and bags/ trees."""
+"""Install cohab_bringup: tools, launch/, config/ and the nested bags/ tree."""
 
 import os
 
 from setuptools import find_packages, setup
 
 PKG = 'cohab_bringup'
-DATA_DIRS = ('launch', 'config', 'scenarios', 'bags')
+DATA_DIRS = ('launch', 'config', 'bags')
 
 
 def tree(folder: str) -> list[tuple[str, list[str]]]:
@@ -13,7 +13,7 @@ def tree(folder: str) -> list[tuple[str, list[str]]]:
     pairs = []
     for root, dirs, files in os.walk(folder):
         dirs.sort()
-        paths = sorted(os.path.join(root, f) for f in files if f != '.gitkeep')
+        paths = sorted(os.path.join(root, f) for f in files)
         if paths:
             pairs.append((os.path.join('share', PKG, root), paths))
     return pairs
@@ -25,9 +25,6 @@ setup(
     packages=find_packages(exclude=['test']),
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PKG}']),
-        # Marks PKG as holding scenarios in share/PKG/scenarios/<name>/ (empty marker):
-        # ament_index_python.get_resources('cohab_scenarios') lists it.
-        ('share/ament_index/resource_index/cohab_scenarios', [f'resource/cohab_scenarios/{PKG}']),
         (f'share/{PKG}', ['package.xml']),
         *[pair for d in DATA_DIRS for pair in tree(d)],
     ],
@@ -36,7 +33,7 @@ setup(
     maintainer='cohab maintainers',
     maintainer_email='cohab-maintainers@example.com',
     description=(
-        'Launch files, configuration, scenarios and tools (graph, replay, record) of the '
+        'Launch files, configuration, bags and tools (graph, replay, record) of the '
         'cohab node graph.'
     ),
     license='Apache-2.0',

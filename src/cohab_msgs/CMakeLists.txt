@@ -20,6 +20,13 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/RobotPlan.msg"
   "msg/StepInterval.msg"
   "msg/NegotiationRequest.msg"
+  "msg/NegotiationResponse.msg"
+  "msg/AgentAction.msg"
+  "msg/ActionOutcome.msg"
+  "msg/ResourceConflict.msg"
+  "msg/ResourceHolder.msg"
+  "msg/WorldStep.msg"
+  "msg/RobotState.msg"
   "srv/PlanRequest.srv"
   "srv/ResetBelief.srv"
   DEPENDENCIES builtin_interfaces std_msgs

@@ -8,12 +8,15 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>cohab_msgs</exec_depend>
-  <exec_depend>lifecycle_msgs</exec_depend>
+  <exec_depend>cohab_core</exec_depend>
+  <exec_depend>cohab_ros</exec_depend>
   <exec_depend>cohab_belief</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>cohab_scenarios</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

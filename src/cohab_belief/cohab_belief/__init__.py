@@ -1,1 +1,1 @@
-"""cohab_belief: the robot's model of the humans (PDDL model layer, belief, Ψ)."""
+"""cohab_belief: the robot's belief over each human (believed state, Ψ, belief node)."""

@@ -11,58 +11,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from .errors import BeliefModelError
-from .hypotheses import Hypothesis, extend_goal, load_hypotheses, priors
-from .pddl import Domain, Problem, ground, load_domain, load_problem
-from .scenario import AgentSpec, Scenario
-from .task import Fact, Goal, GroundTask, State
-from .validate import unmet_preconditions
+from cohab_core.errors import BeliefModelError
+from cohab_core.human import BeliefSnapshot, Hypothesis, Observation, check_action
+from cohab_core.pddl import Domain, Problem, ground, load_domain, load_problem
+from cohab_core.scenario import AgentSpec, Scenario
+from cohab_core.task import Fact, Goal, GroundTask, State
+from cohab_core.validate import unmet_preconditions
 
-
-@dataclass(frozen=True, slots=True)
-class Observation:
-    """One observed action of a human: ``(move commander room8 room5)`` at ``step``."""
-
-    agent: str
-    action: str
-    args: tuple[str, ...]
-    step: int = 0
-
-    @property
-    def label(self) -> str:
-        """PDDL form of the observed action."""
-        return '(' + ' '.join((self.action, *self.args)) + ')'
-
-    @classmethod
-    def parse(cls, agent: str, text: str, step: int = 0) -> Observation:
-        """Read ``(action arg ...)`` as in obs.dat files."""
-        words = text.strip().strip('()').lower().split()
-        if not words:
-            raise BeliefModelError(f'empty observation {text!r}')
-        return cls(agent, words[0], tuple(words[1:]), step)
-
-
-def check_action(problem: Problem, obs: Observation) -> None:
-    """Raise BeliefModelError (no location) unless ``obs`` is an action of the problem's domain.
-
-    Checks the action's name, its arity and the type of each argument object.
-    """
-    domain = problem.domain
-    schema = domain.actions.get(obs.action)
-    if schema is None:
-        known = ', '.join(sorted(domain.actions))
-        raise BeliefModelError(f'unknown action {obs.action!r} (domain {domain.name!r} '
-                               f'has: {known})')
-    if len(obs.args) != len(schema.parameters):
-        raise BeliefModelError(f'action {obs.action!r} takes {len(schema.parameters)} '
-                               f'argument(s), given {len(obs.args)}')
-    for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
-        otype = problem.object_type(arg)
-        if otype is None:
-            raise BeliefModelError(f'unknown object {arg!r}')
-        if not domain.is_subtype(otype, ptype):
-            raise BeliefModelError(f'{arg!r} is a {otype}, parameter {var} of {obs.action!r} '
-                                   f'needs a {ptype}')
+from .hypotheses import extend_goal, load_hypotheses, priors
 
 
 @dataclass(frozen=True, slots=True)
@@ -114,6 +70,12 @@ class HumanBelief:
     def believed_facts(self) -> list[Fact]:
         """The believed current state as fluent facts (statics left out)."""
         return self.task.facts_of(self.state)
+
+    def snapshot(self) -> BeliefSnapshot:
+        """The believed state, Ψ and observations as the BeliefState message carries them."""
+        return BeliefSnapshot(
+            self.agent, tuple(self.believed_facts()), self.hypotheses, tuple(self.observations),
+            tuple(f'{r.observation.label}: {r.reason}' for r in self.rejected), self.step)
 
     def check(self, obs: Observation) -> None:
         """Raise BeliefModelError if the observation is malformed for this human's domain."""

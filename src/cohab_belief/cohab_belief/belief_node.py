@@ -12,6 +12,12 @@ remapped, feeding one recognition node; actions of other agents are ignored.
 
 from __future__ import annotations
 
+from cohab_core.errors import BeliefModelError
+from cohab_core.scenario import load_scenario
+from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
+from cohab_ros.msg_convert import belief_to_msg, observation_from_msg
+from cohab_ros.params import RECONFIGURE, scenario_descriptor, scenario_problem
+from cohab_ros.qos import STATE_QOS, event_qos
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -20,12 +26,6 @@ from cohab_msgs.msg import BeliefState, HumanAction
 from cohab_msgs.srv import ResetBelief
 
 from .belief import HumanBelief, load_beliefs
-from .errors import BeliefModelError
-from .lifecycle import GuardedLifecycleNode, run_node
-from .msg_convert import belief_to_msg, observation_from_msg
-from .params import RECONFIGURE, scenario_descriptor, scenario_problem
-from .qos import STATE_QOS, event_qos
-from .scenario import load_scenario
 
 OBSERVATION_QOS = event_qos(100)
 """Events, deep enough that a replay at 10x the recorded rate loses nothing."""
@@ -154,7 +154,7 @@ class BeliefNode(GuardedLifecycleNode):
     def _publish(self) -> None:
         if self._belief is None or self._pub is None or not self._active:
             return
-        msg = belief_to_msg(self._belief)
+        msg = belief_to_msg(self._belief.snapshot())
         msg.header.stamp = self.get_clock().now().to_msg()
         self._pub.publish(msg)
 

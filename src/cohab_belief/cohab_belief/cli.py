@@ -14,9 +14,11 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .belief import HumanBelief, Observation, load_beliefs
-from .errors import BeliefModelError
-from .scenario import load_scenario
+from cohab_core.errors import BeliefModelError
+from cohab_core.human import Observation
+from cohab_core.scenario import load_scenario
+
+from .belief import HumanBelief, load_beliefs
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -3,53 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import BeliefModelError
-from .pddl import Problem, check_literals
-from .task import Fact, Goal, GroundTask, Literal, State, goal_name, matches, parse_goal
-
-
-@dataclass(frozen=True, slots=True)
-class Hypothesis:
-    """A goal G in Ψ_α with its prior P(G)."""
-
-    goal: Goal
-    prior: float
-
-    @property
-    def name(self) -> str:
-        """Canonical text of the goal."""
-        return goal_name(self.goal)
-
-
-def relaxed_levels(task: GroundTask, state: State | None = None) -> list[int | None]:
-    """First level of each fact in the relaxed planning graph from ``state`` (None: never).
-
-    Delete effects and negative preconditions are ignored; the graph is expanded until it
-    converges, so the facts with a level are those of its final level (Blum & Furst [2]).
-    """
-    state = task.init if state is None else state
-    levels: list[int | None] = [0 if state >> i & 1 else None for i in range(len(task.facts))]
-    reached, level = state, 0
-    pending = list(task.operators)
-    while True:
-        level += 1
-        new = 0
-        rest = []
-        for op in pending:
-            if reached & op.pre_mask == op.pre_mask:
-                new |= op.add_mask & ~reached
-            else:
-                rest.append(op)
-        if not new:
-            return levels
-        for i in range(len(levels)):
-            if new >> i & 1:
-                levels[i] = level
-        reached |= new
-        pending = rest
+from cohab_core.errors import BeliefModelError
+from cohab_core.pddl import Problem, check_literals
+from cohab_core.relaxed import relaxed_levels
+from cohab_core.task import Fact, Goal, GroundTask, Literal, goal_name, matches, parse_goal
 
 
 def extend_goal(task: GroundTask, believed: Goal, patterns: Sequence[Fact] = (),

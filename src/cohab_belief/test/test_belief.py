@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from cohab_belief.belief import Observation, human_belief, load_beliefs, mentioned_objects
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.pddl import load_domain, load_problem
+from cohab_belief.belief import human_belief, load_beliefs, mentioned_objects
+from cohab_core.errors import BeliefModelError
+from cohab_core.human import Observation
+from cohab_core.pddl import load_domain, load_problem
 
 
 @pytest.fixture

@@ -5,8 +5,7 @@ from __future__ import annotations
 import json
 
 from cohab_belief.cli import main
-
-from .conftest import USAR
+from cohab_core.testing import USAR
 
 
 def test_text_report(capsys):

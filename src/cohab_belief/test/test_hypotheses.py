@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 from cohab_belief.belief import human_belief
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.hypotheses import extend_goal, load_hypotheses, priors, relaxed_levels
-from cohab_belief.task import Fact, Literal, goal_name, parse_goal
+from cohab_belief.hypotheses import extend_goal, load_hypotheses, priors
+from cohab_core.errors import BeliefModelError
+from cohab_core.relaxed import relaxed_levels
+from cohab_core.task import Fact, Literal, goal_name, parse_goal
 
 
 @pytest.fixture(scope='module')

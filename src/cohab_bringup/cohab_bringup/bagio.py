@@ -55,19 +55,26 @@ class BagMessage:
 
 
 def msg_dir() -> Path:
-    """Folder holding cohab_msgs' ``.msg`` files: the installed share dir, else the source tree."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
+    """Folder holding cohab_msgs' installed ``.msg`` files (share/cohab_msgs/msg)."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
+    try:
         share = Path(get_package_share_directory('cohab_msgs')) / 'msg'
-        if share.is_dir():
-            return share
-    except (ImportError, LookupError, ValueError, OSError):
-        pass
-    src = Path(__file__).resolve().parents[2] / 'cohab_msgs' / 'msg'
-    if src.is_dir():
-        return src
-    raise BagError('cannot find cohab_msgs/msg/*.msg (neither installed nor in the source tree)')
+    except (PackageNotFoundError, ValueError) as err:
+        raise BagError(f'cohab_msgs is not installed (ament index): {err}') from None
+    if not share.is_dir():
+        raise BagError(f'{share}: no message definitions (is cohab_msgs built?)')
+    return share
+
+
+def bundled_bag(name: str = 'usar_observations') -> Path:
+    """An installed bag of cohab_bringup (share/cohab_bringup/bags/NAME)."""
+    from ament_index_python.packages import get_package_share_directory
+
+    path = Path(get_package_share_directory('cohab_bringup')) / 'bags' / name
+    if not path.is_dir():
+        raise BagError(f'{path}: no such bundled bag')
+    return path
 
 
 @cache

@@ -13,7 +13,7 @@ Several humans (section 2.3): one belief_node per human of the scenario (``--age
 chooses some), each as ``/<agent>/belief_node`` with ``agent: <agent>`` and
 ``-r belief/state:=/belief/state -r human/observations:=/human/observations``, all
 feeding the one recognition_node (see ``humans.py``). A scenario with one human and no
-``--agents`` runs a single ``/belief_node`` in the root namespace, as before.
+``--agents`` runs a single ``/belief_node`` in the root namespace.
 
 With ``--print`` it subscribes to the graph's outputs and prints every goal posterior,
 a compact view of every profile set and every robot plan in the paper's listing format.
@@ -263,7 +263,7 @@ class Runner:
 
     def subscribe(self) -> None:
         """Subscriptions for --print and --exit-after-plans."""
-        from cohab_belief.qos import EVENT_QOS, state_qos
+        from cohab_ros.qos import EVENT_QOS, state_qos
 
         from cohab_msgs.msg import (
             GoalDistribution,

@@ -59,8 +59,8 @@ class BeliefNodeSpec:
 
 def scenario_humans(scenario: str) -> list[str]:
     """The agent names of a scenario's humans; ValueError if it cannot be read."""
-    from cohab_belief.errors import BeliefModelError
-    from cohab_belief.scenario import load_scenario
+    from cohab_core.errors import BeliefModelError
+    from cohab_core.scenario import load_scenario
 
     try:
         return [h.agent for h in load_scenario(scenario).humans]

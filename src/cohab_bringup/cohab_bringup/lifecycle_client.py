@@ -98,7 +98,7 @@ class LifecycleClient:
         goal state (the answer, not the request, was lost) counts as done, and a node
         between states (the request arrived, the transition runs) is waited for, not asked
         again. A request that still arrives twice is refused by the node
-        (``cohab_belief.lifecycle.GuardedLifecycleNode``); then the state decides.
+        (``cohab_ros.lifecycle.GuardedLifecycleNode``); then the state decides.
         """
         request = ChangeState.Request()
         request.transition.id = transition

@@ -42,23 +42,19 @@ NODES = {'belief': 'belief_node', 'recognition': 'recognition_node', 'planner': 
 """Graph role -> executable = node name."""
 
 
-def repo_root() -> Path | None:
-    """The workspace root holding ``./cohab`` (COHAB_ROOT, else found above this file)."""
-    env = os.environ.get('COHAB_ROOT')
-    candidates = [Path(env)] if env else []
-    candidates += list(Path(__file__).resolve().parents)
-    for path in candidates:
-        if (path / 'cohab').is_file() and (path / 'src').is_dir():
-            return path
-    return None
-
-
 def cohab_argv(command: str, *args: str) -> list[str]:
-    """The argv running a workspace executable as ``./cohab command args`` does."""
-    root = repo_root()
-    if root is not None:
-        return [str(root / 'cohab'), command, *args]
-    return [command, *args]  # an installed workspace: executables are on PATH
+    """The argv running a workspace executable, found where ``ros2 run`` looks.
+
+    Every cohab package's ``lib/<package>/<command>`` on the ament index is searched (names
+    are unique across packages); a command that is none of them is run from PATH.
+    """
+    from ament_index_python.packages import get_packages_with_prefixes
+
+    for package, prefix in sorted(get_packages_with_prefixes().items()):
+        path = Path(prefix) / 'lib' / package / command
+        if package.startswith('cohab_') and os.access(path, os.X_OK):
+            return [str(path), *args]
+    return [command, *args]
 
 
 @contextlib.contextmanager
@@ -302,7 +298,7 @@ class Probe:
 
     def inbox(self, topic: str, msg_type: type, latched: bool = True, depth: int = 100) -> Inbox:
         """Subscribe a topic (reliable; transient_local when latched) and collect messages."""
-        from cohab_belief.qos import event_qos, state_qos
+        from cohab_ros.qos import event_qos, state_qos
 
         box = Inbox(topic)
         qos = state_qos(depth) if latched else event_qos(depth)

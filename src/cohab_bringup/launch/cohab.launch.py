@@ -56,7 +56,7 @@ def belief_specs(scenario: str, agents: str, namespace: str) -> list[BeliefNodeS
     except ValueError:
         if chosen is not None:
             raise
-        # As before: one belief node, whose configure fails and logs the reason.
+        # An unreadable scenario: one belief node, whose configure fails and logs why.
         return [BeliefNodeSpec('', normalise_namespace(namespace))]
     return belief_nodes(humans, chosen, namespace)
 

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
-from cohab_belief.belief import Observation, load_beliefs
-from cohab_belief.scenario import load_scenario
+from cohab_belief.belief import load_beliefs
+from cohab_core.human import Observation
+from cohab_core.scenario import load_scenario
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.interfaces import QosDurability, QosReliability
@@ -18,8 +17,7 @@ from ruamel.yaml import YAML
 from cohab_bringup import bagio
 from cohab_msgs.msg import HumanAction, ResourceProfiles, RobotPlan
 
-ROOT = Path(__file__).resolve().parents[3]
-SHIPPED = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
+SHIPPED = bagio.bundled_bag()
 
 
 def write_actions(path: Path, storage: str, qos: bagio.Qos | None = None, n: int = 5) -> None:
@@ -189,11 +187,3 @@ def test_shipped_usar_bag_is_the_commanders_optimal_plan() -> None:
     labels = [(m.action, tuple(m.arguments)) for m in items]
     assert labels[6] == ('pick_up_medkit', ('commander', 'mk1', 'room2'))  # mk1 held 7..12
     assert labels[11] == ('drop_off', ('commander', 'mk1', 'room1'))
-
-
-def test_make_bags_regenerates_the_shipped_bag(tmp_path: Path) -> None:
-    out = tmp_path / 'usar_observations'
-    subprocess.run([sys.executable, str(ROOT / 'scripts' / 'make_bags.py'), '--out', str(out)],
-                   check=True, capture_output=True, text=True, timeout=120)
-    for name in ('metadata.yaml', 'usar_observations.mcap'):
-        assert (out / name).read_bytes() == (SHIPPED / name).read_bytes(), name

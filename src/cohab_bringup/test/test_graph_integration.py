@@ -10,16 +10,15 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 
 import pytest
 from cohab_bringup.testing import Inbox, NodeGraph, Probe, free_domain, spawn
 
+from cohab_bringup import bagio
 from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles, RobotPlan
 from cohab_msgs.srv import ResetBelief
 
-ROOT = Path(__file__).resolve().parents[3]
-USAR_BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
+USAR_BAG = bagio.bundled_bag()
 N_OBS = 12
 # Section 3.1's setting (compromise, T = 12) after the commander's whole plan was observed: he
 # did triage in room1 and dropped mk1 there, where the robot starts. The cheapest plan is then
@@ -114,11 +113,11 @@ def core_listing(profiles: ResourceProfiles, horizon: int, behaviour: str) -> li
     """The plan the core planner computes for these profiles (what ``plan`` would print)."""
     from dataclasses import replace
 
-    from cohab_belief.msg_convert import profiles_from_msg
-    from cohab_belief.pddl import load_task
-    from cohab_belief.scenario import load_scenario
+    from cohab_core.pddl import load_task
+    from cohab_core.scenario import load_scenario
     from cohab_planner.problem import PlanningProblem, preset
     from cohab_planner.solve import solve
+    from cohab_ros.msg_convert import profiles_from_msg
 
     scenario = load_scenario('usar')
     task = load_task(scenario.robot.domain, scenario.robot.problem)

@@ -6,10 +6,11 @@ from pathlib import Path
 
 import pytest
 import yaml
-from cohab_bringup.graph import node_specs, overrides_yaml, parse_args
+from cohab_bringup.graph import default_params_file, node_specs, overrides_yaml, parse_args
 from cohab_bringup.humans import BeliefNodeSpec, belief_nodes, parse_agents, scenario_humans
+from cohab_core.scenario import resolve
 
-SCENARIOS = Path(__file__).resolve().parents[1] / 'scenarios'
+SCENARIOS = resolve('usar').parent.parent
 HUMANS = ['commander', 'medic']
 
 
@@ -62,7 +63,7 @@ def test_scenario_humans() -> None:
 
 def test_runner_nodes_and_overrides(tmp_path: Path) -> None:
     args = parse_args([str(SCENARIOS / 'usar2'), '--agents', 'medic', '-p', 'horizon:=16',
-                       '--params', str(SCENARIOS.parent / 'config' / 'params.yaml')])
+                       '--params', str(default_params_file())])
     specs = node_specs(args)
     assert [s.name for s in specs] == ['medic/belief_node', 'recognition_node', 'planner_node']
     doc = yaml.safe_load(overrides_yaml(args, specs))

@@ -2,6 +2,7 @@
 
 import ast
 import importlib.util
+import os
 import py_compile
 import sys
 import types
@@ -9,11 +10,13 @@ from pathlib import Path
 
 import pytest
 import yaml
+from ament_index_python.packages import get_package_prefix, get_package_share_directory
+from cohab_core.scenario import resolve
 
-PKG = Path(__file__).resolve().parents[1]
+PKG = Path(get_package_share_directory('cohab_bringup'))
 LAUNCH = PKG / 'launch' / 'cohab.launch.py'
 PARAMS = PKG / 'config' / 'params.yaml'
-USAR2 = PKG / 'scenarios' / 'usar2'
+USAR2 = resolve('usar2').parent
 NODES = {'belief_node': 'cohab_belief', 'recognition_node': 'cohab_recognition',
          'planner_node': 'cohab_planner'}
 
@@ -35,10 +38,9 @@ def test_launch_file_compiles_and_names_the_nodes(tmp_path: Path) -> None:
     assert {'package', 'executable', 'name', 'namespace', 'parameters'} <= keywords
 
 
-def test_executables_are_declared_in_setup_py() -> None:
+def test_executables_are_installed_where_ros2_run_looks() -> None:
     for exe, package in NODES.items():
-        setup = (PKG.parent / package / 'setup.py').read_text()
-        assert f'{exe} = {package}.{exe}:main' in setup
+        assert os.access(Path(get_package_prefix(package)) / 'lib' / package / exe, os.X_OK)
 
 
 def test_params_file_is_a_ros_params_file() -> None:
@@ -129,8 +131,8 @@ def test_launch_file_agents_and_namespace(monkeypatch: pytest.MonkeyPatch) -> No
 
 def test_launch_file_keeps_one_root_belief_node_for_one_human(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    nodes = _launched(monkeypatch, scenario=str(PKG / 'scenarios' / 'usar'))
+    nodes = _launched(monkeypatch, scenario=str(resolve('usar').parent))
     assert [(n['name'], n['namespace']) for n in nodes] == [
         ('belief_node', ''), ('recognition_node', ''), ('planner_node', '')]
-    assert nodes[0]['parameters'][1] == {'scenario': str(PKG / 'scenarios' / 'usar')}
+    assert nodes[0]['parameters'][1] == {'scenario': str(resolve('usar').parent)}
     assert not nodes[0]['remappings']

@@ -8,12 +8,12 @@ only, set before rclpy.init); the probe calls the node's real ``change_state`` a
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 import rclpy
 from cohab_bringup.lifecycle_client import LifecycleClient
 from cohab_bringup.testing import free_domain
+from cohab_core.scenario import resolve
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.executors import SingleThreadedExecutor
@@ -21,7 +21,7 @@ from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-USAR = str(Path(__file__).resolve().parents[1] / 'scenarios' / 'usar')
+USAR = str(resolve('usar').parent)
 NODES = [('cohab_belief.belief_node', 'BeliefNode'),
          ('cohab_recognition.recognition_node', 'RecognitionNode'),
          ('cohab_planner.planner_node', 'PlannerNode')]

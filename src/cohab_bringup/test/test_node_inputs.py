@@ -5,26 +5,27 @@ probe publishes on the real topics with the nodes' QoS and collects their output
 """
 
 import math
+import threading
 import time
 from collections.abc import Callable, Iterator
-from pathlib import Path
 
 import pytest
-from cohab_belief.belief import Observation, load_beliefs
+from cohab_belief.belief import load_beliefs
 from cohab_belief.belief_node import OBSERVATION_QOS, BeliefNode
-from cohab_belief.msg_convert import belief_to_msg, profiles_to_msg
-from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile
-from cohab_belief.qos import STATE_QOS
-from cohab_belief.scenario import load_scenario
-from cohab_belief.task import Fact
 from cohab_bringup.testing import Probe, free_domain
+from cohab_core.human import Observation
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_core.scenario import load_scenario, resolve
+from cohab_core.task import Fact
+from cohab_ros.msg_convert import belief_to_msg, profiles_to_msg
+from cohab_ros.qos import STATE_QOS
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import BeliefState, GoalDistribution, HumanAction, ResourceProfiles, RobotPlan
 
-USAR = str(Path(__file__).resolve().parents[1] / 'scenarios' / 'usar')
+USAR = str(resolve('usar').parent)
 SUCCESS = TransitionCallbackReturn.SUCCESS
 
 
@@ -97,7 +98,6 @@ def test_belief_node_survives_bad_actions(graph, capfd) -> None:
 
 
 def test_recognition_node_publishes_goals_and_profiles(graph) -> None:
-    pytest.importorskip('cohab_recognition.pipeline')
     from cohab_recognition.recognition_node import RecognitionNode
 
     _, executor, probe, start = graph
@@ -113,7 +113,7 @@ def test_recognition_node_publishes_goals_and_profiles(graph) -> None:
     spin_for(executor, 0.5)
     assert not goals
     belief = load_beliefs(load_scenario(USAR))['commander']
-    pub.publish(belief_to_msg(belief))
+    pub.publish(belief_to_msg(belief.snapshot()))
     assert spin_until(executor, lambda: goals and profiles, timeout=30.0)
     assert goals[-1].agent == 'commander' and goals[-1].observation_count == 0
     assert math.isclose(sum(g.probability for g in goals[-1].goals), 1.0, rel_tol=1e-6)
@@ -122,7 +122,6 @@ def test_recognition_node_publishes_goals_and_profiles(graph) -> None:
 
 
 def test_planner_node_keeps_last_plan_on_bad_profiles(graph, capfd) -> None:
-    pytest.importorskip('cohab_planner.solve')
     from cohab_planner.planner_node import PlannerNode
 
     _, executor, probe, start = graph
@@ -164,7 +163,6 @@ def call(executor: SingleThreadedExecutor, client: object, request: object) -> o
 
 
 def test_services(graph) -> None:
-    pytest.importorskip('cohab_planner.solve')
     from cohab_planner.planner_node import PlannerNode
 
     from cohab_msgs.srv import PlanRequest, ResetBelief
@@ -186,3 +184,35 @@ def test_services(graph) -> None:
     # No profiles yet: no medkit is known to be anywhere, so the robot cannot do triage.
     assert not answer.success and answer.plan.horizon == 5
     assert answer.plan.status == 'INFEASIBLE' and answer.message == answer.plan.reason
+
+
+def test_plan_request_does_not_block_the_node(graph, monkeypatch) -> None:
+    # While /robot/plan_request is being solved the node still answers its lifecycle
+    # services: the request is served by a thread of its own, not the node's executor.
+    from cohab_planner.planner_node import PlannerNode
+    from lifecycle_msgs.srv import GetState
+
+    from cohab_msgs.srv import PlanRequest
+
+    _, executor, probe, start = graph
+    node = start(PlannerNode)
+    solving, release = threading.Event(), threading.Event()
+    solve = node.planner.solve
+
+    def held_solve(problem, **options):
+        solving.set()
+        release.wait(timeout=10.0)
+        return solve(problem, **options)
+
+    monkeypatch.setattr(node.planner, 'solve', held_solve)
+    plan = probe.create_client(PlanRequest, '/robot/plan_request')
+    state = probe.create_client(GetState, '/planner_node/get_state')
+    assert spin_until(executor, plan.service_is_ready)
+    pending = plan.call_async(PlanRequest.Request(horizon=5))
+    assert spin_until(executor, solving.is_set)
+    assert call(executor, state, GetState.Request()).current_state.label == 'active'
+    assert not pending.done()  # still solving
+    release.set()
+    assert spin_until(executor, pending.done, timeout=30.0)
+    answer = pending.result()
+    assert answer.plan.horizon == 5 and answer.plan.status == 'INFEASIBLE'

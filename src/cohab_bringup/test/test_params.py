@@ -12,10 +12,11 @@ import pytest
 import rclpy
 from cohab_belief.belief_node import BeliefNode
 from cohab_bringup.testing import free_domain
+from cohab_core.scenario import resolve
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
-USAR = str(Path(__file__).resolve().parents[1] / 'scenarios' / 'usar')
+USAR = str(resolve('usar').parent)
 
 
 @pytest.fixture(scope='module')

@@ -8,15 +8,14 @@ from pathlib import Path
 
 import pytest
 import yaml
-from cohab_belief.qos import EVENT_QOS, STATE_QOS
 from cohab_bringup.testing import Probe, free_domain, run, spawn
+from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from rclpy.serialization import deserialize_message, serialize_message
 
 from cohab_bringup import bagio
 from cohab_msgs.msg import HumanAction, PlanStep, RobotPlan
 
-ROOT = Path(__file__).resolve().parents[3]
-USAR_BAG = ROOT / 'src' / 'cohab_bringup' / 'bags' / 'usar_observations'
+USAR_BAG = bagio.bundled_bag()
 
 
 @pytest.fixture(scope='module')

@@ -1,25 +1,26 @@
 """The two-human scenario usar2 through the core modules (no ROS): beliefs, profiles, planner.
 
 Section 2.3, notes on usefulness: with several humans the planner's G^λ(t) is the mean of
-the humans' profiles weighted by their normalised priorities (``problem._weighted``).
+the humans' profiles weighted by their normalised priorities
+(``cohab_core.profile.priority_mean``, which ``PlanningProblem`` applies).
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 from cohab_belief.belief import load_beliefs
-from cohab_belief.hypotheses import Hypothesis
-from cohab_belief.pddl import load_task
-from cohab_belief.profile import ProfileKind, ProfileSet, make_set
-from cohab_belief.scenario import load_scenario
+from cohab_core.human import Hypothesis
+from cohab_core.pddl import load_task
+from cohab_core.profile import ProfileKind, ProfileSet, make_set
+from cohab_core.scenario import load_scenario, resolve
 from cohab_planner.problem import PlanningProblem, preset
 from cohab_planner.solve import solve
-from cohab_recognition.pipeline import RecognitionPipeline
+from cohab_recognition.pipeline import RecognitionSettings, scenario_pipelines
+from cohab_recognition.profiles import merge
 
-SCENARIOS = Path(__file__).resolve().parents[1] / 'scenarios'
+SCENARIOS = resolve('usar').parent.parent
 USAR2 = SCENARIOS / 'usar2'
 PRIORITY = {'commander': 1.0, 'medic': 0.5}
 
@@ -31,14 +32,14 @@ def scenario():
 
 def predicted(scenario, believed_goal_only: bool) -> ProfileSet:
     """Both humans' profiles from "now": their believed goal's plans, or over all of Ψ."""
-    profiles = []
-    for agent, belief in load_beliefs(scenario).items():
-        spec = scenario.human(agent)
-        pipeline = RecognitionPipeline(belief.task, scenario.resources, agent,
-                                       priority=spec.priority, zero_conflict=spec.zero_conflict)
+    beliefs = load_beliefs(scenario)
+    pipelines = scenario_pipelines(scenario, RecognitionSettings.of_scenario(scenario), beliefs)
+    outputs = []
+    for agent, pipeline in pipelines.items():
+        belief = beliefs[agent]
         goals = [Hypothesis(belief.task.goal, 1.0)] if believed_goal_only else belief.hypotheses
-        profiles += pipeline.run(goals, []).profiles.profiles
-    return make_set(0, profiles)
+        outputs.append(pipeline.run(goals, []).profiles)
+    return merge(outputs)
 
 
 def usage(profiles: ProfileSet, agent: str, resource: str) -> tuple[float, ...]:

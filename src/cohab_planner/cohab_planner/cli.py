@@ -16,12 +16,11 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.pddl import load_task
-from cohab_belief.profile import ProfileError, ProfileSet, make_set
-from cohab_belief.scenario import Scenario, load_scenario
+from cohab_core.errors import CohabError, PlanningError
+from cohab_core.pddl import load_task
+from cohab_core.profile import ProfileSet
+from cohab_core.scenario import Scenario, load_scenario
 
-from .errors import PlanningError
 from .problem import PRESETS, WEIGHTS, PlanningProblem, preset
 from .profiles_io import read_profiles
 from .result import PlanResult
@@ -57,20 +56,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         problem = build_problem(args)
         result = solve(problem, encoding=args.encoding, time_limit=args.time_limit,
                        workers=args.workers)
-    except (PlanningError, BeliefModelError, ProfileError, OSError,
-            *_recognition_errors()) as err:
+    except (CohabError, OSError) as err:
         return _fail(str(err))
     print(json.dumps(as_json(result)) if args.json else '\n'.join(as_text(result)))
     return 0 if result.solved else 1
-
-
-def _recognition_errors() -> tuple[type[Exception], ...]:
-    """Return the recognition layer's exception type, if that package is installed."""
-    try:
-        from cohab_recognition.errors import RecognitionError
-    except ImportError:
-        return ()
-    return (RecognitionError,)
 
 
 def build_problem(args: argparse.Namespace) -> PlanningProblem:
@@ -79,13 +68,10 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
     if scenario.robot is None:
         raise PlanningError(f'{scenario.path}: the scenario has no robot')
     behaviour = args.behaviour or str(scenario.parameters.get('behaviour', 'compromise'))
-    overrides = {n: getattr(args, n) for n in WEIGHTS
-                 if getattr(args, n) is not None}
-    weights, horizon = preset(behaviour, **overrides)
-    if args.horizon is not None:
-        horizon = args.horizon
-    elif args.behaviour is None and 'horizon' in scenario.parameters:
-        horizon = scenario.parameters['horizon']
+    horizon = args.horizon
+    if horizon is None and args.behaviour is None:
+        horizon = scenario.parameters.get('horizon')
+    weights, horizon = preset(behaviour, horizon, **{n: getattr(args, n) for n in WEIGHTS})
     task = load_task(scenario.robot.domain, scenario.robot.problem)
     profiles = read_profiles(args.profiles) if args.profiles else recognised(scenario)
     return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
@@ -95,20 +81,14 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
 def recognised(scenario: Scenario) -> ProfileSet:
     """Profiles of every human's predicted plans for his believed goal (section 3)."""
     from cohab_belief.belief import load_beliefs
-    from cohab_belief.hypotheses import Hypothesis
-    from cohab_recognition.pipeline import RecognitionPipeline
+    from cohab_core.human import Hypothesis
+    from cohab_recognition.pipeline import RecognitionSettings, scenario_pipelines
+    from cohab_recognition.profiles import merge
 
-    params = scenario.parameters
-    profiles = []
-    for agent, belief in load_beliefs(scenario).items():
-        spec = scenario.human(agent)
-        pipeline = RecognitionPipeline(belief.task, scenario.resources, agent,
-                                       method=str(params.get('method', 'exact')),
-                                       beta=float(params.get('beta', 1.0)),
-                                       priority=spec.priority, zero_conflict=spec.zero_conflict)
-        out = pipeline.run([Hypothesis(belief.task.goal, 1.0)], [])
-        profiles += out.profiles.profiles
-    return make_set(0, profiles)
+    beliefs = load_beliefs(scenario)
+    pipelines = scenario_pipelines(scenario, RecognitionSettings.of_scenario(scenario), beliefs)
+    return merge([pipelines[agent].run([Hypothesis(belief.task.goal, 1.0)], []).profiles
+                  for agent, belief in beliefs.items()])
 
 
 def as_text(result: PlanResult) -> list[str]:

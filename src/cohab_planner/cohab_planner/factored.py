@@ -71,10 +71,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from cohab_belief.task import indices
+from cohab_core.errors import PlanningError
+from cohab_core.task import indices
 from ortools.sat.python import cp_model
 
-from .errors import PlanningError
 from .negotiation import requests
 from .problem import SCALE, PlanningProblem, tiebreak_weight
 from .result import PlanResult
@@ -258,38 +258,61 @@ class FactoredModel:
 
 def build(problem: PlanningProblem, *, reduce_model: bool = True,
           scale: int = SCALE) -> FactoredModel:
-    """Build the CP-SAT model of (1)-(17) for ``problem``."""
+    """Build the CP-SAT model of (1)-(17) for ``problem``, one constraint group at a time."""
     coef = coefficients(problem, scale)
     red = reduce(problem, coef) if reduce_model else full(problem)
     fm = FactoredModel(problem, cp_model.CpModel(), coef, red)
-    horizon, ops, m = problem.horizon, problem.operators, fm.model
-    n_facts = len(problem.task.facts)
     masks = problem.task.goal_masks()
     if masks is None:
         fm.infeasible = 'the goal contradicts the static facts'
         return fm
-    pos_goal, neg_goal = masks
+    groups = exactly_one_groups(problem)
+    _add_actions(fm)
+    _add_states(fm, groups)
+    _add_preconditions(fm)
+    fm.infeasible = _add_goal(fm, *masks)
+    if not fm.infeasible:
+        _add_demands(fm)
+        fm.infeasible = _add_usage(fm)
+    if fm.infeasible:
+        return fm
+    _add_invariants(fm, groups)
+    _add_dominance(fm)
+    if problem.weights.negotiate:
+        _add_negotiation(fm)
+    _add_objective(fm)
+    return fm
 
-    # (13) x_{a,t} and NOOP; (8) exactly one action per step.
-    for t in range(1, horizon + 1):
+
+def _add_actions(fm: FactoredModel) -> None:
+    """(13) x_{a,t} for the kept operators and x_{NOOP,t}; (8) exactly one action per step."""
+    m = fm.model
+    for t in range(1, fm.problem.horizon + 1):
         fm.noop[t] = m.new_bool_var(f'noop_{t}')
-        for k in sorted(red.actions[t - 1]):
+        for k in sorted(fm.reduction.actions[t - 1]):
             fm.x[k, t] = m.new_bool_var(f'x_{k}_{t}')
-        m.add_exactly_one([fm.noop[t], *(fm.x[k, t] for k in sorted(red.actions[t - 1]))])
+        m.add_exactly_one([fm.noop[t], *(fm.x[k, t] for k in sorted(fm.reduction.actions[t - 1]))])
 
-    # (12) y_{f,t}; (1), (2) fix y_{f,0} (constants in y_value).
+
+def _add_states(fm: FactoredModel, groups: list[tuple[int, ...]]) -> None:
+    """(12) y_{f,t} with (6), (7), the frame axiom and the add effect; (1), (2) fix y_{f,0}.
+
+    The facts of an exactly-one group get the state-change equation instead.
+    """
+    problem, red, m = fm.problem, fm.reduction, fm.model
+    n_facts = len(problem.task.facts)
     adders: list[list[int]] = [[] for _ in range(n_facts)]
     deleters: list[list[int]] = [[] for _ in range(n_facts)]
-    for k, op in enumerate(ops):
+    for k, op in enumerate(problem.operators):
         for i in op.add:
             adders[i].append(k)
         for i in op.delete:
             deleters[i].append(k)
-    for t in range(1, horizon + 1):
+    for t in range(1, problem.horizon + 1):
         for f in range(n_facts):
             if red.reachable[t] >> f & 1 and t <= red.last_needed[f]:
                 fm.y[f, t] = m.new_bool_var(f'y_{f}_{t}')
-    flow = {f for group in exactly_one_groups(problem) for f in group}
+    flow = {f for group in groups for f in group}
     for (f, t), y in fm.y.items():
         prev = fm.y_value(f, t - 1)
         adds = [fm.x[k, t] for k in adders[f] if (k, t) in fm.x]
@@ -305,12 +328,18 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
         for x in adds:
             m.add(y >= x)                      # add effect (fix)
 
-    # (4) preconditions on non-ξ fluents, aggregated over the step's actions (valid by
-    # (8), tighter in the LP); negative preconditions likewise (fix).
-    for t in range(1, horizon + 1):
+
+def _add_preconditions(fm: FactoredModel) -> None:
+    """(4) preconditions on non-ξ fluents, and negative preconditions (fix).
+
+    Aggregated over the step's actions: Σ_{a: f ∈ P_a} x_{a,t} <= y_{f,t-1} is valid by (8)
+    and tighter in the LP.
+    """
+    problem, m, ops = fm.problem, fm.model, fm.problem.operators
+    for t in range(1, problem.horizon + 1):
         needs: dict[int, list[Var]] = {}
         bans: dict[int, list[Var]] = {}
-        for k in sorted(red.actions[t - 1]):
+        for k in sorted(fm.reduction.actions[t - 1]):
             for f in ops[k].pre:
                 if f not in problem.xi:
                     needs.setdefault(f, []).append(fm.x[k, t])
@@ -321,27 +350,36 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
         for f, xs in sorted(bans.items()):
             _at_most(m, sum(xs), 1 - fm.y_value(f, t - 1))
 
-    # (3) goal (negative goal literals: y_{f,T} = 0).
-    for f in range(n_facts):
+
+def _add_goal(fm: FactoredModel, pos_goal: int, neg_goal: int) -> str:
+    """(3) y_{f,T} = 1, negative goal literals y_{f,T} = 0; why it is infeasible, or ''."""
+    problem, m, horizon = fm.problem, fm.model, fm.problem.horizon
+    for f in range(len(problem.task.facts)):
         if pos_goal >> f & 1:
             y = fm.y_value(f, horizon)
             if isinstance(y, int):
                 if y == 0:
-                    fm.infeasible = (f'goal unreachable within T = {horizon}: '
-                                     f'{problem.task.facts[f]} cannot hold at step {horizon}')
-                    return fm
+                    return (f'goal unreachable within T = {horizon}: '
+                            f'{problem.task.facts[f]} cannot hold at step {horizon}')
             else:
                 m.add(y == 1)
         if neg_goal >> f & 1:
             y = fm.y_value(f, horizon)
             if not isinstance(y, int):
                 m.add(y == 0)
+    return ''
 
-    # (5) h_{f,t-1} = Σ_{a: f ∈ P_a} x_{a,t}; (11) h = 1 ⇒ G^f(t-1) >= ε.
+
+def _add_demands(fm: FactoredModel) -> None:
+    """(15) demands h_{f,t-1} with (5), (11) and, when negotiating, (5a).
+
+    (5) h_{f,t-1} = Σ_{a: f ∈ P_a} x_{a,t}; (11) h = 1 ⇒ G^f(t-1) >= ε; (5a) h_{f,t-1} <= y_{f,T}.
+    """
+    problem, m, horizon = fm.problem, fm.model, fm.problem.horizon
     eps = problem.weights.epsilon
     for t in range(1, horizon + 1):
         demanders: dict[int, list[Var]] = {}
-        for k in sorted(red.actions[t - 1]):
+        for k in sorted(fm.reduction.actions[t - 1]):
             for f in problem.demands(k):
                 demanders.setdefault(f, []).append(fm.x[k, t])
         for f, xs in sorted(demanders.items()):
@@ -350,19 +388,23 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
             if problem.fluent[f][t - 1] < eps:
                 m.add(h == 0)                                       # (11)
             if problem.weights.negotiate:
-                _at_most(m, h, fm.y_value(f, horizon))                    # (5a)
+                _at_most(m, h, fm.y_value(f, horizon))              # (5a)
 
-    # (14) g_{λ,t}, (10) exactly; (9) each λ locked at most once; zero conflict.
+
+def _add_usage(fm: FactoredModel) -> str:
+    """(14) usage g_{λ,t} by (10), (9) and the zero-conflict steps; why infeasible, or ''.
+
+    (10) exactly, as four inequalities; (9) each λ locked at most once; g_{λ,t} = 0 at a
+    step a zero-conflict source uses λ.
+    """
+    problem, m = fm.problem, fm.model
     for lam in problem.resources.objects:
-        atom = problem.usage_atom.get(lam)
-        if atom is None:
+        if lam not in problem.usage_atom:
             continue
         if 0 in problem.forbidden[lam] and fm.g_value(lam, 0):
-            fm.infeasible = (f'the robot holds {lam} at step 0, which a zero-conflict '
-                             f'profile forbids')
-            return fm
+            return f'the robot holds {lam} at step 0, which a zero-conflict profile forbids'
         locks_all = []
-        for t in range(1, horizon + 1):
+        for t in range(1, problem.horizon + 1):
             locks = [fm.x[k, t] for k in sorted(problem.lock[lam]) if (k, t) in fm.x]
             frees = [fm.x[k, t] for k in sorted(problem.free[lam]) if (k, t) in fm.x]
             locks_all += locks
@@ -380,31 +422,48 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
                 m.add(g == 0)                                       # zero conflict
         if len(locks_all) > 1:
             m.add(sum(locks_all) <= 1)                              # (9)
+    return ''
 
-    # Redundant: exactly-one invariants (e.g. the robot's location) tighten the LP.
-    for group in exactly_one_groups(problem):
-        for t in range(1, horizon + 1):
+
+def _add_invariants(fm: FactoredModel, groups: list[tuple[int, ...]]) -> None:
+    """Redundant Σ_{f ∈ group} y_{f,t} = 1 for the exactly-one groups, kept by (6), (7).
+
+    Valid for every plan (e.g. the robot is in one location); it tightens the LP.
+    """
+    for group in groups:
+        for t in range(1, fm.problem.horizon + 1):
             ys = [fm.y_value(f, t) for f in group
-                  if (f, t) in fm.y or not red.reachable[t] >> f & 1]
+                  if (f, t) in fm.y or not fm.reduction.reachable[t] >> f & 1]
             if len(ys) == len(group):
-                m.add(sum(ys) == 1)
+                fm.model.add(sum(ys) == 1)
 
-    # Dominance: waiting before a neutral action is never lexicographically optimal.
-    neutral = {k for k in range(len(ops)) if _neutral(problem, k)}
-    for t in range(1, horizon):
+
+def _add_dominance(fm: FactoredModel) -> None:
+    """Dominance: a NOOP at t excludes a neutral action at t + 1 (see the module docstring).
+
+    Neutral: no demand (5) and not in Ω^± of (10); waiting before one is never
+    lexicographically optimal.
+    """
+    problem, red = fm.problem, fm.reduction
+    neutral = {k for k in range(len(problem.operators)) if _neutral(problem, k)}
+    for t in range(1, problem.horizon):
         moves = [fm.x[k, t + 1] for k in sorted(red.actions[t]) if k in neutral]
         if moves:
-            m.add_at_most_one([fm.noop[t], *moves])
+            fm.model.add_at_most_one([fm.noop[t], *moves])
 
-    # (16), (17): H = G (1 - n) with n <= g, only where asking is cheaper.
-    if problem.weights.negotiate:
-        for (lam, t), g in fm.g.items():
-            if coef.deviation[lam][t] < coef.conflict[lam][t]:
-                nv = fm.n[lam, t] = m.new_bool_var(f'n_{lam}_{t}')
-                m.add(nv <= g)
 
-    # Objective: k1 cost + k2 conflict - k3 demand + k4 deviation, then the tie-break.
-    terms = fm.primary
+def _add_negotiation(fm: FactoredModel) -> None:
+    """(16), (17): H^λ(t) = G^λ(t) (1 - n_{λ,t}) with n <= g, only where asking is cheaper."""
+    coef = fm.coef
+    for (lam, t), g in fm.g.items():
+        if coef.deviation[lam][t] < coef.conflict[lam][t]:
+            nv = fm.n[lam, t] = fm.model.new_bool_var(f'n_{lam}_{t}')
+            fm.model.add(nv <= g)
+
+
+def _add_objective(fm: FactoredModel) -> None:
+    """k1 cost + k2 conflict - k3 demand + k4 deviation (scaled), then the tie-break."""
+    coef, terms = fm.coef, fm.primary
     for (k, _t), x in fm.x.items():
         terms.append((x, coef.cost[k]))
     for (lam, t), g in fm.g.items():
@@ -414,10 +473,10 @@ def build(problem: PlanningProblem, *, reduce_model: bool = True,
     for (f, t), h in fm.h.items():
         terms.append((h, -coef.demand[f][t]))
     terms[:] = [(v, c) for v, c in terms if c]
+    horizon = fm.problem.horizon
     big = tiebreak_weight(horizon)
     early = [(1 - fm.noop[t]) * t for t in range(1, horizon + 1)]
-    m.minimize(sum(c * big * v for v, c in terms) + sum(early))
-    return fm
+    fm.model.minimize(sum(c * big * v for v, c in terms) + sum(early))
 
 
 def _neutral(problem: PlanningProblem, k: int) -> bool:

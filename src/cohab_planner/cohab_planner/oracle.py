@@ -23,10 +23,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from cohab_belief.task import GroundTask, Operator
-from cohab_belief.validate import NOOP, validate_plan
+from cohab_core.errors import PlanningError
+from cohab_core.task import GroundTask, Operator
+from cohab_core.validate import NOOP, validate_plan
 
-from .errors import PlanningError
 from .problem import PlanningProblem
 
 Key = tuple[int, int, int, int]

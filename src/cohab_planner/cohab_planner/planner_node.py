@@ -4,7 +4,9 @@ Subscribes ``recognition/profiles`` (ResourceProfiles, latched); on every update
 re-solves, hinted by the previous solution, and publishes ``robot/plan`` (RobotPlan,
 latched) and, when negotiating, one ``robot/negotiation`` (NegotiationRequest) per
 resource asked for. Serves ``robot/plan_request`` (PlanRequest): a solve on demand
-against the latest profiles, answered but not published.
+against the latest profiles, answered but not published. The service lives on a helper
+node spun by a thread of its own, so a request being solved delays no callback of the
+node (lifecycle, parameters, profiles), which spins a single-threaded executor.
 
 Profiles that arrive while a solve runs are coalesced: one pending slot, the newest wins,
 taken by a worker thread. Invalid profiles (NaN, wrong lengths, undeclared resources) are
@@ -16,37 +18,38 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import replace
+from collections.abc import Callable
+from typing import Any
 
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.lifecycle import WorkerLifecycleNode, run_node
-from cohab_belief.msg_convert import profiles_from_msg
-from cohab_belief.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
-from cohab_belief.pddl import load_task
-from cohab_belief.profile import ProfileError, ProfileSet
-from cohab_belief.qos import EVENT_QOS, STATE_QOS
-from cohab_belief.scenario import Scenario, load_scenario
-from cohab_belief.task import GroundTask
+from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
+from cohab_core.pddl import load_task
+from cohab_core.profile import ProfileSet
+from cohab_core.scenario import Scenario, load_scenario
+from cohab_core.task import GroundTask
+from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
+from cohab_ros.msg_convert import profiles_from_msg
+from cohab_ros.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
+from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
 )
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import NegotiationRequest as NegotiationMsg
 from cohab_msgs.msg import ObjectiveTerm, PlanStep, ResourceProfiles, RobotPlan, StepInterval
 from cohab_msgs.srv import PlanRequest
 
-from .errors import PlanningError
 from .negotiation import without_negotiation
-from .problem import WEIGHTS, PlanningProblem, Weights, preset
+from .problem import BEHAVIOURS, WEIGHTS, PlanningProblem, Weights, preset
 from .result import NegotiationRequest, PlanResult
-from .solve import ENCODINGS, solve
+from .solve import ENCODINGS, Planner
 
-BEHAVIOURS = ('compromise', 'opportunism', 'negotiation', 'custom')
 SOLVE_PARAMS = ('horizon', 'behaviour', *WEIGHTS, 'time_limit', 'workers', 'encoding',
                 'negotiation_refused')
 
@@ -78,6 +81,49 @@ def request_to_msg(request: NegotiationRequest, origin_step: int) -> Negotiation
         intervals=[StepInterval(first=origin_step + i.first, last=origin_step + i.last)
                    for i in request.intervals],
         sentence=request.sentence)
+
+
+class ServiceThread:
+    """A service of ``owner`` served on a helper node by an executor thread of its own.
+
+    rclpy answers a service from its callback, so a slow callback on the owner's
+    single-threaded executor would hold up every other callback of the owner until it
+    returns. The helper node (``<owner>_<suffix>``, in the owner's namespace and context,
+    without parameter services) is spun by its own SingleThreadedExecutor; the service
+    name resolves as it would on the owner. ``close`` ends the thread after the call at
+    hand and destroys the helper.
+    """
+
+    def __init__(self, owner: Node, suffix: str, srv_type: Any, name: str,
+                 callback: Callable[[Any, Any], Any]) -> None:
+        node_name = f'{owner.get_name()}_{suffix}'
+        # A local __node remap wins over a global one (e.g. launch's __node:=planner_node).
+        self.node = Node(node_name, namespace=owner.get_namespace(), context=owner.context,
+                         cli_args=['--ros-args', '-r', f'__node:={node_name}'],
+                         start_parameter_services=False)
+        self.service = self.node.create_service(srv_type, name, callback)
+        self._stop = False
+        self._wake = self.node.create_guard_condition(lambda: None)
+        self._executor = SingleThreadedExecutor(context=owner.context)
+        self._executor.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, name=node_name, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while not self._stop and self._executor.context.ok():
+            try:
+                self._executor.spin_once()
+            except Exception as err:  # noqa: BLE001 - the service must survive any request
+                self.node.get_logger().error(f'{self.service.srv_name}: '
+                                             f'{type(err).__name__}: {err}')
+
+    def close(self, timeout: float) -> None:
+        """Stop the thread (waiting up to ``timeout`` s for a call in progress), destroy all."""
+        self._stop = True
+        self._wake.trigger()
+        self._thread.join(timeout=timeout)
+        self._executor.shutdown(timeout_sec=0.0)
+        self.node.destroy_node()
 
 
 class PlannerNode(WorkerLifecycleNode):
@@ -123,8 +169,10 @@ class PlannerNode(WorkerLifecycleNode):
         self._task: GroundTask | None = None
         self._profiles: ProfileSet | None = None  # latest valid profiles
         self._last: PlanResult | None = None  # previous solution: the hint
-        self._solve_lock = threading.Lock()
-        self._plan_pub = self._nego_pub = self._sub = self._srv = None
+        self.planner = Planner()  # its state graphs serve every later solve of the task
+        self._solve_lock = threading.Lock()  # one solve at a time: worker or plan request
+        self._plan_pub = self._nego_pub = self._sub = None
+        self._requests: ServiceThread | None = None
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -159,22 +207,16 @@ class PlannerNode(WorkerLifecycleNode):
         return problem
 
     def _setup(self, horizon: int = 0, behaviour: str = '') -> tuple[Weights, int, str]:
-        """Weights, horizon and behaviour name from the parameters (and a request)."""
+        """Weights, horizon and behaviour name from the parameters (and a request's).
+
+        A horizon of 0 and a weight of -1 leave the value to the behaviour (``preset``).
+        """
         behaviour = behaviour or self.get_parameter('behaviour').value
-        if behaviour not in BEHAVIOURS:
-            raise PlanningError(f'unknown behaviour {behaviour!r} (known: '
-                                f'{", ".join(BEHAVIOURS)})')
-        if behaviour == 'custom':
-            weights, default_horizon = Weights(), 12
-        else:
-            weights, default_horizon = preset(behaviour)
-        overrides = {k: float(self.get_parameter(k).value) for k in WEIGHTS
-                     if self.get_parameter(k).value >= 0}
-        weights = replace(weights, **overrides)
-        if behaviour == 'custom':
-            weights = replace(weights, negotiate=weights.k4 > 0)
-        horizon = horizon or self.get_parameter('horizon').value or default_horizon
-        return weights, int(horizon), behaviour
+        weights = {k: float(v) if (v := self.get_parameter(k).value) >= 0 else None
+                   for k in WEIGHTS}
+        horizon = horizon or self.get_parameter('horizon').value or None
+        resolved, horizon = preset(behaviour, horizon, **weights)
+        return resolved, horizon, behaviour
 
     # -- lifecycle ----------------------------------------------------------------------
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -195,7 +237,8 @@ class PlannerNode(WorkerLifecycleNode):
                                                          EVENT_QOS)
         self._sub = self.create_subscription(ResourceProfiles, 'recognition/profiles',
                                              self._on_profiles, STATE_QOS)
-        self._srv = self.create_service(PlanRequest, 'robot/plan_request', self._on_request)
+        self._requests = ServiceThread(self, 'plan_request', PlanRequest, 'robot/plan_request',
+                                       self._on_request)
         self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, robot '
                                f'{scenario.robot.agent!r}, {len(self._task.operators)} '
@@ -203,11 +246,22 @@ class PlannerNode(WorkerLifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def teardown(self) -> None:
-        """Stop the worker and destroy what configure made."""
+        """Stop the worker and the service thread, destroy what configure made."""
         super().teardown()
-        self.destroy_entities(self._plan_pub, self._nego_pub, self._sub, self._srv)
-        self._plan_pub = self._nego_pub = self._sub = self._srv = None
+        self._close_requests()
+        self.destroy_entities(self._plan_pub, self._nego_pub, self._sub)
+        self._plan_pub = self._nego_pub = self._sub = None
         self._scenario = self._task = self._profiles = self._last = None
+
+    def destroy_node(self) -> None:
+        """Stop the service thread and its helper node before the node goes."""
+        self._close_requests()
+        super().destroy_node()
+
+    def _close_requests(self) -> None:
+        if self._requests is not None:
+            self._requests.close(timeout=self.get_parameter('time_limit').value + 30.0)
+            self._requests = None
 
     # -- input ----------------------------------------------------------------------------
     def _on_profiles(self, msg: ResourceProfiles) -> None:
@@ -246,10 +300,10 @@ class PlannerNode(WorkerLifecycleNode):
     # -- worker -----------------------------------------------------------------------------
     def _solve(self, problem: PlanningProblem) -> PlanResult:
         with self._solve_lock:
-            result = solve(problem, encoding=self.get_parameter('encoding').value,
-                           time_limit=self.get_parameter('time_limit').value,
-                           workers=self.get_parameter('workers').value,
-                           hint=self._last)  # solve() shifts it to the new origin
+            result = self.planner.solve(problem, encoding=self.get_parameter('encoding').value,
+                                        time_limit=self.get_parameter('time_limit').value,
+                                        workers=self.get_parameter('workers').value,
+                                        hint=self._last)  # shifted to the new origin
             if result.solved:
                 self._last = result
         return result
@@ -283,8 +337,8 @@ def main(args: list[str] | None = None) -> None:
 
     Not rclpy's MultiThreadedExecutor: in Jazzy its spin loop re-yields a handed-off task
     until a pool thread starts it, busy-looping with the GIL held, which delayed each
-    profiles callback by 0.1-1.6 s (issue 5; ros2/rclpy#1547). Profile updates are solved
-    by the worker thread; the plan service solves in the executor thread under the same
-    solve lock, so a request only defers callbacks that would wait for that lock anyway.
+    profiles callback by 0.1-1.6 s (ros2/rclpy#1547). Profile updates are solved by the
+    worker thread, plan requests by the service thread (``ServiceThread``), one at a time
+    under the solve lock; the executor thread only takes input and answers.
     """
     run_node(PlannerNode, args)

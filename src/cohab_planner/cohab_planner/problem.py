@@ -42,11 +42,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
-from cohab_belief.profile import ProfileSet, priority_mean
-from cohab_belief.scenario import ResourceSpec
-from cohab_belief.task import GroundTask, Operator, bits, matches
-
-from .errors import PlanningError
+from cohab_core.errors import PlanningError
+from cohab_core.profile import ProfileSet, priority_mean
+from cohab_core.scenario import ResourceSpec
+from cohab_core.task import GroundTask, Operator, bits, matches
 
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
@@ -84,22 +83,38 @@ class Weights:
         return self.negotiate and self.k4 < self.k2
 
 
+DEFAULT_HORIZON = 12
+"""T of compromise (3.1), negotiation (3.3) and ``custom``."""
 PRESETS: dict[str, tuple[Weights, int]] = {
     # compromise (3.1): conflicts cost more than a detour; default lookahead 12.
-    'compromise': (Weights(k1=1.0, k2=10.0, k3=0.1), 12),
+    'compromise': (Weights(k1=1.0, k2=10.0, k3=0.1), DEFAULT_HORIZON),
     # opportunism (3.2): the same weights, a longer horizon lets the robot wait.
     'opportunism': (Weights(k1=1.0, k2=10.0, k3=0.1), 20),
     # negotiation (3.3): asking costs less than a conflict but more than nothing.
-    'negotiation': (Weights(k1=1.0, k2=10.0, k3=0.1, k4=1.0, negotiate=True), 12),
+    'negotiation': (Weights(k1=1.0, k2=10.0, k3=0.1, k4=1.0, negotiate=True), DEFAULT_HORIZON),
 }
+BEHAVIOURS = (*PRESETS, 'custom')
+"""The presets of section 3, and ``custom``: the weights given, negotiating iff k4 > 0."""
 
 
-def preset(name: str, **overrides: float | bool) -> tuple[Weights, int]:
-    """Weights and default horizon of a behaviour, with optional weight overrides."""
-    if name not in PRESETS:
-        raise PlanningError(f'unknown behaviour {name!r} (known: {", ".join(PRESETS)})')
-    weights, horizon = PRESETS[name]
-    return replace(weights, **overrides), horizon
+def preset(name: str, horizon: int | None = None,
+           **overrides: float | bool | None) -> tuple[Weights, int]:
+    """Weights and horizon of a behaviour: the one resolver of the node and the ``plan`` CLI.
+
+    ``name`` is one of ``BEHAVIOURS``; ``custom`` starts from the defaults of
+    :class:`Weights` and negotiates iff k4 > 0. ``overrides`` replace weights by name;
+    None, for a weight or the horizon, means the behaviour's value.
+    """
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if name == 'custom':
+        weights = Weights(**given)
+        weights, default = replace(weights, negotiate=weights.k4 > 0), DEFAULT_HORIZON
+    elif name in PRESETS:
+        weights, default = PRESETS[name]
+        weights = replace(weights, **given)
+    else:
+        raise PlanningError(f'unknown behaviour {name!r} (known: {", ".join(BEHAVIOURS)})')
+    return weights, default if horizon is None else horizon
 
 
 @dataclass(frozen=True)

@@ -26,11 +26,9 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet, ResourceProfile, make_set
-from cohab_belief.task import Fact
-
-from .errors import PlanningError
+from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
+from cohab_core.task import Fact
 
 _KEYS = {'resource', 'kind', 'fluent', 'source_agent', 'priority', 'zero_conflict', 'values'}
 

@@ -24,13 +24,12 @@ import functools
 import random
 from pathlib import Path
 
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.pddl import Domain, ground, load_domain, load_problem
-from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
-from cohab_belief.scenario import ResourceSpec, resolve
-from cohab_belief.task import Fact, Literal
+from cohab_core.errors import PlanningError
+from cohab_core.pddl import Domain, ground, load_domain, load_problem
+from cohab_core.profile import ProfileKind, ResourceProfile, make_set
+from cohab_core.scenario import ResourceSpec, resolve
+from cohab_core.task import Fact, Literal
 
-from .errors import PlanningError
 from .problem import PRESETS, SCALE, PlanningProblem, Weights, preset
 
 ROBOT = 'robot'
@@ -42,15 +41,8 @@ _GRID = (0.0, 0.0, 0.25, 0.5, 0.75, 1.0, 1.0)
 
 
 def usar_dir() -> Path:
-    """The bundled USAR scenario folder (ament index / $COHAB_SCENARIO_PATH, else source)."""
-    try:
-        return resolve('usar').parent
-    except BeliefModelError:
-        pass
-    src = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'
-    if not (src / 'domain.pddl').is_file():
-        raise PlanningError('cannot find the bundled usar scenario')
-    return src
+    """The bundled USAR scenario folder (ament index or $COHAB_SCENARIO_PATH)."""
+    return resolve('usar').parent
 
 
 @functools.lru_cache(maxsize=1)

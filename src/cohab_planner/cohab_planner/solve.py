@@ -1,12 +1,14 @@
 """The planner's entry point: choose the encoding, pass hints, control the solver.
 
-``solve`` is what the node and the ``plan`` CLI call. Encodings:
+A :class:`Planner` is the planner's state across solves: the state graphs of the tasks it
+has seen (a profile update changes only their edge costs). The node owns one; ``solve``
+solves once with a fresh one (the ``plan`` CLI). Encodings:
 
 * ``'factored'``: the paper's IP of section 2.4 (:mod:`cohab_planner.factored`);
 * ``'stategraph'``: the compact time-expanded state-graph model
   (:mod:`cohab_planner.stategraph`);
 * ``'auto'``: the state graph when the robot's reachable composite states number at
-  most ``state_limit``, else the factored model (also when ``stategraph`` is missing).
+  most ``state_limit``, else the factored model.
 
 Every result carries the real-valued objective split into its terms, the negotiation
 requests (section 3.3) and ``origin``, the profiles' origin step it was planned at; a
@@ -20,57 +22,60 @@ from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
-from .errors import PlanningError
-from .negotiation import asked_steps, requests, without_negotiation
+from cohab_core.errors import PlanningError
+
+from .factored import solve_factored
+from .negotiation import asked_steps, requests
 from .problem import PlanningProblem
 from .result import PlanResult
+from .stategraph import ModelSize, solve_stategraph
+from .timegraph import GraphCache, reachable_state_count
 
 ENCODINGS = ('auto', 'factored', 'stategraph')
 DEFAULT_STATE_LIMIT = 50_000
 """'auto' switches to the factored encoding above this many composite states."""
 
 
-def solve(problem: PlanningProblem, *, encoding: str = 'auto', time_limit: float = 10.0,
-          workers: int = 2, hint: PlanResult | None = None,
-          state_limit: int = DEFAULT_STATE_LIMIT, reduce_model: bool = True) -> PlanResult:
-    """Solve ``problem`` with the chosen encoding; never raises for an infeasible goal.
+class Planner:
+    """Solves planning problems, keeping the state graphs of the tasks seen (not thread-safe)."""
 
-    ``hint`` is a previous result (e.g. before a profile update); ``reduce_model`` only
-    affects the factored encoding (model reduction of section 2.4, see ``factored``).
-    """
-    if encoding not in ENCODINGS:
-        raise PlanningError(f'unknown encoding {encoding!r} (known: {", ".join(ENCODINGS)})')
-    if not time_limit > 0:
-        raise PlanningError(f'time limit {time_limit!r} must be > 0 seconds')
-    if not isinstance(workers, int) or workers < 1:
-        raise PlanningError(f'workers = {workers!r} must be an integer >= 1')
-    origin = problem.profiles.origin_step
-    plan_hint = shift_hint(problem, hint)
-    stategraph = _stategraph() if encoding != 'factored' else None
-    if encoding == 'stategraph' and stategraph is None:
-        raise PlanningError('the stategraph encoding is not available')
-    if stategraph is not None and encoding == 'auto':
-        if stategraph.reachable_state_count(problem, state_limit) is None:
-            stategraph = None
-    if stategraph is not None:
-        hint_result = None
-        if plan_hint is not None:
-            hint_result = replace(hint, steps=tuple(
-                None if k is None else problem.operators[k] for k in plan_hint),
-                horizon=problem.horizon)
-        result = stategraph.solve_stategraph(problem, time_limit=time_limit, workers=workers,
-                                             hint=hint_result)
-    else:
-        from .factored import solve_factored
+    def __init__(self) -> None:
+        self.graphs = GraphCache()
+        """The state graphs and tracked resources per task, reused by later solves."""
 
-        result = solve_factored(problem, time_limit=time_limit, workers=workers,
-                                hint=plan_hint, reduce_model=reduce_model)
-    return _complete(problem, result, origin)
+    def solve(self, problem: PlanningProblem, *, encoding: str = 'auto',
+              time_limit: float = 10.0, workers: int = 2, hint: PlanResult | None = None,
+              state_limit: int = DEFAULT_STATE_LIMIT, reduce_model: bool = True,
+              sizes: list[ModelSize] | None = None) -> PlanResult:
+        """Solve ``problem`` with the chosen encoding; never raises for an infeasible goal.
+
+        ``hint`` is a previous result (e.g. before a profile update); ``reduce_model`` only
+        affects the factored encoding (model reduction of section 2.4, see ``factored``),
+        ``sizes`` only the state graph (it receives the model's size).
+        """
+        if encoding not in ENCODINGS:
+            raise PlanningError(f'unknown encoding {encoding!r} '
+                                f'(known: {", ".join(ENCODINGS)})')
+        if not time_limit > 0:
+            raise PlanningError(f'time limit {time_limit!r} must be > 0 seconds')
+        if not isinstance(workers, int) or workers < 1:
+            raise PlanningError(f'workers = {workers!r} must be an integer >= 1')
+        plan_hint = shift_hint(problem, hint)
+        if encoding == 'auto':
+            small = reachable_state_count(problem, state_limit, self.graphs) is not None
+            encoding = 'stategraph' if small else 'factored'
+        if encoding == 'stategraph':
+            result = solve_stategraph(problem, time_limit=time_limit, workers=workers,
+                                      hint=plan_hint, sizes=sizes, cache=self.graphs)
+        else:
+            result = solve_factored(problem, time_limit=time_limit, workers=workers,
+                                    hint=plan_hint, reduce_model=reduce_model)
+        return _complete(problem, result)
 
 
-def fallback(problem: PlanningProblem, **options: Any) -> PlanResult:
-    """Re-solve as compromise when the human refuses the negotiation (section 3.3)."""
-    return solve(without_negotiation(problem), **options)
+def solve(problem: PlanningProblem, **options: Any) -> PlanResult:
+    """Solve once with a fresh :class:`Planner` (options: those of ``Planner.solve``)."""
+    return Planner().solve(problem, **options)
 
 
 def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | None] | None:
@@ -98,18 +103,9 @@ def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | 
     return out + [None] * (problem.horizon - len(out))
 
 
-def _stategraph() -> Any:
-    """Import the state-graph module lazily; None if it is missing."""
-    try:
-        from . import stategraph
-    except ImportError:
-        return None
-    return stategraph
-
-
-def _complete(problem: PlanningProblem, result: PlanResult, origin: int) -> PlanResult:
-    """Fill in what an encoding may leave out: requests, the origin."""
-    changes: dict[str, Any] = {'origin': origin}
+def _complete(problem: PlanningProblem, result: PlanResult) -> PlanResult:
+    """Fill in what an encoding may leave out: requests, the profiles' origin."""
+    changes: dict[str, Any] = {'origin': problem.profiles.origin_step}
     if result.solved and problem.weights.negotiate and not result.requests:
         plan = [None if op is None else problem.task.operators.index(op)
                 for op in result.steps]

@@ -6,14 +6,14 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
-from cohab_belief.pddl import load_task
-from cohab_belief.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
-from cohab_belief.scenario import load_scenario
-from cohab_belief.task import Fact, Operator
+from cohab_core.pddl import load_task
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
+from cohab_core.scenario import load_scenario, resolve
+from cohab_core.task import Fact, Operator
 from cohab_planner.problem import PlanningProblem, preset
 from cohab_planner.profiles_io import read_profiles
 
-USAR = Path(__file__).resolve().parents[2] / 'cohab_bringup' / 'scenarios' / 'usar'
+USAR = resolve('usar').parent
 DATA = Path(__file__).parent / 'data' / 'commander_profiles.yaml'
 """The commander's predicted plan as a profiles file; ``commander_profiles()`` checks it."""
 

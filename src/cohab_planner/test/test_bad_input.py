@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
-from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet, ResourceProfile, make_set
-from cohab_planner.errors import PlanningError
+from cohab_core.errors import PlanningError, ProfileError
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
 from cohab_planner.factored import solve_factored
 from cohab_planner.problem import PlanningProblem, Weights, preset
 from cohab_planner.profiles_io import loads, read_profiles

@@ -112,7 +112,6 @@ def test_no_traceback_from_the_executable(tmp_path):
 
 
 def test_profiles_from_recognition(capsys):
-    pytest.importorskip('cohab_recognition.pipeline')
     code, out, _ = run(capsys, SCENARIO, '--behaviour', 'negotiation')
     assert code == 0
     assert out[:12] == NEGOTIATION

@@ -6,8 +6,8 @@ import random
 from dataclasses import replace
 
 import pytest
-from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
-from cohab_belief.task import Fact
+from cohab_core.profile import ProfileKind, ResourceProfile, make_set
+from cohab_core.task import Fact
 from cohab_planner.factored import build, exactly_one_groups, solve_factored
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import SCALE
@@ -18,18 +18,6 @@ from ortools.sat.python import cp_model
 from cohab_planner import factored
 
 from .conftest import DATA, indices, paper
-
-
-def held(problem, plan, lam):
-    """g_{λ,t} for t = 1..T by simulating (10) on a plan."""
-    out, g = [], bool(problem.task.init >> problem.usage_atom[lam] & 1)
-    for k in plan:
-        if k in problem.lock[lam]:
-            g = True
-        elif k in problem.free[lam]:
-            g = False
-        out.append(int(g))
-    return out
 
 
 @pytest.mark.parametrize('reduce_model', [True, False])
@@ -60,9 +48,10 @@ def test_g_follows_10_and_the_frame_axiom(usar):
     solver = cp_model.CpSolver()
     assert solver.status_name(solver.solve(fm.model)) == 'OPTIMAL'
     plan = factored.decode(fm, solver)
+    held = problem.held(plan)  # (10) on the plan
     for lam in ('mk1', 'mk2'):
         assert [solver.value(fm.g_value(lam, t)) if (lam, t) in fm.g else 0
-                for t in range(1, problem.horizon + 1)] == held(problem, plan, lam)
+                for t in range(1, problem.horizon + 1)] == [int(lam in g) for g in held[1:]]
     asked = [t for (lam, t), n in fm.n.items() if solver.value(n)]
     assert sorted(asked) == [7, 8, 9]
 
@@ -97,8 +86,7 @@ def test_zero_conflict_profile_is_a_hard_constraint(usar):
     result = solve_factored(problem)
     assert result.status == 'OPTIMAL'
     plan = indices(problem, result.steps)
-    assert all(not g for t, g in enumerate(held(problem, plan, 'mk1'), start=1)
-               if 7 <= t <= 12)
+    assert not any('mk1' in problem.held(plan)[t] for t in range(7, 13))
     soft = solve_factored(paper(usar, 'compromise', k2=0.01))
     assert soft.cost == 8  # without the hard constraint mk1 from room2 is cheaper
 

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
+from cohab_core.profile import ProfileKind, ResourceProfile, make_set
 from cohab_planner.negotiation import asked_steps, requests, without_negotiation
 from cohab_planner.profiles_io import read_profiles
 from cohab_planner.result import StepInterval
-from cohab_planner.solve import fallback, solve
+from cohab_planner.solve import solve
 
 from .conftest import DATA, indices, paper
 
@@ -31,13 +31,13 @@ def test_asked_steps_match_the_n_variables(usar):
 
 def test_refused_negotiation_falls_back_to_compromise(usar):
     problem = paper(usar, 'negotiation')
-    result = fallback(problem, encoding='factored')
+    compromise = without_negotiation(problem)
+    assert not compromise.weights.negotiate and compromise.weights.k4 == 0
+    result = solve(compromise, encoding='factored')
     assert result.behaviour == 'compromise'
     assert result.requests == ()
     assert result.cost == 12  # the plan of section 3.1
     assert 'PICK_UP_MEDKIT_ROBOT_MK2_ROOM3' in result.listing()[6]
-    compromise = without_negotiation(problem)
-    assert not compromise.weights.negotiate and compromise.weights.k4 == 0
 
 
 def test_no_request_when_asking_costs_more_than_the_conflict(usar):

@@ -1,12 +1,12 @@
-"""The exact DP oracle of issue 4 section 3 on hand-made and paper instances."""
+"""The exact DP oracle on hand-made and paper instances."""
 
 from __future__ import annotations
 
 from dataclasses import replace
 
 import pytest
-from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
-from cohab_belief.task import Fact
+from cohab_core.profile import ProfileKind, ResourceProfile, make_set
+from cohab_core.task import Fact
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import PlanningProblem, Weights
 from cohab_planner.random_tasks import usar_problem

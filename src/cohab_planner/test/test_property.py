@@ -1,4 +1,4 @@
-"""Property tests (issue 4 section 3): every CP-SAT encoding agrees with the exact oracle.
+"""Property tests: every CP-SAT encoding agrees with the exact oracle.
 
 Random small USAR maps, profiles, horizons and weights from ``random_tasks``; for each
 case the encoding's status must match the oracle's feasibility, its optimum must equal
@@ -11,10 +11,9 @@ derandomised without an example database, so the cases are the same on every run
 
 from __future__ import annotations
 
-import importlib.util
 import random
 
-import pytest
+from cohab_planner.factored import solve_factored
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import PlanningProblem
 from cohab_planner.random_tasks import random_problem, rounding_bound
@@ -30,9 +29,6 @@ def _settings(examples: int) -> settings:
     return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
-
-
-HAVE_FACTORED = importlib.util.find_spec('cohab_planner.factored') is not None
 
 
 def _check(problem: PlanningProblem, result: PlanResult, tolerance: float = 1e-6) -> None:
@@ -64,11 +60,9 @@ def test_stategraph_without_pruning_equals_oracle(rng: random.Random):
     _check(problem, solve_stategraph(problem, workers=1, prune=False))
 
 
-@pytest.mark.skipif(not HAVE_FACTORED, reason='cohab_planner.factored (helper 4a) not present')
 @_settings(200)
 @given(st.randoms(use_true_random=False))
 def test_factored_equals_oracle(rng: random.Random):
-    from cohab_planner.factored import solve_factored
     problem = random_problem(rng)
     _check(problem, solve_factored(problem, time_limit=30.0, workers=2))
 

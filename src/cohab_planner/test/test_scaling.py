@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
-from cohab_belief.profile import make_set
+from cohab_core.profile import make_set
 from cohab_planner.factored import build, solve_factored
 from cohab_planner.problem import SCALE
 from cohab_planner.profiles_io import read_profiles

@@ -1,18 +1,17 @@
-"""The state-graph CP-SAT encoding (issue 4 section 4): paper listings, cache, edge cases."""
+"""The state-graph CP-SAT encoding: paper listings, the graph cache, edge cases."""
 
 from __future__ import annotations
 
 from dataclasses import replace
 
 import pytest
-from cohab_belief.profile import ProfileKind, ResourceProfile, make_set
-from cohab_belief.task import Fact
+from cohab_core.profile import ProfileKind, ResourceProfile, make_set
+from cohab_core.task import Fact
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import PlanningProblem, Weights
 from cohab_planner.random_tasks import usar_problem
-from cohab_planner.stategraph import ModelSize, reachable_state_count, solve_stategraph
-
-from cohab_planner import stategraph
+from cohab_planner.stategraph import ModelSize, solve_stategraph
+from cohab_planner.timegraph import GraphCache, reachable_state_count
 
 from .conftest import COMPROMISE, NEGOTIATION, OPPORTUNISM, indices
 
@@ -56,8 +55,10 @@ def test_equals_oracle_on_the_paper_instances(behaviour):
 
 def test_cache_serves_changed_profiles():
     problem = usar_problem(20, behaviour='opportunism')
-    first = solve_stategraph(problem)
-    cached = len(stategraph._GRAPHS)
+    cache = GraphCache()
+    first = solve_stategraph(problem, cache=cache)
+    cached = len(cache)
+    assert cached >= 1
     # The commander now keeps mk1 until step 16: the robot waits longer.
     late = [replace(p, values=tuple(1.0 if 7 <= t <= 16 else 0.0 for t in range(21)))
             if p.kind is ProfileKind.USAGE and p.resource == 'mk1' else
@@ -67,8 +68,8 @@ def test_cache_serves_changed_profiles():
                 p.fluent, p.source_agent)
             for p in problem.profiles.profiles]
     updated = replace(problem, profiles=make_set(0, late))
-    second = solve_stategraph(updated, hint=first)
-    assert len(stategraph._GRAPHS) == cached  # same task: transitions reused
+    second = solve_stategraph(updated, hint=indices(updated, first.steps), cache=cache)
+    assert len(cache) == cached  # same task: transitions reused
     assert second.status == 'OPTIMAL'
     assert second.objective == pytest.approx(11.9)  # mk1 too late: back to mk2
     assert plan_violations(updated, indices(updated, second.steps)) == []
@@ -77,7 +78,7 @@ def test_cache_serves_changed_profiles():
 def test_hint_from_the_previous_solve():
     problem = usar_problem(16, behaviour='compromise')
     first = solve_stategraph(problem)
-    again = solve_stategraph(problem, hint=first, workers=1)
+    again = solve_stategraph(problem, hint=indices(problem, first.steps), workers=1)
     assert again.listing() == first.listing()
 
 
@@ -98,7 +99,7 @@ def test_goal_against_a_static_fact_is_infeasible():
 
 
 def _static_negation(problem: PlanningProblem):
-    from cohab_belief.task import Literal
+    from cohab_core.task import Literal
     for fact in sorted(problem.task.static):
         yield Literal(fact, False)
 
@@ -124,9 +125,8 @@ def test_lazy_lock_tracking_is_exact():
     base = usar_problem(12)
     problem = PlanningProblem(base.task, 16, base.profiles, base.resources, base.robot,
                               Weights(k1=0.0, k2=10.0, k3=1.0))
-    stategraph._TRACKED.clear()
     sizes: list[ModelSize] = []
-    result = solve_stategraph(problem, sizes=sizes)
+    result = solve_stategraph(problem, sizes=sizes)  # a cache of its own: nothing tracked yet
     assert sizes[-1].rounds > 1
     assert result.objective == pytest.approx(solve_oracle(problem).objective, abs=1e-6)
     assert plan_violations(problem, indices(problem, result.steps)) == []

@@ -25,17 +25,26 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
-from cohab_belief.belief import Observation, check_action
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.hypotheses import Hypothesis, load_hypotheses, priors
-from cohab_belief.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
-from cohab_belief.scenario import ResourceSpec
-from cohab_belief.task import Goal, GroundTask, goal_name, parse_goal, parse_pattern
+from cohab_belief.hypotheses import load_hypotheses, priors
+from cohab_core.errors import BeliefModelError, RecognitionError
+from cohab_core.human import Hypothesis, Observation, check_action
+from cohab_core.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
+from cohab_core.scenario import ResourceSpec
+from cohab_core.task import Fact, Goal, GroundTask, Literal, goal_name, parse_goal, parse_pattern
 
-from .errors import RecognitionError
 from .search import HmaxCache, astar
 
 PLACEHOLDER = '<HYPOTHESIS>'
+
+USAR_LOCATIONS = ('room1', 'room2', 'room3', 'room4', 'room5', 'room6', 'room7',
+                  'hall1', 'hall2', 'hall3', 'hall4', 'hall5')
+"""The locations of the USAR world where a triage goal can be (section 4)."""
+
+
+def triage_goals(agent: str = 'commander') -> list[Goal]:
+    """The USAR candidate goals: triage somewhere, ending without a medkit (section 4)."""
+    free = Literal(Fact('has_medkit', (agent,)), False)
+    return [(Literal(Fact('conducted_triage', (agent, loc))), free) for loc in USAR_LOCATIONS]
 
 
 @dataclass(frozen=True)

@@ -22,13 +22,17 @@ import sys
 import time
 from collections.abc import Sequence
 
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet
-from cohab_belief.task import goal_name
+from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
+from cohab_core.profile import ProfileKind, ProfileSet
+from cohab_core.task import goal_name
 
 from .benchmark import load_instance
-from .errors import RecognitionError
-from .pipeline import DEFAULT_MAX_PLANS, RecognitionOutput, RecognitionPipeline
+from .pipeline import (
+    DEFAULT_MAX_PLANS,
+    RecognitionOutput,
+    RecognitionPipeline,
+    RecognitionSettings,
+)
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
 from .recognizer import METHODS
 
@@ -126,10 +130,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     try:
         inst = load_instance(args.dir)
-        pipeline = RecognitionPipeline(inst.task, inst.resources, inst.agent,
-                                       method=args.method, beta=args.beta,
+        settings = RecognitionSettings(method=args.method, beta=args.beta,
                                        max_plans_per_goal=args.max_plans,
                                        likelihood=args.likelihood)
+        pipeline = RecognitionPipeline(inst.task, inst.resources, inst.agent, settings)
         out = pipeline.run(inst.hypotheses, inst.observations)
     except (RecognitionError, BeliefModelError, ProfileError) as err:
         print(f'recognize: {err}', file=sys.stderr)

@@ -20,20 +20,16 @@ occurrence after the match of o_k). So the plans of the compiled task for G+θ a
 exactly the plans for G embedding θ, those for G−θ exactly the others, with equal costs.
 
 The search (``search.astar``) runs this product implicitly, with the counter k as part of
-the node instead of n+1 fluents; ``compile_task`` builds the explicit task, used to check
-the implicit one.
+the node instead of n+1 fluents; the tests check it against the explicit task.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from enum import Enum
 
-from cohab_belief.belief import Observation
-from cohab_belief.task import Fact, Goal, GroundTask, Literal, Operator
-
-COUNTER = 'explained'
+from cohab_core.human import Observation
+from cohab_core.task import GroundTask, Operator
 
 
 class ObservationMode(Enum):
@@ -71,34 +67,3 @@ def matched_positions(plan: Sequence[Operator], observed: Sequence[Operator | No
             out.append(i)
             k += 1
     return out
-
-
-@dataclass(frozen=True)
-class CompiledTask:
-    """The explicit compiled task and the goals G+θ and G−θ over it."""
-
-    task: GroundTask
-    plus: Goal
-    minus: Goal
-
-
-def compile_task(task: GroundTask, goal: Goal,
-                 observations: Sequence[Operator | None]) -> CompiledTask:
-    """The explicit construction of the module docstring (for checks and documentation)."""
-    n = len(observations)
-    base = len(task.facts)
-    counters = tuple(Fact(COUNTER, (str(k),)) for k in range(n + 1))
-    ops: list[Operator] = []
-    for op in task.operators:
-        ks = [k for k, o in enumerate(observations) if o == op]
-        for k in ks:
-            ops.append(Operator.make(
-                op.schema, op.args, op.cost, (*op.pre, base + k), op.pre_neg,
-                (*op.add, base + k + 1), (*op.delete, base + k)))
-        ops.append(Operator.make(op.schema, op.args, op.cost, op.pre,
-                                 (*op.pre_neg, *(base + k for k in ks)), op.add, op.delete))
-    # GroundTask indexes operators by label; the copies share labels, so keep the list only.
-    compiled = GroundTask(task.facts + counters, tuple(ops), task.init | 1 << base,
-                          tuple(goal), task.objects, task.static, f'{task.name}+obs')
-    last = Literal(counters[n])
-    return CompiledTask(compiled, (*goal, last), (*goal, Literal(counters[n], False)))

@@ -20,10 +20,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cohab_belief.task import Goal, GroundTask, Operator
+from cohab_core.relaxed import INF
+from cohab_core.task import Goal, GroundTask, Operator
 
 from .compile import ObservationMode, embeds
-from .relaxed import INF
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult, astar
 
 ObsKey = tuple[tuple[str, tuple[str, ...]] | None, ...]

@@ -33,14 +33,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from cohab_belief.task import Goal, GroundTask, Operator, State, indices
+from cohab_core.relaxed import INF, RelaxedCosts
+from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
 from .costs import CostPair
-from .relaxed import INF, RelaxedCosts
 
 
 class HaddCache(RelaxedCosts):
-    """h_add fact-cost tables of one task, cached by state (``relaxed``, combination sum)."""
+    """h_add fact-cost tables of one task, cached by state (combination sum)."""
 
     def __init__(self, task: GroundTask, max_entries: int = 50_000) -> None:
         super().__init__(task, 'sum', max_entries)

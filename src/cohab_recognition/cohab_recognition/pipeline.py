@@ -1,9 +1,13 @@
 """Recognition, prediction and profiles for one human in one call (sections 2.2, 2.3).
 
-The entry the recognition node codes against::
+The recognition node, the ``plan`` CLI and the tests build the pipelines of a scenario's
+humans with ``scenario_pipelines``; only the settings' source differs (node parameters,
+the scenario's ``parameters``)::
 
-    pipeline, belief = pipeline_from_scenario('usar', 'commander')
-    out = pipeline.run(belief.hypotheses, belief.observations)
+    scenario = load_scenario('usar')
+    beliefs = load_beliefs(scenario)
+    pipelines = scenario_pipelines(scenario, RecognitionSettings.of_scenario(scenario), beliefs)
+    out = pipelines['commander'].run(beliefs['commander'].hypotheses, observations)
     out.posterior      # GoalPosterior per goal of Ψ (order of Ψ); out.ranked() best first
     out.predictions    # GoalPrediction per goal: weighted predicted plans from "now"
     out.profiles       # ProfileSet, origin_step = number of observations
@@ -16,18 +20,16 @@ any other list restarts from it, still reusing what it shares.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
-from cohab_belief.belief import HumanBelief, Observation, human_belief
-from cohab_belief.hypotheses import Hypothesis
-from cohab_belief.pddl import load_domain, load_problem
-from cohab_belief.profile import ProfileSet
-from cohab_belief.scenario import ResourceSpec, Scenario, load_scenario
-from cohab_belief.task import GroundTask
+from cohab_belief.belief import HumanBelief, load_beliefs
+from cohab_core.errors import RecognitionError
+from cohab_core.human import Hypothesis, Observation
+from cohab_core.profile import ProfileSet
+from cohab_core.scenario import ResourceSpec, Scenario
+from cohab_core.task import GroundTask
 
-from .errors import RecognitionError
 from .prediction import (
     DEFAULT_LIKELIHOOD,
     Continuations,
@@ -41,6 +43,35 @@ from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
 DEFAULT_MAX_PLANS = 8
+SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood')
+"""The recognition settings a scenario's ``parameters`` or the node's parameters name."""
+
+
+@dataclass(frozen=True, slots=True)
+class RecognitionSettings:
+    """How a pipeline recognises: cost method, β of P(θ|G), plans per goal, l(π), limits."""
+
+    method: str = 'exact'
+    beta: float = 1.0
+    max_plans_per_goal: int = DEFAULT_MAX_PLANS
+    likelihood: str = DEFAULT_LIKELIHOOD
+    limits: SearchLimits = DEFAULT_LIMITS
+
+    def __post_init__(self) -> None:
+        check_method(self.method)
+        check_likelihood(self.likelihood)
+        object.__setattr__(self, 'max_plans_per_goal',
+                           int(check_max_plans(self.max_plans_per_goal)))
+        object.__setattr__(self, 'beta', check_beta(self.beta))
+
+    @classmethod
+    def of_scenario(cls, scenario: Scenario, **overrides: object) -> RecognitionSettings:
+        """The SETTINGS a scenario's ``parameters`` give, then ``overrides``; others default."""
+        given = {k: v for k, v in scenario.parameters.items() if k in SETTINGS}
+        return cls(**{**given, **overrides})
+
+
+DEFAULT_SETTINGS = RecognitionSettings()
 
 
 @dataclass(frozen=True)
@@ -72,33 +103,21 @@ class RecognitionOutput:
 class RecognitionPipeline:
     """Goal recognition, plan prediction and resource profiles of one human α."""
 
-    def __init__(self, task: GroundTask, resources: ResourceSpec, agent: str, *,
-                 method: str = 'exact', beta: float = 1.0, priority: float = 1.0,
-                 zero_conflict: bool = False, max_plans_per_goal: int = DEFAULT_MAX_PLANS,
-                 likelihood: str = DEFAULT_LIKELIHOOD,
-                 limits: SearchLimits = DEFAULT_LIMITS) -> None:
-        self.method = check_method(method)
-        self.likelihood = check_likelihood(likelihood)
+    def __init__(self, task: GroundTask, resources: ResourceSpec, agent: str,
+                 settings: RecognitionSettings = DEFAULT_SETTINGS, *, priority: float = 1.0,
+                 zero_conflict: bool = False) -> None:
         if not 0.0 <= priority <= 1.0:
             raise RecognitionError(f'priority must be in [0, 1], got {priority!r}')
-        self.max_plans_per_goal = int(check_max_plans(max_plans_per_goal))
         self.task = task
         self.resources = resources
         self.agent = agent
-        self.beta = check_beta(beta)
+        self.settings = settings
         self.priority = float(priority)
         self.zero_conflict = bool(zero_conflict)
-        self.limits = limits
         self._cache = HmaxCache(task)
         self._memo: dict[tuple, Continuations] = {}
         self._recognizer: Recognizer | None = None
         self._last: list[tuple[str, tuple[str, ...]]] = []
-
-    def reset(self) -> None:
-        """Forget the observation history (caches stay: they are keyed by content)."""
-        self._last = []
-        if self._recognizer is not None:
-            self._recognizer.reset()
 
     def run(self, hypotheses: Sequence[Hypothesis],
             observations: Sequence[Observation]) -> RecognitionOutput:
@@ -112,10 +131,11 @@ class RecognitionPipeline:
                 raise RecognitionError(f'observation {obs.label} is of {obs.agent!r}, '
                                        f'this pipeline recognises {self.agent!r}')
         labels = [(o.action, o.args) for o in observations]
+        settings = self.settings
         rec = self._recognizer
         if rec is None:
-            rec = self._recognizer = Recognizer(self.task, hypotheses, beta=self.beta,
-                                                method=self.method, limits=self.limits,
+            rec = self._recognizer = Recognizer(self.task, hypotheses, beta=settings.beta,
+                                                method=settings.method, limits=settings.limits,
                                                 cache=self._cache)
             rec.reset(observations)
         else:
@@ -132,34 +152,27 @@ class RecognitionPipeline:
             self._memo.clear()
         predictions = predict(self.task, [g.goal for g in posterior],
                               [g.posterior for g in posterior], rec.observed,
-                              max_plans=self.max_plans_per_goal, likelihood=self.likelihood,
-                              limits=self.limits, cache=self._cache, memo=self._memo)
+                              max_plans=settings.max_plans_per_goal,
+                              likelihood=settings.likelihood, limits=settings.limits,
+                              cache=self._cache, memo=self._memo)
         profiles = resource_profiles(self.task, self.resources, self.agent, predictions,
                                      len(observations), priority=self.priority,
                                      zero_conflict=self.zero_conflict)
         return RecognitionOutput(self.agent, posterior, predictions, profiles,
-                                 len(observations), self.method, self.beta,
+                                 len(observations), settings.method, settings.beta,
                                  time.perf_counter() - start)
 
 
-def pipeline_from_scenario(scenario: Scenario | str | Path, agent: str,
-                           **options: object) -> tuple[RecognitionPipeline, HumanBelief]:
-    """A pipeline for one human of a scenario, and that human's belief (task, Ψ, priors).
+def scenario_pipelines(scenario: Scenario, settings: RecognitionSettings,
+                       beliefs: Mapping[str, HumanBelief] | None = None,
+                       ) -> dict[str, RecognitionPipeline]:
+    """One pipeline per human of a scenario, keyed by agent, in the order of ``humans``.
 
-    ``method`` and ``beta`` default to the scenario's ``parameters``; priority and
-    zero_conflict come from the human's entry; ``options`` override any of them.
+    Each runs on the human's task from ``beliefs`` (default: ``load_beliefs(scenario)``)
+    with the scenario's Λ and Γ and his entry's priority and zero_conflict.
     """
-    if not isinstance(scenario, Scenario):
-        scenario = load_scenario(scenario)
-    spec = scenario.human(agent)
-    domain = load_domain(spec.domain)
-    belief = human_belief(domain, load_problem(spec.problem, domain), spec)
-    params = scenario.parameters
-    settings: dict[str, object] = {
-        'method': params.get('method', 'exact'), 'beta': params.get('beta', 1.0),
-        'priority': belief.priority, 'zero_conflict': belief.zero_conflict}
-    for key in ('max_plans_per_goal', 'likelihood'):
-        if key in params:
-            settings[key] = params[key]
-    settings.update(options)
-    return RecognitionPipeline(belief.task, scenario.resources, agent, **settings), belief
+    beliefs = load_beliefs(scenario) if beliefs is None else beliefs
+    return {h.agent: RecognitionPipeline(beliefs[h.agent].task, scenario.resources, h.agent,
+                                         settings, priority=h.priority,
+                                         zero_conflict=h.zero_conflict)
+            for h in scenario.humans}

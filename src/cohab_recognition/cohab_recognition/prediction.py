@@ -30,10 +30,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cohab_belief.task import Goal, GroundTask, Operator, State, goal_name
+from cohab_core.errors import RecognitionError
+from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
 from .compile import ObservationMode, matched_positions
-from .errors import RecognitionError
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, astar
 
 LIKELIHOODS = ('spread', 'goal', 'length')
@@ -54,11 +54,6 @@ class PredictedPlan:
         """PDDL form of the actions."""
         return tuple(op.label for op in self.actions)
 
-    @property
-    def cost(self) -> int:
-        """C of the remainder."""
-        return sum(op.cost for op in self.actions)
-
 
 @dataclass(frozen=True, slots=True)
 class GoalPrediction:
@@ -77,12 +72,8 @@ class GoalPrediction:
 
 def current_state(task: GroundTask, observed: Sequence[Operator | None]) -> State | None:
     """s_θ: θ applied in order from the initial state; None if an action does not apply."""
-    s = task.init
-    for op in observed:
-        if op is None or not op.applicable(s):
-            return None
-        s = op.apply(s)
-    return s
+    states = task.simulate(observed)
+    return None if states is None else states[-1]
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,10 +100,7 @@ def continuations(task: GroundTask, goal: Goal, observed: Sequence[Operator | No
     out = []
     for plan in found.plans:
         cut = matched_positions(plan, observed)[-1] + 1 if observed else 0
-        s = task.init
-        for op in plan[:cut]:
-            s = op.apply(s)
-        out.append((s, plan[cut:]))
+        out.append((task.simulate(plan[:cut])[-1], plan[cut:]))
     return Continuations(tuple(dict.fromkeys(out)), found.complete)
 
 

@@ -1,8 +1,8 @@
-"""Resource profiles from predicted plans (section 2.3), in ``cohab_belief.profile`` types.
+"""Resource profiles from predicted plans (section 2.3), in ``cohab_core.profile`` types.
 
 For a predicted plan π = <a_1..a_m> from "now" with states s_0..s_m (s_t = s_m for
 t > m, the human stays in his final state), the step convention of
-``cohab_belief.profile`` gives
+``cohab_core.profile`` gives
 
 - usage  G^λ_π(t) = 1 iff λ is in use in s_{t−1} or in s_t (t >= 1), in s_0 for t = 0;
   "in use" means some atom of ``ResourceSpec.usage_patterns(λ, agent)`` holds;
@@ -19,7 +19,7 @@ Several humans (section 2.3, notes on usefulness): each human's profiles carry
 ``source_agent``, ``priority`` and ``zero_conflict``; ``merge`` keeps them side by side
 (the planner weighs each by its priority, and forbids overlap with zero-conflict ones),
 ``combine`` folds them into one profile per resource and fluent with
-``cohab_belief.profile.priority_mean``, the average weighted by normalised priority
+``cohab_core.profile.priority_mean``, the average weighted by normalised priority
 w_α = priority_α / sum priorities (zero_conflict if any source has it).
 """
 
@@ -28,28 +28,18 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from cohab_belief.profile import (
+from cohab_core.errors import RecognitionError
+from cohab_core.profile import (
     ProfileKind,
     ProfileSet,
     ResourceProfile,
     make_set,
     priority_mean,
 )
-from cohab_belief.scenario import ResourceSpec
-from cohab_belief.task import Fact, GroundTask, State, matches
+from cohab_core.scenario import ResourceSpec
+from cohab_core.task import Fact, GroundTask, State, matches
 
-from .errors import RecognitionError
 from .prediction import GoalPrediction
-
-
-def plan_states(start: State, actions: Sequence) -> list[State]:
-    """s_0..s_m along the actions from ``start``."""
-    out = [start]
-    s = start
-    for op in actions:
-        s = op.apply(s)
-        out.append(s)
-    return out
 
 
 def step_values(states: Sequence[State], mask: int, length: int, usage: bool) -> list[int]:
@@ -88,7 +78,12 @@ def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
     if not math.isclose(total, 1.0, rel_tol=1e-9, abs_tol=1e-9):
         raise RecognitionError(f'plan likelihoods sum to {total}, not 1')
     length = max(len(p.actions) for p in plans) + 2
-    trajectories = [(plan_states(p.start, p.actions), p.weight) for p in plans]
+    trajectories = []
+    for p in plans:
+        states = task.simulate(p.actions, p.start)
+        if states is None:
+            raise RecognitionError(f'predicted plan {" ".join(p.labels)} does not apply')
+        trajectories.append((states, p.weight))
     out: list[ResourceProfile] = []
     for resource in resources.objects:
         mask, facts = resource_facts(task, resources, resource, agent)

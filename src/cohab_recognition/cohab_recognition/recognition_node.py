@@ -15,23 +15,20 @@ arrive while it runs are coalesced, the newest wins.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
-from cohab_belief.belief import load_beliefs
-from cohab_belief.errors import BeliefModelError
-from cohab_belief.lifecycle import WorkerLifecycleNode, run_node
-from cohab_belief.msg_convert import (
-    BeliefSnapshot,
+from cohab_belief.belief import HumanBelief, load_beliefs
+from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
+from cohab_core.human import BeliefSnapshot
+from cohab_core.scenario import Scenario, load_scenario
+from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
+from cohab_ros.msg_convert import (
     belief_from_msg,
     goal_to_msg,
     profiles_to_msg,
 )
-from cohab_belief.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
-from cohab_belief.profile import ProfileError, ProfileSet, ResourceProfile, make_set
-from cohab_belief.qos import STATE_QOS, state_qos
-from cohab_belief.scenario import Scenario, load_scenario
-from cohab_belief.task import GroundTask
+from cohab_ros.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
+from cohab_ros.qos import STATE_QOS, state_qos
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -43,12 +40,17 @@ from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles
 
-from .errors import RecognitionError
-from .pipeline import DEFAULT_MAX_PLANS, RecognitionOutput, RecognitionPipeline
+from .pipeline import (
+    DEFAULT_MAX_PLANS,
+    SETTINGS,
+    RecognitionOutput,
+    RecognitionPipeline,
+    RecognitionSettings,
+    scenario_pipelines,
+)
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
+from .profiles import merge
 from .recognizer import METHODS
-
-RERUN = ('beta', 'method', 'max_plans_per_goal', 'likelihood')
 
 
 class RecognitionNode(WorkerLifecycleNode):
@@ -74,7 +76,7 @@ class RecognitionNode(WorkerLifecycleNode):
         self.add_on_set_parameters_callback(self._check_params)
         self.add_post_set_parameters_callback(self._after_params)
         self._scenario: Scenario | None = None
-        self._tasks: dict[str, GroundTask] = {}
+        self._beliefs: dict[str, HumanBelief] = {}
         self._pipelines: dict[str, RecognitionPipeline] = {}
         self._outputs: dict[str, RecognitionOutput] = {}
         self._latest: dict[str, BeliefSnapshot] = {}  # agent -> its latest belief
@@ -94,7 +96,7 @@ class RecognitionNode(WorkerLifecycleNode):
         return ''
 
     def _after_params(self, params: list[Parameter]) -> None:
-        if self._scenario is not None and any(p.name in RERUN for p in params):
+        if self._scenario is not None and any(p.name in SETTINGS for p in params):
             self._rebuild = True  # the worker rebuilds the pipelines, reruns the latest beliefs
             self.worker.put_all(dict(self._latest))
 
@@ -104,8 +106,7 @@ class RecognitionNode(WorkerLifecycleNode):
         name = self.get_parameter('scenario').value
         try:
             scenario = load_scenario(name)
-            beliefs = load_beliefs(scenario)
-            self._tasks = {agent: b.task for agent, b in beliefs.items()}
+            self._beliefs = load_beliefs(scenario)
             self._scenario = scenario
             self._pipelines = self._make_pipelines()
         except (BeliefModelError, RecognitionError) as err:
@@ -133,16 +134,9 @@ class RecognitionNode(WorkerLifecycleNode):
         self._pipelines, self._outputs, self._latest = {}, {}, {}
 
     def _make_pipelines(self) -> dict[str, RecognitionPipeline]:
-        scenario = self._scenario
-        beta = self.get_parameter('beta').value
-        method = self.get_parameter('method').value
-        max_plans = self.get_parameter('max_plans_per_goal').value
-        likelihood = self.get_parameter('likelihood').value
-        return {h.agent: RecognitionPipeline(
-                    self._tasks[h.agent], scenario.resources, h.agent, method=method,
-                    beta=beta, priority=h.priority, zero_conflict=h.zero_conflict,
-                    max_plans_per_goal=max_plans, likelihood=likelihood)
-                for h in scenario.humans}
+        settings = RecognitionSettings(**{name: self.get_parameter(name).value
+                                          for name in SETTINGS})
+        return scenario_pipelines(self._scenario, settings, self._beliefs)
 
     # -- input ----------------------------------------------------------------------------
     def _on_belief(self, msg: BeliefState) -> None:
@@ -182,27 +176,15 @@ class RecognitionNode(WorkerLifecycleNode):
             method=str(output.method), beta=float(output.beta),
             goals=[goal_to_msg(p.goal, p.posterior) for p in output.posterior])
         goals.header.stamp = stamp
-        profiles = profiles_to_msg(self._combined())
+        latest = [self._outputs[h.agent].profiles for h in self._scenario.humans
+                  if h.agent in self._outputs]
+        profiles = profiles_to_msg(merge(latest))
         profiles.header.stamp = stamp
         self._goals_pub.publish(goals)
         self._profiles_pub.publish(profiles)
         self.get_logger().info(
             f'{snapshot.agent}: {output.observation_count} observations, '
             f'{len(profiles.profiles)} profiles, {time.monotonic() - start:.3f} s')
-
-    def _combined(self) -> ProfileSet:
-        """The latest profiles of every human, tagged from the scenario, on one axis."""
-        tagged: list[ResourceProfile] = []
-        for spec in self._scenario.humans:
-            output = self._outputs.get(spec.agent)
-            if output is None:
-                continue
-            tagged.extend(dataclasses.replace(p, source_agent=spec.agent,
-                                              priority=spec.priority,
-                                              zero_conflict=spec.zero_conflict)
-                          for p in output.profiles.profiles)
-        origin = max((o.profiles.origin_step for o in self._outputs.values()), default=0)
-        return make_set(origin, tagged)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -15,13 +15,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cohab_belief.belief import Observation
-from cohab_belief.hypotheses import Hypothesis
-from cohab_belief.task import Goal, GroundTask, Operator, goal_name
+from cohab_core.errors import RecognitionError
+from cohab_core.human import Hypothesis, Observation
+from cohab_core.task import Goal, GroundTask, Operator, goal_name
 
 from .compile import observation_operators
 from .costs import CostPair, ExactCosts
-from .errors import RecognitionError
 from .fast import FastCosts
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
@@ -52,7 +51,7 @@ def likelihood(costs: CostPair, beta: float) -> float:
         return 0.0
     if costs.minus == math.inf:
         return 1.0
-    x = beta * (costs.minus - costs.plus)
+    x = beta * costs.delta
     if x >= 0:
         return 1.0 / (1.0 + math.exp(-x))
     e = math.exp(x)
@@ -107,13 +106,7 @@ class Recognizer:
         self.method = method
         self.oracle: ExactCosts | FastCosts = (
             ExactCosts(task, limits, cache) if method == 'exact' else FastCosts(task))
-        self._observations: list[Observation] = []
         self._observed: list[Operator | None] = []
-
-    @property
-    def observations(self) -> tuple[Observation, ...]:
-        """θ so far."""
-        return tuple(self._observations)
 
     @property
     def observed(self) -> tuple[Operator | None, ...]:
@@ -122,7 +115,6 @@ class Recognizer:
 
     def reset(self, observations: Sequence[Observation] = ()) -> None:
         """Start again from θ = ``observations`` (cached costs of shared prefixes stay)."""
-        self._observations = list(observations)
         self._observed = list(observation_operators(self.task, observations))
 
     def with_hypotheses(self, hypotheses: Sequence[Hypothesis]) -> None:
@@ -133,13 +125,7 @@ class Recognizer:
 
     def extend(self, obs: Observation) -> None:
         """Add one observation to θ (the posterior is computed on demand)."""
-        self._observations.append(obs)
         self._observed.extend(observation_operators(self.task, [obs]))
-
-    def observe(self, obs: Observation) -> tuple[GoalPosterior, ...]:
-        """Add one observation to θ and return the new posterior."""
-        self.extend(obs)
-        return self.posterior()
 
     def costs(self) -> list[CostPair]:
         """<C(G+θ), C(G−θ)> for each goal of Ψ."""

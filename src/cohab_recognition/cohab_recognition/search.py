@@ -31,10 +31,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cohab_belief.task import Goal, GroundTask, Operator, State, indices
+from cohab_core.relaxed import INF, RelaxedCosts
+from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode
-from .relaxed import INF, RelaxedCosts
 
 
 @dataclass(frozen=True, slots=True)
@@ -288,23 +288,5 @@ def _plans(goals: list[int], parents: dict[int, list[tuple[int, int]]], ops: lis
     return tuple(out)
 
 
-def plan_cost(plan: Sequence[Operator]) -> int:
-    """C(π) = sum of action costs (section 2.1)."""
-    return sum(op.cost for op in plan)
-
-
-def simulate(task: GroundTask, plan: Sequence[Operator], state: State | None = None,
-             ) -> list[State]:
-    """States s_0..s_m along a plan; an inapplicable action is a ValueError."""
-    s = task.init if state is None else state
-    out = [s]
-    for op in plan:
-        if not op.applicable(s):
-            raise ValueError(f'{op.label} is not applicable')
-        s = op.apply(s)
-        out.append(s)
-    return out
-
-
-__all__ = ['DEFAULT_LIMITS', 'HmaxCache', 'SearchLimits', 'SearchResult', 'astar', 'plan_cost',
-           'relevant_facts', 'simulate']
+__all__ = ['DEFAULT_LIMITS', 'HmaxCache', 'SearchLimits', 'SearchResult', 'astar',
+           'relevant_facts']

@@ -2,24 +2,17 @@
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
+from cohab_belief.belief import HumanBelief, load_beliefs
+from cohab_core.pddl import load_task
+from cohab_core.scenario import ResourceSpec, load_scenario, resolve
+from cohab_core.task import Fact, GroundTask, Operator, bits
 
-ROOT = Path(__file__).resolve().parents[3]
-for sub in ('src/cohab_belief', 'src/cohab_recognition', 'scripts'):
-    if str(ROOT / sub) not in sys.path:
-        sys.path.insert(0, str(ROOT / sub))
-
-from cohab_belief.belief import HumanBelief, load_beliefs  # noqa: E402
-from cohab_belief.pddl import load_task  # noqa: E402
-from cohab_belief.scenario import ResourceSpec, load_scenario  # noqa: E402
-from cohab_belief.task import Fact, GroundTask, Operator, bits  # noqa: E402
-
-USAR = ROOT / 'src' / 'cohab_bringup' / 'scenarios' / 'usar'
-USAR_GR = ROOT / 'src' / 'cohab_bringup' / 'scenarios' / 'usar_gr'
+USAR = resolve('usar').parent
+USAR_GR = resolve('usar').parent.parent / 'usar_gr'
 
 
 def make_task(facts: Sequence[str], ops: Sequence[tuple], init: Sequence[str]) -> GroundTask:

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 
 import pytest
-from cohab_belief.task import parse_goal
-from cohab_recognition.compile import ObservationMode, compile_task, embeds, matched_positions
+from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, parse_goal
+from cohab_recognition.compile import ObservationMode, embeds, matched_positions
 from cohab_recognition.search import astar
 
 GOALS = ['(conducted_triage commander room3),(not (has_medkit commander))',
@@ -25,6 +26,27 @@ THETAS = [
 ]
 
 
+def compile_task(task: GroundTask, goal: Goal, observations: Sequence[Operator | None],
+                 ) -> tuple[GroundTask, Goal, Goal]:
+    """The explicit compiled task of ``compile``'s docstring, its goals G+θ and G−θ."""
+    n = len(observations)
+    base = len(task.facts)
+    counters = tuple(Fact('explained', (str(k),)) for k in range(n + 1))
+    ops: list[Operator] = []
+    for op in task.operators:
+        ks = [k for k, o in enumerate(observations) if o == op]
+        for k in ks:
+            ops.append(Operator.make(
+                op.schema, op.args, op.cost, (*op.pre, base + k), op.pre_neg,
+                (*op.add, base + k + 1), (*op.delete, base + k)))
+        ops.append(Operator.make(op.schema, op.args, op.cost, op.pre,
+                                 (*op.pre_neg, *(base + k for k in ks)), op.add, op.delete))
+    # GroundTask indexes operators by label; the copies share labels, so keep the list only.
+    compiled = GroundTask(task.facts + counters, tuple(ops), task.init | 1 << base,
+                          tuple(goal), task.objects, task.static, f'{task.name}+obs')
+    return compiled, (*goal, Literal(counters[n])), (*goal, Literal(counters[n], False))
+
+
 def ops_of(task, texts):
     """θ as operators."""
     out = []
@@ -39,11 +61,11 @@ def test_implicit_equals_explicit(gr_task, goal, theta):
     """C(G+θ), C(G−θ) by the counter in the node = by the explicit compiled task."""
     g = parse_goal(goal)
     observed = ops_of(gr_task, theta)
-    compiled = compile_task(gr_task, g, observed)
+    compiled, plus_goal, minus_goal = compile_task(gr_task, g, observed)
     plus = astar(gr_task, g, observed, ObservationMode.EMBED).cost
     minus = astar(gr_task, g, observed, ObservationMode.AVOID).cost
-    assert plus == astar(compiled.task, compiled.plus).cost
-    assert minus == astar(compiled.task, compiled.minus).cost
+    assert plus == astar(compiled, plus_goal).cost
+    assert minus == astar(compiled, minus_goal).cost
     assert min(plus, minus) == astar(gr_task, g).cost
 
 

@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
-from cohab_belief.belief import Observation
-from cohab_belief.hypotheses import Hypothesis
-from cohab_recognition.errors import RecognitionError
-from cohab_recognition.pipeline import RecognitionPipeline, pipeline_from_scenario
+from cohab_belief.belief import load_beliefs
+from cohab_core.errors import RecognitionError
+from cohab_core.human import Hypothesis, Observation
+from cohab_core.scenario import load_scenario
+from cohab_recognition.benchmark import triage_goals
+from cohab_recognition.pipeline import (
+    RecognitionPipeline,
+    RecognitionSettings,
+    scenario_pipelines,
+)
 from cohab_recognition.search import astar
-from make_gr_instances import triage_goals
 
 
 def observations(task, goal, k):
@@ -31,7 +37,7 @@ def test_output_fields(gr_task, res):
     """Posterior sums to 1, predictions per goal, profiles at the origin, metadata."""
     goals = triage_goals()
     hyps = [Hypothesis(g, 1 / len(goals)) for g in goals]
-    pipe = RecognitionPipeline(gr_task, res, 'commander', beta=2.0)
+    pipe = RecognitionPipeline(gr_task, res, 'commander', RecognitionSettings(beta=2.0))
     out = pipe.run(hyps, observations(gr_task, goals[0], 3))
     assert math.fsum(g.posterior for g in out.posterior) == pytest.approx(1.0)
     assert len(out.predictions) == len(goals) and out.observation_count == 3
@@ -66,18 +72,24 @@ def test_fast_method_runs_the_same_pipeline(gr_task, res):
     """method='fast' gives a distribution, predictions and profiles too."""
     goals = triage_goals()
     hyps = [Hypothesis(g, 1 / len(goals)) for g in goals]
-    out = RecognitionPipeline(gr_task, res, 'commander', method='fast').run(
+    out = RecognitionPipeline(gr_task, res, 'commander', RecognitionSettings(method='fast')).run(
         hyps, observations(gr_task, goals[1], 4))
     assert out.method == 'fast' and out.profiles.profiles
     assert math.fsum(g.posterior for g in out.posterior) == pytest.approx(1.0)
 
 
 def test_bad_settings_and_inputs(gr_task, res):
-    """Unknown method or likelihood, empty Ψ, someone else's observation."""
+    """Unknown method or likelihood, bad β, plans or priority, empty Ψ, another's observation."""
     with pytest.raises(RecognitionError, match='unknown recognition method'):
-        RecognitionPipeline(gr_task, res, 'commander', method='slow')
+        RecognitionSettings(method='slow')
     with pytest.raises(RecognitionError, match='unknown plan likelihood'):
-        RecognitionPipeline(gr_task, res, 'commander', likelihood='paper')
+        RecognitionSettings(likelihood='paper')
+    with pytest.raises(RecognitionError, match='beta must be'):
+        RecognitionSettings(beta=-1.0)
+    with pytest.raises(RecognitionError, match='max_plans_per_goal must be >= 1'):
+        RecognitionSettings(max_plans_per_goal=0)
+    with pytest.raises(RecognitionError, match=r'priority must be in \[0, 1\]'):
+        RecognitionPipeline(gr_task, res, 'commander', priority=1.5)
     pipe = RecognitionPipeline(gr_task, res, 'commander')
     with pytest.raises(RecognitionError, match='empty hypothesis goal set'):
         pipe.run([], [])
@@ -86,11 +98,33 @@ def test_bad_settings_and_inputs(gr_task, res):
                  [Observation('robot', 'move', ('robot', 'room1', 'hall1'))])
 
 
-def test_pipeline_from_scenario(usar_dir):
-    """The helper reads method/beta from the scenario and returns the human's belief."""
-    pipe, belief = pipeline_from_scenario(usar_dir, 'commander', beta=3.0)
-    assert pipe.method == 'exact' and pipe.beta == 3.0 and pipe.agent == 'commander'
-    assert len(belief.hypotheses) == 13
-    out = pipe.run(belief.hypotheses, [Observation.parse('commander',
-                                                         '(move commander room8 room5)')])
-    assert out.observation_count == 1
+def test_scenario_pipelines(usar_dir):
+    """One pipeline per human, settings from the scenario's parameters and overrides."""
+    scenario = load_scenario(usar_dir)
+    settings = RecognitionSettings.of_scenario(scenario, beta=3.0)
+    assert settings == RecognitionSettings(method='exact', beta=3.0)
+    beliefs = load_beliefs(scenario)
+    pipes = scenario_pipelines(scenario, settings, beliefs)
+    pipe = pipes['commander']
+    assert list(pipes) == ['commander'] and pipe.settings is settings
+    assert pipe.task is beliefs['commander'].task
+    out = pipe.run(beliefs['commander'].hypotheses,
+                   [Observation.parse('commander', '(move commander room8 room5)')])
+    assert out.observation_count == 1 and out.beta == 3.0
+
+
+def test_scenario_settings_and_priorities_reach_the_profiles(usar_dir):
+    """max_plans_per_goal and likelihood from ``parameters``; priority from the human's entry."""
+    scenario = load_scenario(usar_dir)
+    spec = dataclasses.replace(scenario.humans[0], priority=0.4, zero_conflict=True)
+    scenario = dataclasses.replace(
+        scenario, humans=(spec,),
+        parameters={**scenario.parameters, 'max_plans_per_goal': 2, 'likelihood': 'goal'})
+    settings = RecognitionSettings.of_scenario(scenario)
+    assert (settings.max_plans_per_goal, settings.likelihood) == (2, 'goal')
+    pipe = scenario_pipelines(scenario, settings)['commander']
+    out = pipe.run(load_beliefs(scenario)['commander'].hypotheses, [])
+    assert out.profiles.profiles
+    assert all(p.source_agent == 'commander' and p.priority == 0.4 and p.zero_conflict
+               for p in out.profiles.profiles)
+    assert all(len(p.plans) <= 2 for p in out.predictions)

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from cohab_belief.task import parse_goal
-from cohab_recognition.errors import RecognitionError
+from cohab_core.errors import RecognitionError
+from cohab_core.task import parse_goal
 from cohab_recognition.prediction import continuations, current_state, plan_weights, predict
 
 
@@ -51,6 +51,18 @@ def test_prediction_starts_from_the_believed_state(gr_task):
         '(move_reverse commander hall4 room4)', '(move_reverse commander room4 room3)',
         '(pick_up_medkit commander mk2 room3)', '(conduct_triage commander room3)',
         '(drop_off commander mk2 room3)']
+
+
+def test_states_along_a_plan(diamond):
+    """GroundTask.simulate: s_0..s_m by δ; None for a missing or an inapplicable action."""
+    a1, b1, e = (diamond.operator(name, ()) for name in ('a1', 'b1', 'e'))
+    states = diamond.simulate([a1, b1, e])
+    assert [diamond.facts_of(s) for s in states] == [
+        [diamond.facts[0]], [diamond.facts[1]], [diamond.facts[3]], [diamond.facts[4]]]
+    assert diamond.simulate([e], states[2]) == states[2:]
+    assert diamond.simulate([a1, None]) is None and diamond.simulate([b1]) is None
+    assert current_state(diamond, [a1, b1]) == states[2]
+    assert current_state(diamond, [b1]) is None
 
 
 def test_gapped_observations_use_the_plus_plans(gr_task):

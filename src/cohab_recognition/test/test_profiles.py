@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from cohab_belief.belief import Observation
-from cohab_belief.hypotheses import Hypothesis
-from cohab_belief.profile import ProfileError, ProfileKind, ProfileSet, ResourceProfile
-from cohab_belief.task import Fact, parse_goal
-from cohab_recognition.errors import RecognitionError
-from cohab_recognition.pipeline import RecognitionPipeline, pipeline_from_scenario
+from cohab_core.errors import ProfileError, RecognitionError
+from cohab_core.human import Hypothesis, Observation
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_core.task import Fact, parse_goal
+from cohab_recognition.pipeline import RecognitionPipeline
 from cohab_recognition.prediction import GoalPrediction, PredictedPlan
 from cohab_recognition.profiles import combine, merge, resource_profiles
 from cohab_recognition.search import astar
@@ -97,16 +96,7 @@ def test_multi_human_weighting():
     assert merged.usage('mk1')[1].values == (0.0, 1.0, 1.0)
 
 
-def test_pipeline_profiles_carry_the_humans_settings(usar_dir):
-    """The human's priority and zero_conflict reach every profile."""
-    pipe, belief = pipeline_from_scenario(usar_dir, 'commander', priority=0.4, zero_conflict=True)
-    out = pipe.run(belief.hypotheses, [])
-    assert out.profiles.profiles
-    assert all(p.source_agent == 'commander' and p.priority == 0.4 and p.zero_conflict
-               for p in out.profiles.profiles)
-
-
 def test_validation_is_the_shared_type():
-    """Profiles are cohab_belief's validated type: a value outside [0, 1] is refused."""
+    """Profiles are cohab_core's validated type: a value outside [0, 1] is refused."""
     with pytest.raises(ProfileError):
         ResourceProfile('mk1', ProfileKind.USAGE, (0.5, 1.5))

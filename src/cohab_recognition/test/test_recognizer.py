@@ -5,14 +5,13 @@ from __future__ import annotations
 import math
 
 import pytest
-from cohab_belief.belief import Observation
-from cohab_belief.hypotheses import Hypothesis
-from cohab_belief.task import parse_goal
+from cohab_core.errors import RecognitionError
+from cohab_core.human import Hypothesis, Observation
+from cohab_core.task import parse_goal
+from cohab_recognition.benchmark import triage_goals
 from cohab_recognition.costs import CostPair
-from cohab_recognition.errors import RecognitionError
 from cohab_recognition.recognizer import Recognizer, goal_posterior, likelihood
 from cohab_recognition.search import astar
-from make_gr_instances import triage_goals
 
 
 def test_posterior_by_hand():
@@ -79,11 +78,13 @@ def test_diamond_by_hand(diamond):
     """
     hyps = [Hypothesis(parse_goal('(g)'), 0.5), Hypothesis(parse_goal('(f)'), 0.5)]
     rec = Recognizer(diamond, hyps)
-    post = rec.observe(Observation('h', 'a1', ()))
+    rec.extend(Observation('h', 'a1', ()))
+    post = rec.posterior()
     assert [(g.cost_plus, g.cost_minus) for g in post] == [(2, 2), (3, 3)]
     assert [g.posterior for g in post] == pytest.approx([0.5, 0.5])
-    rec.observe(Observation('h', 'b1', ()))
-    post = rec.observe(Observation('h', 'e', ()))
+    rec.extend(Observation('h', 'b1', ()))
+    rec.extend(Observation('h', 'e', ()))
+    post = rec.posterior()
     assert post[0].cost_plus == math.inf and post[0].posterior == 0.0
     assert post[1].posterior == 1.0
     assert (post[1].cost_plus, post[1].cost_minus, post[1].likelihood) == (3, 3, 0.5)
@@ -101,7 +102,8 @@ def test_monotone_along_the_real_plan(gr_task):
         rec = Recognizer(gr_task, hyps)
         seen = []
         for op in astar(gr_task, real).plans[0]:
-            post = rec.observe(Observation('commander', op.schema, op.args))
+            rec.extend(Observation('commander', op.schema, op.args))
+            post = rec.posterior()
             seen.append(post[i].posterior)
         assert all(b >= a - 1e-12 for a, b in zip(seen, seen[1:], strict=False)), (real, seen)
         assert seen[-1] > seen[0]
@@ -113,15 +115,17 @@ def test_incremental_equals_from_scratch_and_searches_less(gr_task):
     goals = triage_goals()
     hyps = [Hypothesis(g, 1 / len(goals)) for g in goals]
     plan = astar(gr_task, goals[2]).plans[0][:5]
+    theta = [Observation('commander', op.schema, op.args) for op in plan]
     inc = Recognizer(gr_task, hyps)
-    for op in plan:
-        inc.observe(Observation('commander', op.schema, op.args))
+    for obs in theta:
+        inc.extend(obs)
+        inc.posterior()
     fresh = Recognizer(gr_task, hyps)
-    fresh.reset([Observation('commander', op.schema, op.args) for op in plan])
+    fresh.reset(theta)
     assert [(g.cost_plus, g.cost_minus) for g in inc.posterior()] == \
         [(g.cost_plus, g.cost_minus) for g in fresh.posterior()]
     searches = inc.oracle.searches
-    inc.reset(inc.observations)  # same θ again: everything cached
+    inc.reset(theta)  # same θ again: everything cached
     inc.posterior()
     assert inc.oracle.searches == searches
 
@@ -132,6 +136,7 @@ def test_fast_method_is_a_distribution_and_ranks_the_observed_direction(gr_task)
     hyps = [Hypothesis(g, 1 / len(goals)) for g in goals]
     rec = Recognizer(gr_task, hyps, method='fast')
     for op in astar(gr_task, goals[2]).plans[0][:4]:
-        post = rec.observe(Observation('commander', op.schema, op.args))
+        rec.extend(Observation('commander', op.schema, op.args))
+    post = rec.posterior()
     assert math.fsum(g.posterior for g in post) == pytest.approx(1.0)
     assert post[2].posterior > post[0].posterior

@@ -1,0 +1,1 @@
+"""cohab_core: the ROS-free model core (PDDL model, tasks, scenarios, profiles, errors)."""

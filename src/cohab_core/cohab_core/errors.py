@@ -1,0 +1,37 @@
+"""Every cohab exception, under one base (cf. unified_planning/exceptions.py).
+
+A caller that only needs to know "cohab refused this input" catches ``CohabError``; each layer
+raises its own subclass. The message leads with ``file:line:`` when the input came from a file;
+``reason`` is the message without the location.
+"""
+
+from __future__ import annotations
+
+
+class CohabError(Exception):
+    """An input or a state cohab cannot accept, with the file:line location when there is one."""
+
+    def __init__(self, message: str, path: str | None = None, line: int | None = None) -> None:
+        self.path = path
+        self.line = line
+        self.reason = message
+        where = ''
+        if path is not None:
+            where = f'{path}:{line}: ' if line is not None else f'{path}: '
+        super().__init__(where + message)
+
+
+class BeliefModelError(CohabError):
+    """A domain, problem, scenario or observation the model layer cannot accept."""
+
+
+class ProfileError(CohabError):
+    """A resource profile that violates its invariants (values, lengths, kinds)."""
+
+
+class RecognitionError(CohabError):
+    """Input or a state the recognition layer cannot accept."""
+
+
+class PlanningError(CohabError):
+    """A planning problem the planner cannot accept (bad horizon, profiles, resources)."""

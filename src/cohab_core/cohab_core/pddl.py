@@ -1,0 +1,470 @@
+"""PDDL domains and problems: read, check with file:line errors, ground with Fast Downward.
+
+The chain follows Fast Downward's translator (parse, normalize, instantiate): our reader
+(``sexpr``) keeps line numbers and our checks name the offending construct and where it
+is; FD's ``parsing_functions``, ``normalize`` and ``instantiate.explore`` then ground the
+task (reachability-pruned, static facts removed). Supported: typed STRIPS, ``:equality``,
+``:negative-preconditions``, negative goal literals, ``:action-costs``, and what FD's
+normalize compiles into STRIPS operators: disjunctive and existential preconditions,
+universal effects. What it cannot is refused where it is written, with its file:line:
+conditional effects (``:conditional-effects``, ``(when ...)``) and universal preconditions
+(``:universal-preconditions``, ``(forall ...)`` in a precondition), which FD turns into
+derived predicates, and the requirements that include them (``:quantified-preconditions``,
+``:adl``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import BeliefModelError
+from .sexpr import SExpr, SList, Token, line_of, parse, parse_file
+from .task import Fact, Goal, GroundTask, Literal, Operator
+
+SUPPORTED_REQUIREMENTS = frozenset({
+    ':strips', ':typing', ':equality', ':negative-preconditions', ':action-costs',
+    ':disjunctive-preconditions', ':existential-preconditions'})
+_NO_STRIPS = 'cannot be grounded to STRIPS operators'
+REFUSED_REQUIREMENTS = {
+    ':conditional-effects': f'conditional effects {_NO_STRIPS}',
+    ':universal-preconditions': f'universal preconditions {_NO_STRIPS}',
+    ':quantified-preconditions': f'it includes :universal-preconditions, which {_NO_STRIPS}; '
+                                 'declare :existential-preconditions instead',
+    ':adl': f'it includes :conditional-effects and :universal-preconditions, which '
+            f'{_NO_STRIPS}; declare the parts used instead (:strips :typing :equality '
+            ':negative-preconditions :disjunctive-preconditions :existential-preconditions)',
+}
+"""Requirements PDDL defines that the grounder cannot honour, and why."""
+_CONNECTIVES = frozenset({'and', 'or', 'not', 'imply', 'exists', 'forall', 'when'})
+
+
+@dataclass(frozen=True)
+class ActionSchema:
+    """A lifted action: name, typed parameters, and the line it is declared on."""
+
+    name: str
+    parameters: tuple[tuple[str, str], ...]
+    line: int
+
+
+@dataclass(frozen=True)
+class Domain:
+    """A checked PDDL domain D = <T, V, S, A> (types, constants, predicates, actions)."""
+
+    name: str
+    path: str
+    requirements: frozenset[str]
+    types: dict[str, str]
+    constants: dict[str, str]
+    predicates: dict[str, tuple[str, ...]]
+    actions: dict[str, ActionSchema]
+    sexpr: SList
+
+    def is_subtype(self, sub: str, sup: str) -> bool:
+        """Whether type ``sub`` is ``sup`` or below it."""
+        seen = set()
+        while sub not in seen:
+            if sub == sup:
+                return True
+            seen.add(sub)
+            sub = self.types.get(sub, 'object')
+        return sup == 'object'
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A checked problem instance <O, I, G> over a domain."""
+
+    name: str
+    path: str
+    domain: Domain
+    objects: dict[str, str]
+    init: tuple[Fact, ...]
+    goal: Goal
+    metric: bool
+    lines: dict[Fact, int]
+
+    def object_type(self, name: str) -> str | None:
+        """Type of an object or domain constant, None if unknown."""
+        return self.objects.get(name, self.domain.constants.get(name))
+
+
+# -- reading helpers --------------------------------------------------------------------
+def _err(message: str, path: str, node: object) -> BeliefModelError:
+    return BeliefModelError(message, path, line_of(node))
+
+
+def _typed_list(items: Sequence[SExpr], path: str, what: str) -> list[tuple[Token, str]]:
+    """``a b - t c`` -> [(a, t), (b, t), (c, object)]."""
+    out: list[tuple[Token, str]] = []
+    pending: list[Token] = []
+    i = 0
+    while i < len(items):
+        item = items[i]
+        if isinstance(item, SList):
+            raise _err(f'unexpected list in {what}', path, item)
+        if item == '-':
+            if i + 1 >= len(items) or isinstance(items[i + 1], SList):
+                raise _err(f"'-' without a type name in {what}", path, item)
+            if not pending:
+                raise _err(f"'-' with nothing before it in {what}", path, item)
+            out.extend((name, str(items[i + 1])) for name in pending)
+            pending = []
+            i += 2
+            continue
+        pending.append(item)
+        i += 1
+    out.extend((name, 'object') for name in pending)
+    return out
+
+
+def _sections(root: SList, path: str, kind: str) -> tuple[str, dict[str, SList]]:
+    if len(root) < 2 or root[0] != 'define' or not isinstance(root[1], SList) \
+            or len(root[1]) != 2 or root[1][0] != kind:
+        raise _err(f'expected (define ({kind} NAME) ...)', path, root)
+    sections: dict[str, SList] = {}
+    for sec in root[2:]:
+        if not isinstance(sec, SList) or not sec or not isinstance(sec[0], Token):
+            raise _err(f'expected a (:keyword ...) section in the {kind}', path, sec)
+        key = str(sec[0])
+        if key in sections and key != ':action':
+            raise _err(f'duplicate section {key}', path, sec)
+        sections.setdefault(key, sec)
+    return str(root[1][1]), sections
+
+
+# -- domain -----------------------------------------------------------------------------
+def load_domain(path: str | Path) -> Domain:
+    """Read and check a domain file; every problem found raises BeliefModelError."""
+    path = str(path)
+    root = parse_file(path)
+    name, sections = _sections(root, path, 'domain')
+    allowed = {':requirements', ':types', ':constants', ':predicates', ':functions', ':action'}
+    for key, sec in sections.items():
+        if key not in allowed:
+            raise _err(f'unsupported domain section {key}', path, sec)
+    reqs = frozenset(str(r) for r in sections.get(':requirements', SList())[1:])
+    for req in sections.get(':requirements', SList())[1:]:
+        if str(req) in REFUSED_REQUIREMENTS:
+            raise _err(f'unsupported requirement {req!s}: {REFUSED_REQUIREMENTS[str(req)]}',
+                       path, req)
+        if req not in SUPPORTED_REQUIREMENTS:
+            raise _err(f'unsupported requirement {req!s}', path, req)
+    types: dict[str, str] = {}
+    for tname, parent in _typed_list(sections.get(':types', SList())[1:], path, ':types'):
+        types[str(tname)] = parent
+    for tname, parent in list(types.items()):
+        if parent != 'object' and parent not in types:
+            raise _err(f'unknown parent type {parent!r} of type {tname!r}', path,
+                       sections[':types'])
+    known_types = set(types) | {'object'}
+    constants: dict[str, str] = {}
+    for cname, ctype in _typed_list(sections.get(':constants', SList())[1:], path,
+                                    ':constants'):
+        if ctype not in known_types:
+            raise _err(f'unknown type {ctype!r} of constant {cname!s}', path, cname)
+        constants[str(cname)] = ctype
+    predicates: dict[str, tuple[str, ...]] = {}
+    for decl in sections.get(':predicates', SList())[1:]:
+        if not isinstance(decl, SList) or not decl or isinstance(decl[0], SList):
+            raise _err('malformed predicate declaration', path, decl)
+        params = _typed_list(decl[1:], path, f'predicate {decl[0]!s}')
+        for var, vtype in params:
+            if vtype not in known_types:
+                raise _err(f'unknown type {vtype!r} in predicate {decl[0]!s}', path, var)
+        predicates[str(decl[0])] = tuple(t for _, t in params)
+    domain = Domain(name, path, reqs, types, constants, predicates, {}, root)
+    for sec in root[2:]:
+        if isinstance(sec, SList) and sec and sec[0] == ':action':
+            schema = _check_action(domain, sec, known_types)
+            if schema.name in domain.actions:
+                raise _err(f'duplicate action {schema.name!r}', path, sec)
+            domain.actions[schema.name] = schema
+    return domain
+
+
+def _check_action(domain: Domain, sec: SList, known_types: set[str]) -> ActionSchema:
+    path = domain.path
+    if len(sec) < 2 or isinstance(sec[1], SList):
+        raise _err('action without a name', path, sec)
+    name = str(sec[1])
+    fields: dict[str, SExpr] = {}
+    rest = sec[2:]
+    if len(rest) % 2:
+        raise _err(f'action {name!r}: keyword without a value', path, sec)
+    for key, value in zip(rest[::2], rest[1::2], strict=True):
+        if key not in (':parameters', ':precondition', ':effect'):
+            raise _err(f'action {name!r}: unknown keyword {key!s}', path, key)
+        fields[str(key)] = value
+    params_node = fields.get(':parameters', SList())
+    if not isinstance(params_node, SList):
+        raise _err(f'action {name!r}: :parameters must be a list', path, params_node)
+    params = _typed_list(params_node, path, f'parameters of {name!r}')
+    scope: dict[str, str] = {}
+    for var, vtype in params:
+        if not var.startswith('?'):
+            raise _err(f'action {name!r}: parameter {var!s} must start with ?', path, var)
+        if vtype not in known_types:
+            raise _err(f'action {name!r}: unknown type {vtype!r}', path, var)
+        scope[str(var)] = vtype
+    if ':precondition' in fields:
+        _check_formula(domain, fields[':precondition'], scope, f'precondition of {name!r}')
+    if ':effect' in fields:
+        _check_formula(domain, fields[':effect'], scope, f'effect of {name!r}', effect=True)
+    return ActionSchema(name, tuple((str(v), t) for v, t in params), line_of(sec, 0) or 0)
+
+
+def _check_formula(domain: Domain, node: SExpr, scope: dict[str, str], where: str,
+                   effect: bool = False) -> None:
+    path = domain.path
+    if not isinstance(node, SList):
+        raise _err(f'{where}: expected a list, found {node!s}', path, node)
+    if not node:
+        return  # () is the empty condition
+    head = node[0]
+    if isinstance(head, SList):
+        raise _err(f'{where}: expected a predicate or connective', path, node)
+    if head == 'forall' and not effect:
+        raise _err(f'{where}: universal preconditions (forall ...) are not supported: they '
+                   f'{_NO_STRIPS}', path, node)
+    if head in ('exists', 'forall'):
+        if len(node) != 3 or not isinstance(node[1], SList):
+            raise _err(f'{where}: malformed ({head!s} (vars) body)', path, node)
+        inner = dict(scope)
+        inner.update({str(v): t for v, t in _typed_list(node[1], path, where)})
+        _check_formula(domain, node[2], inner, where, effect)
+        return
+    if head == 'when':
+        raise _err(f'{where}: conditional effects (when ...) are not supported: the ground '
+                   f'task has STRIPS operators only', path, node)
+    if head in _CONNECTIVES:
+        if head == 'not' and len(node) != 2:
+            raise _err(f'{where}: (not ...) takes exactly one formula', path, node)
+        for sub in node[1:]:
+            _check_formula(domain, sub, scope, where, effect)
+        return
+    if head in ('increase', 'decrease', 'assign', 'scale-up', 'scale-down'):
+        if ':action-costs' not in domain.requirements:
+            raise _err(f'{where}: ({head!s} ...) needs :action-costs', path, node)
+        return
+    if head == '=':
+        if ':equality' not in domain.requirements and len(node) == 3 \
+                and not isinstance(node[1], SList):
+            raise _err(f'{where}: (= ...) needs :equality', path, node)
+        _check_terms(domain, node, node[1:], scope, where)
+        return
+    if head not in domain.predicates:
+        raise _err(f'{where}: unknown predicate {head!s}', path, node)
+    arity = len(domain.predicates[str(head)])
+    if len(node) - 1 != arity:
+        raise _err(f'{where}: predicate {head!s} takes {arity} argument(s), '
+                   f'given {len(node) - 1}', path, node)
+    _check_terms(domain, node, node[1:], scope, where)
+
+
+def _check_terms(domain: Domain, node: SList, terms: Sequence[SExpr], scope: dict[str, str],
+                 where: str) -> None:
+    for term in terms:
+        if isinstance(term, SList):
+            raise _err(f'{where}: nested term in {node[0]!s}', domain.path, term)
+        if term.startswith('?'):
+            if term not in scope:
+                raise _err(f'{where}: undeclared variable {term!s}', domain.path, term)
+        elif term not in domain.constants:
+            raise _err(f'{where}: unknown constant {term!s}', domain.path, term)
+
+
+# -- problem ----------------------------------------------------------------------------
+def load_problem(path: str | Path, domain: Domain, text: str | None = None) -> Problem:
+    """Read and check a problem against its domain (objects, types, arities, goal form).
+
+    With ``text`` the problem is read from that string; ``path`` then only names it in
+    error messages (e.g. a benchmark template after placeholder substitution).
+    """
+    path = str(path)
+    root = parse_file(path) if text is None else parse(text, path)
+    name, sections = _sections(root, path, 'problem')
+    allowed = {':domain', ':objects', ':init', ':goal', ':metric', ':requirements'}
+    for key, sec in sections.items():
+        if key not in allowed:
+            raise _err(f'unsupported problem section {key}', path, sec)
+    dom = sections.get(':domain')
+    if dom is None or len(dom) != 2:
+        raise _err('missing (:domain NAME)', path, root)
+    if dom[1] != domain.name:
+        raise _err(f'problem is for domain {dom[1]!s}, but the domain is {domain.name!r}',
+                   path, dom)
+    known_types = set(domain.types) | {'object'}
+    objects: dict[str, str] = {}
+    for oname, otype in _typed_list(sections.get(':objects', SList())[1:], path, ':objects'):
+        if otype not in known_types:
+            raise _err(f'unknown type {otype!r} of object {oname!s}', path, oname)
+        if str(oname) in objects and objects[str(oname)] != otype:
+            raise _err(f'object {oname!s} declared twice with different types', path, oname)
+        objects[str(oname)] = otype
+    problem = Problem(name, path, domain, objects, (), (), ':metric' in sections, {})
+    init: list[Fact] = []
+    lines: dict[Fact, int] = {}
+    for item in sections.get(':init', SList())[1:]:
+        if isinstance(item, SList) and item and item[0] == '=':
+            continue  # numeric fluent initialisation, e.g. (= (total-cost) 0)
+        fact = _ground_atom(problem, item, 'init')
+        init.append(fact)
+        lines[fact] = line_of(item, 0) or 0
+    goal_sec = sections.get(':goal')
+    if goal_sec is None or len(goal_sec) != 2:
+        raise _err('missing or malformed (:goal ...)', path, goal_sec or root)
+    goal = tuple(_goal_literals(problem, goal_sec[1]))
+    return Problem(name, path, domain, objects, tuple(dict.fromkeys(init)), goal,
+                   problem.metric, lines)
+
+
+def _ground_atom(problem: Problem, node: SExpr, where: str) -> Fact:
+    path, domain = problem.path, problem.domain
+    if not isinstance(node, SList) or not node or isinstance(node[0], SList):
+        raise _err(f'{where}: expected a ground atom (predicate arg ...)', path, node)
+    pred = str(node[0])
+    if pred in _CONNECTIVES:
+        raise _err(f'{where}: expected a ground atom, found ({pred} ...)', path, node)
+    if pred not in domain.predicates:
+        raise _err(f'{where}: unknown predicate {pred!r}', path, node)
+    ptypes = domain.predicates[pred]
+    if len(node) - 1 != len(ptypes):
+        raise _err(f'{where}: predicate {pred!r} takes {len(ptypes)} argument(s), '
+                   f'given {len(node) - 1}', path, node)
+    args = []
+    for arg, ptype in zip(node[1:], ptypes, strict=True):
+        if isinstance(arg, SList) or arg.startswith('?'):
+            raise _err(f'{where}: argument {arg!s} of {pred!r} must be an object', path, arg)
+        otype = problem.object_type(str(arg))
+        if otype is None:
+            raise _err(f'{where}: unknown object {arg!s} in ({pred} ...)', path, arg)
+        if not domain.is_subtype(otype, ptype):
+            raise _err(f'{where}: object {arg!s} of type {otype!r} does not fit '
+                       f'parameter type {ptype!r} of {pred!r}', path, arg)
+        args.append(str(arg))
+    return Fact(pred, tuple(args))
+
+
+def _goal_literals(problem: Problem, node: SExpr) -> Iterator[Literal]:
+    if isinstance(node, SList) and node and node[0] == 'and':
+        for sub in node[1:]:
+            yield from _goal_literals(problem, sub)
+    elif isinstance(node, SList) and node and node[0] == 'not':
+        if len(node) != 2:
+            raise _err('goal: (not ...) takes exactly one atom', problem.path, node)
+        yield Literal(_ground_atom(problem, node[1], 'goal'), False)
+    else:
+        yield Literal(_ground_atom(problem, node, 'goal'), True)
+
+
+def check_literals(problem: Problem, literals: Iterable[Literal], where: str) -> None:
+    """Check literals from elsewhere (a hypotheses file) against a problem's vocabulary."""
+    for lit in literals:
+        node = SList([Token(lit.fact.predicate, 0), *(Token(a, 0) for a in lit.fact.args)])
+        _ground_atom(_no_path(problem, where), node, 'goal')
+
+
+def _no_path(problem: Problem, where: str) -> Problem:
+    return Problem(problem.name, where, problem.domain, problem.objects, problem.init,
+                   problem.goal, problem.metric, problem.lines)
+
+
+# -- grounding --------------------------------------------------------------------------
+def _problem_sexpr(domain: Domain, name: str, objects: dict[str, str],
+                   init: Iterable[Fact], goal: Goal, metric: bool) -> list:
+    objs: list[str] = []
+    for obj, otype in objects.items():
+        objs += [obj, '-', otype]
+    atoms = [[f.predicate, *f.args] for f in init]
+    if metric:
+        atoms.append(['=', ['total-cost'], '0'])
+    goal_parts = [[lit.fact.predicate, *lit.fact.args] if lit.positive
+                  else ['not', [lit.fact.predicate, *lit.fact.args]] for lit in goal]
+    out = ['define', ['problem', name], [':domain', domain.name], [':objects', *objs],
+           [':init', *atoms], [':goal', ['and', *goal_parts]]]
+    if metric:
+        out.append([':metric', 'minimize', ['total-cost']])
+    return out
+
+
+def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: Goal,
+           name: str = 'task', metric: bool = True) -> GroundTask:
+    """Ground <O, I, G> over a domain with FD's translator (reachability-pruned).
+
+    Without an action-cost metric every action costs 1.
+    """
+    from fast_downward.translate import instantiate, normalize, options, pddl
+    from fast_downward.translate.pddl_parser import parsing_functions
+
+    init = tuple(dict.fromkeys(init))
+    metric = metric and ':action-costs' in domain.requirements
+    problem = _problem_sexpr(domain, name, objects, init, goal, metric)
+    sink = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(sink):
+            options.set_options([domain.path, '<problem>'])
+            fd_task = parsing_functions.parse_task(domain.sexpr, problem)
+            if not goal:  # FD reads (and) as Truth, which normalize turns into an axiom
+                fd_task.goal = pddl.Conjunction([])
+            normalize.normalize(fd_task)
+            _, atoms, actions, _, axioms, _ = instantiate.explore(fd_task)
+    except (SystemExit, AssertionError, ValueError, KeyError, TypeError) as err:
+        raise BeliefModelError(f'Fast Downward could not ground task {name!r}: {err}',
+                               domain.path) from err
+    except Exception as err:  # FD's ParseError and friends carry no position
+        raise BeliefModelError(f'Fast Downward rejected task {name!r}: {err}',
+                               domain.path) from err
+    if axioms:
+        raise BeliefModelError('derived predicates (axioms) are not supported', domain.path)
+    fluent = sorted({Fact(a.predicate, tuple(a.args)) for a in atoms}
+                    | {f for f in init if f.predicate in _effect_predicates(fd_task)})
+    index = {f: i for i, f in enumerate(fluent)}
+    operators = []
+    for act in sorted(actions, key=lambda a: a.name):
+        words = act.name.strip('()').split()
+        pre, neg = [], []
+        for lit in act.precondition:
+            fact = Fact(lit.predicate, tuple(lit.args))
+            if fact not in index:
+                if lit.negated:
+                    continue
+                break  # needs an unreachable atom
+            (neg if lit.negated else pre).append(index[fact])
+        else:
+            for cond, _ in act.add_effects + act.del_effects:
+                if cond:
+                    raise BeliefModelError(f'conditional effects are not supported '
+                                           f'(action {act.name})', domain.path)
+            add = [index[Fact(e.predicate, tuple(e.args))] for _, e in act.add_effects]
+            dele = [index[Fact(e.predicate, tuple(e.args))] for _, e in act.del_effects
+                    if Fact(e.predicate, tuple(e.args)) in index]
+            cost = act.cost if metric else 1
+            operators.append(Operator.make(words[0], words[1:], cost, pre, neg, add, dele))
+    static = frozenset(f for f in init if f not in index)
+    init_state = 0
+    for f in init:
+        if f in index:
+            init_state |= 1 << index[f]
+    return GroundTask(tuple(fluent), tuple(operators), init_state, tuple(goal),
+                      dict(objects), static, name)
+
+
+def _effect_predicates(fd_task: object) -> set[str]:
+    return {eff.literal.predicate for act in fd_task.actions for eff in act.effects}
+
+
+def ground_problem(problem: Problem) -> GroundTask:
+    """Ground a problem exactly as written (all declared objects)."""
+    return ground(problem.domain, problem.objects, problem.init, problem.goal,
+                  problem.name, problem.metric)
+
+
+def load_task(domain_path: str | Path, problem_path: str | Path) -> GroundTask:
+    """Convenience: read, check and ground a domain/problem pair."""
+    domain = load_domain(domain_path)
+    return ground_problem(load_problem(problem_path, domain))

@@ -1,0 +1,26 @@
+"""PlanResult -> RobotPlan and NegotiationRequest messages (planner_node's conversions)."""
+
+from cohab_core.task import Operator
+from cohab_planner.result import NegotiationRequest, PlanResult, StepInterval
+
+from cohab_planner import planner_node
+
+
+def test_plan_result_to_robot_plan() -> None:
+    move = Operator.make('move', ('robot', 'room1', 'hall1'), 1, (), (), (), ())
+    result = PlanResult('OPTIMAL', (move, None), objective=1.5,
+                        terms={'cost': 1.0, 'conflict': 0.5}, seconds=0.02, horizon=2,
+                        behaviour='negotiation', encoding='factored')
+    msg = planner_node.plan_to_msg(result, origin_step=4)
+    assert [(s.index, s.name, s.action, list(s.arguments), s.cost) for s in msg.steps] == [
+        (1, 'MOVE_ROBOT_ROOM1_HALL1', 'move', ['robot', 'room1', 'hall1'], 1.0),
+        (2, 'NOOP', 'noop', [], 0.0)]
+    assert (msg.status, msg.horizon, msg.origin_step, msg.behaviour, msg.encoding) == (
+        'OPTIMAL', 2, 4, 'negotiation', 'factored')
+    assert msg.total_cost == 1.0 and msg.objective == 1.5 and msg.solve_time == 0.02
+    assert {t.name: t.value for t in msg.terms} == {'cost': 1.0, 'conflict': 0.5}
+    request = NegotiationRequest('mk1', (StepInterval(7, 9),), 'commander')
+    nego = planner_node.request_to_msg(request, origin_step=4)
+    assert (nego.resource, nego.agent) == ('mk1', 'commander')
+    assert [(i.first, i.last) for i in nego.intervals] == [(11, 13)]
+    assert nego.sentence == 'Can you please not use mk1 from step 7 to 9?'

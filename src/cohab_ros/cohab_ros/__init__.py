@@ -1,0 +1,1 @@
+"""cohab_ros: node-side helpers (lifecycle base, worker, QoS, parameters, message conversion)."""

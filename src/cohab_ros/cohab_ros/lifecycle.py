@@ -1,0 +1,319 @@
+"""What the cohab lifecycle nodes share: guarded base classes, the worker, ``run_node``.
+
+Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core modules never
+import it; every cohab node builds on it.
+
+- ``GuardedLifecycleNode``: a LifecycleNode that answers a transition request that is
+  invalid in its current state with failure (logged) instead of dying on it; cleanup and
+  shutdown both end in ``teardown``; parameter sets are checked one parameter at a time.
+- ``WorkerLifecycleNode`` and ``CoalescingWorker``: the input of a node handled by one
+  worker thread with one pending slot per key (newest wins), taken only while active.
+- ``run_node``: the ``main()`` of every node (STYLE.md, Node shape).
+
+Their parameter helpers are in ``params``, their QoS profiles in ``qos``.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Hashable, Mapping
+from typing import Any
+
+import rclpy
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle.publisher import LifecyclePublisher
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.service import Service
+from rclpy.subscription import Subscription
+
+# -- the node classes ---------------------------------------------------------------------
+_SHUTDOWNS = (Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
+              Transition.TRANSITION_INACTIVE_SHUTDOWN, Transition.TRANSITION_ACTIVE_SHUTDOWN)
+_TRIGGERS = {
+    Transition.TRANSITION_CONFIGURE: 'trigger_configure',
+    Transition.TRANSITION_CLEANUP: 'trigger_cleanup',
+    Transition.TRANSITION_ACTIVATE: 'trigger_activate',
+    Transition.TRANSITION_DEACTIVATE: 'trigger_deactivate',
+    **{shutdown: 'trigger_shutdown' for shutdown in _SHUTDOWNS},
+}
+"""The transitions a request may ask for in a primary state -> the public method taking it."""
+
+
+class GuardedLifecycleNode(LifecycleNode):
+    """A LifecycleNode that refuses an invalid transition instead of dying on it.
+
+    In rclpy 7.1.5 (Jazzy; checked against the installed ros-rclpy 7.1.6 wheel), a
+    transition that is not valid in the current state (e.g. a second configure, re-sent by
+    ``LifecycleClient.change`` after the answer to the first was lost) makes the state
+    machine's ``trigger_transition_by_id`` raise ``RCLError``; from the ``change_state``
+    service callback the error reaches the executor and the node's process dies
+    (ros2/rclpy#1209; later rclpy checks first, ros2/rclpy#1319). The guard needs no
+    private rclpy name: the public ``trigger_*`` methods check the transition against the
+    state machine's available transitions before calling rclpy's, and the callback of the
+    node's ``change_state`` service (a public ``Service.callback``, found in
+    ``self.services``) is replaced by ``_on_change_state``, which resolves the request to a
+    transition, checks it the same way and calls the matching ``trigger_*``. An invalid
+    request is logged and answered ``success=False`` (``FAILURE``), the state stays.
+
+    Cleanup and shutdown both end in ``teardown``, which destroys what configure made
+    (``destroy_entities`` helps). ``_check_params`` is an on-set-parameters callback
+    refusing a set with the reason ``_bad_param`` gives for its first bad parameter; a
+    node registers it after declaring its parameters (callbacks also run on declare).
+    """
+
+    def __init__(self, node_name: str, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        change_state = f'{self.get_fully_qualified_name()}/change_state'
+        for service in self.services:
+            if service.srv_type is ChangeState and service.service_name == change_state:
+                service.callback = self._on_change_state
+
+    # -- transitions, checked before rclpy sees them ----------------------------------
+    def trigger_configure(self) -> TransitionCallbackReturn:
+        """Configure, or FAILURE (logged) when configure is not valid now."""
+        if self._refused(Transition.TRANSITION_CONFIGURE):
+            return TransitionCallbackReturn.FAILURE
+        return super().trigger_configure()
+
+    def trigger_cleanup(self) -> TransitionCallbackReturn:
+        """Clean up, or FAILURE (logged) when cleanup is not valid now."""
+        if self._refused(Transition.TRANSITION_CLEANUP):
+            return TransitionCallbackReturn.FAILURE
+        return super().trigger_cleanup()
+
+    def trigger_activate(self) -> TransitionCallbackReturn:
+        """Activate, or FAILURE (logged) when activate is not valid now."""
+        if self._refused(Transition.TRANSITION_ACTIVATE):
+            return TransitionCallbackReturn.FAILURE
+        return super().trigger_activate()
+
+    def trigger_deactivate(self) -> TransitionCallbackReturn:
+        """Deactivate, or FAILURE (logged) when deactivate is not valid now."""
+        if self._refused(Transition.TRANSITION_DEACTIVATE):
+            return TransitionCallbackReturn.FAILURE
+        return super().trigger_deactivate()
+
+    def trigger_shutdown(self) -> TransitionCallbackReturn:
+        """Shut down from the current primary state, or FAILURE (logged) when finalized."""
+        if self._refused(*_SHUTDOWNS):
+            return TransitionCallbackReturn.FAILURE
+        return super().trigger_shutdown()
+
+    def _refused(self, *transition_ids: int) -> bool:
+        """Whether none of the transitions is valid now; a refusal is logged."""
+        machine = self._state_machine
+        if {t[0] for t in machine.available_transitions} & set(transition_ids):
+            return False
+        state_id, state = machine.current_state
+        transition_id = transition_ids[0]
+        label = next((t[1] for t in machine.transition_graph if t[0] == transition_id),
+                     'unknown')
+        self.get_logger().warning(
+            f'change_state: transition {transition_id} ({label}) is not valid in state '
+            f'{state} ({state_id}); refused, state kept')
+        return True
+
+    def _on_change_state(self, request: ChangeState.Request,
+                         response: ChangeState.Response) -> ChangeState.Response:
+        """The change_state service: a transition by id, or by label when one is given."""
+        transition_id = request.transition.id
+        if request.transition.label:
+            # rclpy resolves a label among the transitions of the current state only
+            ids = [t[0] for t in self._state_machine.available_transitions
+                   if t[1] == request.transition.label]
+            if not ids:
+                state_id, state = self._state_machine.current_state
+                self.get_logger().warning(
+                    f'change_state: no transition {request.transition.label!r} in state '
+                    f'{state} ({state_id}); refused, state kept')
+                response.success = False
+                return response
+            transition_id = ids[0]
+        trigger = _TRIGGERS.get(transition_id)
+        if self._refused(transition_id):
+            response.success = False
+        elif trigger is None:
+            self.get_logger().warning(
+                f'change_state: transition {transition_id} is not one of the public '
+                f'trigger_* transitions; refused, state kept')
+            response.success = False
+        else:
+            result = getattr(self, trigger)()
+            response.success = result == TransitionCallbackReturn.SUCCESS
+        return response
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy what configure made and forget the configuration."""
+        self.teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy everything (from any primary state)."""
+        self.teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def teardown(self) -> None:
+        """Destroy what on_configure made; nodes extend it (the default has nothing to do)."""
+
+    def destroy_entities(self, *entities: object) -> None:
+        """Destroy lifecycle publishers, subscriptions and services; None is skipped."""
+        for entity in entities:
+            if isinstance(entity, LifecyclePublisher):
+                self.destroy_lifecycle_publisher(entity)
+            elif isinstance(entity, Subscription):
+                self.destroy_subscription(entity)
+            elif isinstance(entity, Service):
+                self.destroy_service(entity)
+            elif entity is not None:
+                raise TypeError(f'cannot destroy {entity!r}')
+
+    def _check_params(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            reason = self._bad_param(p)
+            if reason:
+                return SetParametersResult(successful=False, reason=f'{p.name}: {reason}')
+        return SetParametersResult(successful=True)
+
+    def _bad_param(self, param: Parameter) -> str:
+        """Why ``param`` may not be set now; '' if it may (the default: always)."""
+        return ''
+
+
+class WorkerLifecycleNode(GuardedLifecycleNode):
+    """A GuardedLifecycleNode whose input is handled by ``self.worker`` (a CoalescingWorker).
+
+    The node's on_configure starts the worker when all else is set up; the worker takes
+    items while the node is active: after activate has enabled the lifecycle publishers,
+    until deactivate, which stops it before disabling them. Cleanup, shutdown and
+    destroy_node stop the worker thread first; ``work(key, item)`` handles one item,
+    ``failure(key, item)`` says what failed when it raised.
+    """
+
+    def __init__(self, node_name: str, *, work: Callable[[Hashable, Any], None],
+                 failure: Callable[[Hashable, Any], str],
+                 stop_timeout: Callable[[], float] = lambda: 30.0, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self.worker = CoalescingWorker(node_name, work, failure, self.get_logger().error,
+                                       stop_timeout)
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start publishing; items received while inactive are handled now."""
+        result = super().on_activate(state)
+        self.worker.set_active(True)
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop handling items and publishing; new items keep being stored."""
+        self.worker.set_active(False)
+        return super().on_deactivate(state)
+
+    def teardown(self) -> None:
+        """Stop the worker (items pending are dropped); nodes extend it."""
+        self.worker.stop()
+
+    def destroy_node(self) -> None:
+        """Stop the worker thread before the node goes."""
+        self.worker.stop()
+        super().destroy_node()
+
+
+# -- the worker -----------------------------------------------------------------------------
+class CoalescingWorker:
+    """A worker thread with one pending slot per key: the newest item for a key wins.
+
+    Items put while the worker is busy wait in their key's slot, a newer item replacing
+    the waiting one; slots are taken oldest key first, and only while active. An exception
+    of ``work`` is logged (``failure(key, item)``: what failed) and the worker goes on:
+    it must survive any input.
+    """
+
+    def __init__(self, name: str, work: Callable[[Hashable, Any], None],
+                 failure: Callable[[Hashable, Any], str], log_error: Callable[[str], object],
+                 stop_timeout: Callable[[], float] = lambda: 30.0) -> None:
+        self._name = name
+        self._work = work
+        self._failure = failure
+        self._log_error = log_error
+        self._stop_timeout = stop_timeout
+        self._cond = threading.Condition()
+        self._pending: dict[Hashable, Any] = {}
+        self._active = False
+        self._stop = False
+        self._thread: threading.Thread | None = None
+
+    @property
+    def active(self) -> bool:
+        """Whether items are being taken (the node is active)."""
+        return self._active
+
+    def start(self) -> None:
+        """Start the thread (inactive: items wait until set_active(True))."""
+        with self._cond:
+            self._stop = False
+        self._thread = threading.Thread(target=self._run, name=self._name, daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """End the thread after the item at hand, dropping the pending ones; idempotent."""
+        with self._cond:
+            self._stop, self._active = True, False
+            self._pending.clear()
+            self._cond.notify()
+        if self._thread is not None:
+            self._thread.join(timeout=self._stop_timeout())
+            self._thread = None
+
+    def set_active(self, active: bool) -> None:
+        """Take items (True) or let them wait (False)."""
+        with self._cond:
+            self._active = active
+            self._cond.notify()
+
+    def put(self, item: Any, key: Hashable = None) -> None:
+        """Put an item in its key's slot, replacing one waiting there."""
+        self.put_all({key: item})
+
+    def put_all(self, items: Mapping[Hashable, Any]) -> None:
+        """Put several items, each in its key's slot."""
+        with self._cond:
+            self._pending.update(items)
+            self._cond.notify()
+
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                self._cond.wait_for(lambda: self._stop or (self._active and self._pending))
+                if self._stop:
+                    return
+                key = next(iter(self._pending))
+                item = self._pending.pop(key)
+            try:
+                self._work(key, item)
+            except Exception as err:  # noqa: BLE001 - the worker must survive any input
+                self._log_error(f'{self._failure(key, item)}: {type(err).__name__}: {err}')
+
+
+# -- main -----------------------------------------------------------------------------------
+def run_node(node_cls: Callable[[], Node], args: list[str] | None = None) -> None:
+    """Init rclpy, spin one node until Ctrl-C or shutdown, clean up.
+
+    A single-threaded executor: long work runs in the node's CoalescingWorker thread, and
+    Jazzy's MultiThreadedExecutor busy-loops with the GIL held (ros2/rclpy#1547).
+    """
+    rclpy.init(args=args)
+    node = node_cls()
+    spinner = SingleThreadedExecutor()
+    spinner.add_node(node)
+    try:
+        spinner.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        spinner.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,200 @@
+"""Conversions between cohab_msgs messages and the core types shared by several nodes.
+
+This is the only module outside the ``*_node.py`` shells that imports messages: it needs
+the generated ``cohab_msgs`` Python classes but never rclpy, so it can be tested without a
+running ROS graph. Conversions used by one node only live in that node's module.
+
+Incoming messages are checked field by field; a bad one raises ``BeliefModelError`` (or
+``ProfileError`` for profiles) whose text names the message field, e.g.
+``ResourceProfiles.profiles[2].probability[5]: nan is not in [0, 1]``. PDDL names are
+case-insensitive: names read from messages are lower-cased.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+from cohab_core.errors import BeliefModelError, ProfileError
+from cohab_core.human import BeliefSnapshot, Hypothesis, Observation
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_core.task import Fact, Goal, Literal, goal_name
+
+from cohab_msgs.msg import BeliefState, GoalLiteral, GroundAtom, HumanAction, ResourceProfiles
+from cohab_msgs.msg import Goal as GoalMsg
+from cohab_msgs.msg import ResourceProfile as ProfileMsg
+
+
+# -- names ------------------------------------------------------------------------------
+def _is_name(text: str) -> bool:
+    """Whether a lower-cased, stripped text can be a PDDL name (no blanks, no parentheses)."""
+    return bool(text) and not any(c.isspace() or c in '()' for c in text)
+
+
+def _object_names(texts: Sequence[str], where: str) -> tuple[str, ...]:
+    """Object names read from a message field, lower-cased; a bad one is an error."""
+    names = tuple(t.strip().lower() for t in texts)
+    for i, name in enumerate(names):
+        if not _is_name(name):
+            raise BeliefModelError(f'{where}[{i}]: {texts[i]!r} is not an object name')
+    return names
+
+
+# -- atoms and goals --------------------------------------------------------------------
+def fact_to_msg(fact: Fact) -> GroundAtom:
+    """Fact -> GroundAtom."""
+    return GroundAtom(predicate=fact.predicate, arguments=list(fact.args))
+
+
+def fact_from_msg(msg: GroundAtom, where: str = 'GroundAtom') -> Fact:
+    """GroundAtom -> Fact; an empty or blank name is an error naming ``where``."""
+    predicate = msg.predicate.strip().lower()
+    if not _is_name(predicate):
+        raise BeliefModelError(f'{where}.predicate: {msg.predicate!r} is not a predicate name')
+    return Fact(predicate, _object_names(msg.arguments, f'{where}.arguments'))
+
+
+def goal_to_msg(goal: Goal, probability: float) -> GoalMsg:
+    """A conjunctive goal and its probability -> Goal."""
+    return GoalMsg(name=goal_name(goal), probability=float(probability),
+                   literals=[GoalLiteral(atom=fact_to_msg(lit.fact), negated=not lit.positive)
+                             for lit in goal])
+
+
+def goal_from_msg(msg: GoalMsg, where: str = 'Goal') -> tuple[Goal, float]:
+    """Goal -> (conjunction of literals, probability)."""
+    if not msg.literals:
+        raise BeliefModelError(f'{where}.literals: empty goal')
+    goal = tuple(Literal(fact_from_msg(lit.atom, f'{where}.literals[{i}].atom'), not lit.negated)
+                 for i, lit in enumerate(msg.literals))
+    p = msg.probability
+    if math.isnan(p) or not 0.0 <= p <= 1.0:
+        raise BeliefModelError(f'{where}.probability: {p!r} is not in [0, 1]')
+    return goal, p
+
+
+def hypotheses_to_msgs(hypotheses: Iterable[Hypothesis]) -> list[GoalMsg]:
+    """Ψ with priors -> Goal[]."""
+    return [goal_to_msg(h.goal, h.prior) for h in hypotheses]
+
+
+def hypotheses_from_msgs(msgs: Sequence[GoalMsg],
+                         where: str = 'hypotheses') -> tuple[Hypothesis, ...]:
+    """Goal[] -> Ψ with priors."""
+    return tuple(Hypothesis(*goal_from_msg(m, f'{where}[{i}]')) for i, m in enumerate(msgs))
+
+
+# -- observations ---------------------------------------------------------------------
+def observation_to_msg(obs: Observation) -> HumanAction:
+    """Observation -> HumanAction (header left for the publisher to stamp)."""
+    return HumanAction(agent=obs.agent, action=obs.action, arguments=list(obs.args),
+                       step=int(obs.step))
+
+
+def observation_from_msg(msg: HumanAction, where: str = 'HumanAction') -> Observation:
+    """HumanAction -> Observation; names are lower-cased, blank names are an error.
+
+    Whether the action and its arguments exist in the human's domain is checked by
+    ``HumanBelief.check``, not here.
+    """
+    agent = msg.agent.strip().lower()
+    if not agent:
+        raise BeliefModelError(f'{where}.agent: empty agent name')
+    action = msg.action.strip().lower()
+    if not _is_name(action):
+        raise BeliefModelError(f'{where}.action: {msg.action!r} is not an action name')
+    return Observation(agent, action, _object_names(msg.arguments, f'{where}.arguments'),
+                       int(msg.step))
+
+
+# -- belief -----------------------------------------------------------------------------
+def belief_to_msg(belief: BeliefSnapshot) -> BeliefState:
+    """BeliefSnapshot -> BeliefState (header left for the publisher to stamp)."""
+    return BeliefState(
+        agent=belief.agent,
+        state=[fact_to_msg(f) for f in belief.state],
+        hypotheses=hypotheses_to_msgs(belief.hypotheses),
+        observations=[observation_to_msg(o) for o in belief.observations],
+        rejected=list(belief.rejected),
+        step=belief.step)
+
+
+def belief_from_msg(msg: BeliefState) -> BeliefSnapshot:
+    """BeliefState -> BeliefSnapshot; ``step`` must equal the number of observations."""
+    agent = msg.agent.strip().lower()
+    if not agent:
+        raise BeliefModelError('BeliefState.agent: empty agent name')
+    if not msg.hypotheses:
+        raise BeliefModelError('BeliefState.hypotheses: empty hypothesis set')
+    observations = tuple(observation_from_msg(o, f'BeliefState.observations[{i}]')
+                         for i, o in enumerate(msg.observations))
+    if msg.step != len(observations):
+        raise BeliefModelError(f'BeliefState.step: {msg.step} but {len(observations)} '
+                               'observation(s)')
+    return BeliefSnapshot(
+        agent,
+        tuple(fact_from_msg(a, f'BeliefState.state[{i}]') for i, a in enumerate(msg.state)),
+        hypotheses_from_msgs(msg.hypotheses, 'BeliefState.hypotheses'),
+        observations, tuple(msg.rejected), int(msg.step))
+
+
+# -- resource profiles ------------------------------------------------------------------
+def profile_to_msg(profile: ResourceProfile) -> ProfileMsg:
+    """ResourceProfile -> ResourceProfile message."""
+    return ProfileMsg(
+        resource=profile.resource, kind=profile.kind.value,
+        fluent=fact_to_msg(profile.fluent) if profile.fluent else GroundAtom(),
+        probability=list(profile.values), source_agent=profile.source_agent,
+        priority=float(profile.priority), zero_conflict=bool(profile.zero_conflict))
+
+
+def profiles_to_msg(profiles: ProfileSet) -> ResourceProfiles:
+    """ProfileSet -> ResourceProfiles (header left for the publisher to stamp)."""
+    return ResourceProfiles(origin_step=int(profiles.origin_step),
+                            profiles=[profile_to_msg(p) for p in profiles.profiles])
+
+
+def profile_from_msg(msg: ProfileMsg, where: str = 'ResourceProfile') -> ResourceProfile:
+    """ResourceProfile message -> ResourceProfile; ProfileError names the bad field."""
+    resource = msg.resource.strip().lower()
+    if not resource:
+        raise ProfileError(f'{where}.resource: empty resource name')
+    try:
+        kind = ProfileKind(msg.kind)
+    except ValueError:
+        raise ProfileError(f'{where}.kind: {msg.kind} is not USAGE (0) or FLUENT (1)') from None
+    fluent = None
+    if kind is ProfileKind.FLUENT:
+        try:
+            fluent = fact_from_msg(msg.fluent, f'{where}.fluent')
+        except BeliefModelError as err:
+            raise ProfileError(str(err)) from None
+    elif msg.fluent.predicate or msg.fluent.arguments:
+        raise ProfileError(f'{where}.fluent: a USAGE profile has no fluent')
+    values = tuple(float(v) for v in msg.probability)
+    if not values:
+        raise ProfileError(f'{where}.probability: no values')
+    for i, v in enumerate(values):
+        if math.isnan(v) or not 0.0 <= v <= 1.0:
+            raise ProfileError(f'{where}.probability[{i}]: {v!r} is not in [0, 1]')
+    if math.isnan(msg.priority) or not 0.0 <= msg.priority <= 1.0:
+        raise ProfileError(f'{where}.priority: {msg.priority!r} is not in [0, 1]')
+    try:
+        return ResourceProfile(resource, kind, values, fluent, msg.source_agent.strip().lower(),
+                               float(msg.priority), bool(msg.zero_conflict))
+    except ProfileError as err:
+        raise ProfileError(f'{where}: {err}') from None
+
+
+def profiles_from_msg(msg: ResourceProfiles) -> ProfileSet:
+    """ResourceProfiles -> ProfileSet; all profiles must have the same length."""
+    profiles = tuple(profile_from_msg(p, f'ResourceProfiles.profiles[{i}]')
+                     for i, p in enumerate(msg.profiles))
+    lengths = [len(p.values) for p in profiles]
+    if len(set(lengths)) > 1:
+        raise ProfileError(f'ResourceProfiles.profiles: lengths differ ({lengths}); every '
+                           'probability array must cover the same steps')
+    try:
+        return ProfileSet(int(msg.origin_step), profiles)
+    except ProfileError as err:
+        raise ProfileError(f'ResourceProfiles: {err}') from None

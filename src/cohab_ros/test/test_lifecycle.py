@@ -1,0 +1,136 @@
+"""GuardedLifecycleNode: invalid transitions are refused through public rclpy API only.
+
+In-process, no ROS graph: the node's change_state callback is called directly. The node
+still needs an rclpy context; run under ``scripts/free_domain_id.py`` (``make test``) so it
+gets a ROS domain of its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+import rclpy
+from cohab_ros.lifecycle import GuardedLifecycleNode
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+
+SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
+
+
+class Recorder(GuardedLifecycleNode):
+    """Records the transitions whose callbacks ran."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('guard_test', **kwargs)
+        self.ran: list[str] = []
+
+    def on_configure(self, state: object) -> TransitionCallbackReturn:
+        self.ran.append('configure')
+        return SUCCESS
+
+    def teardown(self) -> None:
+        self.ran.append('teardown')
+
+
+@pytest.fixture
+def context() -> Iterator[rclpy.Context]:
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+@pytest.fixture
+def node(context: rclpy.Context) -> Iterator[Recorder]:
+    node = Recorder(context=context)
+    try:
+        yield node
+    finally:
+        node.destroy_node()
+
+
+def change_state(node: GuardedLifecycleNode, transition_id: int = 0,
+                 label: str = '') -> bool:
+    request = ChangeState.Request(transition=Transition(id=transition_id, label=label))
+    service = next(s for s in node.services if s.srv_type is ChangeState)
+    return service.callback(request, ChangeState.Response()).success
+
+
+def state(node: GuardedLifecycleNode) -> int:
+    return node._state_machine.current_state[0]
+
+
+def test_the_change_state_service_answers_through_the_guard(node: Recorder) -> None:
+    services = [s for s in node.services if s.srv_type is ChangeState]
+    assert [s.service_name for s in services] == ['/guard_test/change_state']
+    assert services[0].callback == node._on_change_state
+
+
+def test_invalid_requests_are_refused_and_the_state_kept(node: Recorder) -> None:
+    assert not change_state(node, Transition.TRANSITION_ACTIVATE)
+    assert not change_state(node, label='activate')
+    assert not change_state(node, label='no-such-transition')
+    assert not change_state(node, 99)
+    assert state(node) == State.PRIMARY_STATE_UNCONFIGURED
+    assert change_state(node, Transition.TRANSITION_CONFIGURE)
+    assert not change_state(node, Transition.TRANSITION_CONFIGURE)
+    assert node.ran == ['configure']
+    assert state(node) == State.PRIMARY_STATE_INACTIVE
+
+
+def test_valid_requests_by_id_and_label_take_the_transition(node: Recorder) -> None:
+    assert change_state(node, label='configure')
+    assert change_state(node, Transition.TRANSITION_ACTIVATE)
+    assert state(node) == State.PRIMARY_STATE_ACTIVE
+    assert change_state(node, label='deactivate')
+    assert change_state(node, Transition.TRANSITION_CLEANUP)
+    assert state(node) == State.PRIMARY_STATE_UNCONFIGURED
+    assert change_state(node, Transition.TRANSITION_UNCONFIGURED_SHUTDOWN)
+    assert state(node) == State.PRIMARY_STATE_FINALIZED
+    assert not change_state(node, label='shutdown')
+    assert node.ran == ['configure', 'teardown', 'teardown']
+
+
+@pytest.mark.parametrize('shutdown_from', ['unconfigured', 'inactive', 'active'])
+def test_trigger_shutdown_from_every_primary_state(node: Recorder, shutdown_from: str) -> None:
+    for trigger in {'unconfigured': [], 'inactive': [node.trigger_configure],
+                    'active': [node.trigger_configure, node.trigger_activate]}[shutdown_from]:
+        assert trigger() == SUCCESS
+    assert node.trigger_shutdown() == SUCCESS
+    assert state(node) == State.PRIMARY_STATE_FINALIZED
+    assert node.trigger_shutdown() == FAILURE
+    assert node.trigger_configure() == FAILURE
+
+
+def test_invalid_triggers_return_failure(node: Recorder) -> None:
+    assert node.trigger_activate() == FAILURE
+    assert node.trigger_deactivate() == FAILURE
+    assert node.trigger_cleanup() == FAILURE
+    assert node.ran == []
+    assert state(node) == State.PRIMARY_STATE_UNCONFIGURED
+
+
+def test_rclpy_still_needs_the_guard(context: rclpy.Context) -> None:
+    """The rclpy pieces the guard relies on, and the failure it prevents.
+
+    Checked against rclpy 7.1.5 (Jazzy, the ros-rclpy 7.1.6 wheel). If this fails after an
+    rclpy update, re-check the GuardedLifecycleNode docstring: a newer rclpy refuses
+    invalid transitions itself (ros2/rclpy#1319) or renamed what the guard uses.
+    """
+    plain = LifecycleNode('unguarded', context=context)
+    try:
+        machine = plain._state_machine
+        assert {t[0] for t in machine.available_transitions} == {
+            Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_UNCONFIGURED_SHUTDOWN}
+        assert machine.current_state == (State.PRIMARY_STATE_UNCONFIGURED, 'unconfigured')
+        assert any(t[:2] == (Transition.TRANSITION_ACTIVATE, 'activate')
+                   for t in machine.transition_graph)
+        assert all(hasattr(s, 'callback') for s in plain.services)
+        with pytest.raises(Exception, match='[Tt]ransition'):
+            plain.trigger_activate()
+    finally:
+        plain.destroy_node()

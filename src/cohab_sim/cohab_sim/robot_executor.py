@@ -1,0 +1,156 @@
+"""robot_executor: the robot follows its latest plan, one action per step of the world clock.
+
+This is where a real robot's action server would sit: instead of submitting an AgentAction
+to the simulated world it would send each step's action to the robot's executive (e.g. a
+ROS 2 action server per schema: navigate, pick, place, triage) and report back; here the
+world node applies it and reports the outcome on ``/robot/state``.
+
+It keeps the latest ``/robot/plan`` (RobotPlan, latched) and, after each ``/world/steps``
+WorldStep t (latched), submits on ``/world/actions`` the plan's action for world step t + 1:
+the plan step with index t + 1 - ``origin_step`` (RobotPlan.steps are indexed 1..T from its
+origin, step 0 = "now" at ``origin_step``). NOOP past the plan's end, before its origin,
+while there is no plan, and for a plan whose status is not OPTIMAL or FEASIBLE (INFEASIBLE,
+UNKNOWN, MODEL_INVALID). A plan arriving between two steps replaces the action already
+submitted for the pending step (the world keeps an agent's latest submission for a step).
+The executor does not re-plan or check preconditions: the world reports a failed action and
+the planner re-plans.
+
+Parameters: ``scenario`` (to know the robot's name) and ``agent`` ('' = the scenario's robot).
+"""
+
+from __future__ import annotations
+
+from cohab_core.errors import CohabError
+from cohab_core.scenario import load_scenario
+from cohab_core.validate import NOOP
+from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
+from cohab_ros.params import UNCONFIGURED, scenario_descriptor, scenario_problem
+from cohab_ros.qos import STATE_QOS
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter
+
+from cohab_msgs.msg import AgentAction, RobotPlan, WorldStep
+
+from .convert import action_to_msg
+from .outbox import Outbox
+from .world_node import ACTION_QOS, STEP_QOS
+
+RUNNABLE = ('OPTIMAL', 'FEASIBLE')
+"""Plan statuses the executor follows; any other gives NOOP."""
+
+
+def plan_action(plan: RobotPlan | None, step: int) -> tuple[str, tuple[str, ...]]:
+    """The plan's action (schema, args) for world step ``step``; ('noop', ()) if none."""
+    if plan is None or plan.status not in RUNNABLE:
+        return NOOP, ()
+    index = step - int(plan.origin_step)
+    for entry in plan.steps:
+        if entry.index == index:
+            action = entry.action.strip().lower() or NOOP
+            if action == NOOP:
+                break
+            return action, tuple(a.strip().lower() for a in entry.arguments)
+    return NOOP, ()
+
+
+class RobotExecutor(GuardedLifecycleNode):
+    """Lifecycle node submitting the robot's planned action for every world step."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('robot_executor', **kwargs)
+        self.declare_parameter('scenario', 'usar', scenario_descriptor(UNCONFIGURED))
+        self.declare_parameter('agent', '', ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING,
+            description="the robot's agent name; '' = the scenario's robot; " + UNCONFIGURED))
+        self.add_on_set_parameters_callback(self._check_params)
+        self._agent = ''
+        self._active = False
+        self._plan: RobotPlan | None = None
+        self._step: int | None = None  # latest world step seen
+        self._pub = self._plan_sub = self._step_sub = None
+        self._outbox: Outbox | None = None
+
+    def _bad_param(self, p: Parameter) -> str:
+        if p.name in ('scenario', 'agent') and self._agent:
+            return 'cannot change while configured; clean up, then configure again'
+        return scenario_problem(p.value) if p.name == 'scenario' else ''
+
+    # -- lifecycle --------------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Find the robot's name; create the publisher and subscriptions."""
+        name = self.get_parameter('scenario').value
+        agent = self.get_parameter('agent').value.strip().lower()
+        try:
+            scenario = load_scenario(name)
+        except CohabError as err:
+            self.get_logger().error(f'configure: scenario {name!r}: {err}')
+            return TransitionCallbackReturn.FAILURE
+        if not agent:
+            if scenario.robot is None:
+                self.get_logger().error(f'configure: scenario {name!r} has no robot')
+                return TransitionCallbackReturn.FAILURE
+            agent = scenario.robot.agent
+        self._agent = agent
+        self._plan, self._step = None, None
+        self._pub = self.create_lifecycle_publisher(AgentAction, '/world/actions', ACTION_QOS)
+        self._outbox = Outbox(self, self._pub)
+        self._plan_sub = self.create_subscription(RobotPlan, '/robot/plan', self._on_plan,
+                                                  STATE_QOS)
+        self._step_sub = self.create_subscription(WorldStep, '/world/steps', self._on_step,
+                                                  STEP_QOS)
+        self.get_logger().info(f'configured: executing the plans of {agent!r}')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start submitting; submit for the pending step if the world is already known."""
+        result = super().on_activate(state)
+        self._active = True
+        self._submit()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop submitting (the robot then does NOOP)."""
+        self._active = False
+        self._outbox.close()
+        return super().on_deactivate(state)
+
+    def teardown(self) -> None:
+        """Forget the plan; destroy the entities made by configure."""
+        self._active = False
+        if self._outbox is not None:
+            self._outbox.close()
+            self._outbox = None
+        self.destroy_entities(self._pub, self._plan_sub, self._step_sub)
+        self._pub = self._plan_sub = self._step_sub = None
+        self._agent = ''
+        self._plan = self._step = None
+
+    # -- callbacks --------------------------------------------------------------------------
+    def _on_plan(self, msg: RobotPlan) -> None:
+        self._plan = msg
+        self.get_logger().info(f'/robot/plan: {msg.status} plan of {len(msg.steps)} steps from '
+                               f'step {msg.origin_step}')
+        if msg.status not in RUNNABLE:
+            self.get_logger().warning(f'/robot/plan: status {msg.status} ({msg.reason}): the '
+                                      'robot does NOOP until a runnable plan arrives')
+        self._submit()
+
+    def _on_step(self, msg: WorldStep) -> None:
+        if self._step is not None and msg.step == self._step:
+            return  # a repeat (the latched sample again); an earlier step: a new world
+        self._step = int(msg.step)
+        self._submit()
+
+    def _submit(self) -> None:
+        if not self._active or self._step is None or self._outbox is None:
+            return
+        step = self._step + 1
+        action, args = plan_action(self._plan, step)
+        self._outbox.send(action_to_msg(self._agent, action, args, step))
+        self.get_logger().debug(f'step {step}: {action} {" ".join(args)}')
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the robot executor."""
+    run_node(RobotExecutor, args)

@@ -1,0 +1,309 @@
+"""world_node: the true world of a scenario (``cohab_sim.world``) and the shared step clock.
+
+The step clock. The world's step counter is the one clock every agent of the closed loop
+acts on: world step t is the execution of every agent's t-th action, from the true state
+s_{t-1} to s_t (the README's step convention, applied to the world instead of a plan).
+While the node is active, every ``step_period`` seconds it applies the actions submitted for
+the pending step t = current + 1 on ``/world/actions`` (AgentAction with ``step`` = t; an
+agent that submitted none does NOOP, a later submission for the same step replaces an
+earlier one, one for a past step is dropped with a warning), then publishes what happened.
+Agents act in response: after WorldStep t they submit their action for step t + 1, so an
+agent has one period to answer. At activation the node publishes step 0 (the initial state),
+which starts the agents off; step 1 is applied at the first tick at which every agent of the
+world has submitted an action for it (or ``start_timeout`` has passed): agents and world
+discover each other at their own pace, and an agent whose latched step 0 arrives late would
+otherwise lose step 1. Deactivation pauses the clock, ``max_steps`` (0: no limit) stops it.
+
+Topics (absolute names):
+
+- ``/world/actions`` (AgentAction, reliable, volatile, depth 100) in: one action per agent
+  and step (``noop`` for NOOP);
+- ``/world/steps`` (WorldStep, reliable, transient_local, depth 1) out: each step's outcomes
+  (sorted by agent), holders and actual conflicts; latched so that a late agent learns the
+  current step and can submit for the next one;
+- ``/human/observations`` (HumanAction, reliable, volatile, depth 100) out: each human's
+  successful non-NOOP action, ``step`` = that human's count of observed actions (what
+  ``HumanBelief.observe`` expects: the k-th accepted observation has step k);
+- ``/robot/state`` (RobotState, latched) out: the robot's state (the true facts that are
+  fluents of the robot's task), the step, its last action and how it went.
+
+Parameters: ``scenario`` (fixed while configured), ``step_period`` (s, default 1.0),
+``start_timeout`` (s, default 10; 0 = do not wait for the agents), ``seed`` (of the world's
+RNG: random faults), ``max_steps`` (0 = unlimited) and ``faults`` (``parse_fault`` texts of
+``cohab_sim.world``, e.g. ``take mk1 by intruder at 4``).
+"""
+
+from __future__ import annotations
+
+import time
+
+from cohab_core.errors import CohabError
+from cohab_core.scenario import load_scenario
+from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
+from cohab_ros.msg_convert import fact_to_msg
+from cohab_ros.params import UNCONFIGURED, scenario_descriptor, scenario_problem
+from cohab_ros.qos import STATE_QOS, event_qos
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+)
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from cohab_msgs.msg import AgentAction, HumanAction, RobotState, WorldStep
+
+from .convert import action_from_msg, action_to_msg, record_to_msg
+from .errors import SimulationError
+from .world import Outcome, StepRecord, World, describe, parse_fault
+
+ACTION_QOS = event_qos(100)
+"""Every agent's action for a step, and some ahead: deep enough for many agents."""
+
+OBSERVATION_QOS = event_qos(100)
+"""As the belief node subscribes ``human/observations``."""
+
+STEP_QOS = STATE_QOS
+"""The latest step, latched: the clock a late agent starts from."""
+
+FUTURE_STEPS = 100
+"""Submissions for steps this far ahead of the pending one are dropped."""
+
+
+def string_array(node: Node, name: str) -> list[str]:
+    """A string-array parameter's value; [] while it is unset.
+
+    An empty list cannot be a typed default (rclpy makes ``[]`` a byte array, and
+    ``-p name:=[]`` leaves the parameter unset), so such parameters are declared by type
+    (``Parameter.Type.STRING_ARRAY``) and may be uninitialized.
+    """
+    try:
+        return list(node.get_parameter(name).value or [])
+    except ParameterUninitializedException:
+        return []
+
+
+# -- the node ---------------------------------------------------------------------------------
+class WorldNode(GuardedLifecycleNode):
+    """Lifecycle node holding the true World and stepping it every ``step_period``."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('world_node', **kwargs)
+        self.declare_parameter('scenario', 'usar', scenario_descriptor(UNCONFIGURED))
+        self.declare_parameter('step_period', 1.0, ParameterDescriptor(
+            type=ParameterType.PARAMETER_DOUBLE,
+            description='seconds between two world steps (the shared step clock)',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=3600.0)]))
+        self.declare_parameter('seed', 0, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER,
+            description='seed of the world RNG (random faults); ' + UNCONFIGURED))
+        self.declare_parameter('max_steps', 0, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER,
+            description='stop the clock after this many steps; 0 = no limit',
+            integer_range=[IntegerRange(from_value=0, to_value=1_000_000, step=1)]))
+        self.declare_parameter('start_timeout', 10.0, ParameterDescriptor(
+            type=ParameterType.PARAMETER_DOUBLE,
+            description='step 1 waits until every agent submitted an action for it, at most '
+                        'this long (s); 0 = start at once',
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)]))
+        self.declare_parameter('faults', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            description='scheduled faults, e.g. "take mk1 by intruder at 4" or "take mk2 '
+                        'with probability 0.05"; ' + UNCONFIGURED))
+        self.add_on_set_parameters_callback(self._check_params)
+        self.add_post_set_parameters_callback(self._after_params)
+        self._world: World | None = None
+        self._active = False
+        self._pending: dict[int, dict[str, tuple[str, tuple[str, ...]]]] = {}
+        self._observed: dict[str, int] = {}
+        self._last_robot: Outcome | None = None
+        self._reached: set[str] = set()
+        self._stopped = False
+        self._start_by: float | None = None  # waiting for the agents until this time
+        self._timer = None
+        self._step_pub = self._obs_pub = self._robot_pub = None
+        self._sub = None
+
+    # -- parameters -------------------------------------------------------------------------
+    def _bad_param(self, p: Parameter) -> str:
+        if p.name in ('scenario', 'seed', 'faults') and self._world is not None:
+            return 'cannot change while configured; clean up, then configure again'
+        if p.name == 'scenario':
+            return scenario_problem(p.value)
+        if p.name == 'faults':
+            for text in p.value or ():
+                try:
+                    parse_fault(text)
+                except SimulationError as err:
+                    return str(err)
+        return ''
+
+    def _after_params(self, params: list[Parameter]) -> None:
+        if self._timer is not None and any(p.name == 'step_period' for p in params):
+            self._start_clock()
+
+    # -- lifecycle --------------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load the scenario, build the world and its faults; create publishers."""
+        name = self.get_parameter('scenario').value
+        try:
+            faults = [parse_fault(t) for t in string_array(self, 'faults')]
+            world = World(load_scenario(name), faults=faults,
+                          seed=self.get_parameter('seed').value)
+            if world.robot is None:
+                raise SimulationError('the scenario has no robot')
+        except CohabError as err:
+            self.get_logger().error(f'configure: scenario {name!r}: {err}')
+            return TransitionCallbackReturn.FAILURE
+        self._world = world
+        self._pending.clear()
+        self._observed = {h: 0 for h in world.humans}
+        self._last_robot = None
+        self._reached = {a for a in world.agents if world.reached(a)}
+        self._stopped = False
+        self._step_pub = self.create_lifecycle_publisher(WorldStep, '/world/steps', STEP_QOS)
+        self._obs_pub = self.create_lifecycle_publisher(HumanAction, '/human/observations',
+                                                        OBSERVATION_QOS)
+        self._robot_pub = self.create_lifecycle_publisher(RobotState, '/robot/state',
+                                                          STATE_QOS)
+        self._sub = self.create_subscription(AgentAction, '/world/actions', self._on_action,
+                                             ACTION_QOS)
+        self.get_logger().info(
+            f'configured: scenario {world.scenario.name!r}, agents {", ".join(world.agents)}, '
+            f'{len(world.task.facts)} fluents, {len(faults)} fault(s)')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Publish the current step (step 0 at first) and start the clock."""
+        result = super().on_activate(state)
+        self._active = True
+        world = self._world
+        if world.current_step == 0:
+            timeout = self.get_parameter('start_timeout').value
+            self._start_by = time.monotonic() + timeout if timeout > 0 else None
+            self._publish_step(StepRecord(0, (), world.holders()))
+        self._start_clock()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Pause the clock; submissions keep being stored."""
+        self._active = False
+        self._stop_clock()
+        return super().on_deactivate(state)
+
+    def teardown(self) -> None:
+        """Forget the world; destroy the clock and the entities made by configure."""
+        self._active = False
+        self._stop_clock()
+        self.destroy_entities(self._step_pub, self._obs_pub, self._robot_pub, self._sub)
+        self._step_pub = self._obs_pub = self._robot_pub = self._sub = None
+        self._world = None
+
+    def _start_clock(self) -> None:
+        self._stop_clock()
+        if not self._stopped:
+            self._timer = self.create_timer(self.get_parameter('step_period').value,
+                                            self._on_tick)
+
+    def _stop_clock(self) -> None:
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+
+    # -- callbacks --------------------------------------------------------------------------
+    def _on_action(self, msg: AgentAction) -> None:
+        world = self._world
+        if world is None:
+            return
+        topic = '/world/actions'
+        try:
+            agent, action = action_from_msg(msg)
+        except SimulationError as err:
+            self.get_logger().error(f'{topic}: AgentAction step {msg.step} rejected: {err}')
+            return
+        if agent not in world.agents:
+            self.get_logger().error(f'{topic}: AgentAction step {msg.step}: agent {agent!r} '
+                                    f'is not one of {", ".join(world.agents)}; dropped')
+            return
+        pending = world.current_step + 1
+        if msg.step < pending:
+            self.get_logger().warning(
+                f'{topic}: {agent} {action[0]} for step {msg.step} arrived after it was '
+                f'applied (pending step: {pending}); dropped', throttle_duration_sec=2.0)
+            return
+        if msg.step > pending + FUTURE_STEPS:
+            self.get_logger().warning(f'{topic}: {agent} {action[0]} for step {msg.step} is '
+                                      f'too far ahead (pending step: {pending}); dropped')
+            return
+        self._pending.setdefault(int(msg.step), {})[agent] = action
+
+    def _on_tick(self) -> None:
+        world = self._world
+        if world is None or not self._active:
+            return
+        limit = self.get_parameter('max_steps').value
+        if limit and world.current_step >= limit:
+            self._stopped = True
+            self._stop_clock()
+            self.get_logger().info(f'max_steps {limit} reached: the clock stops')
+            return
+        t = world.current_step + 1
+        if self._start_by is not None:
+            missing = sorted(set(world.agents) - set(self._pending.get(t, {})))
+            if missing and time.monotonic() < self._start_by:
+                return  # step 1 waits for every agent (start_timeout)
+            if missing:
+                self.get_logger().warning(f'start_timeout: no action for step 1 from '
+                                          f'{", ".join(missing)}; starting without')
+            self._start_by = None
+        actions = self._pending.pop(t, {})
+        record = world.step(actions)
+        for fault in record.faults:
+            log = self.get_logger().warning if fault.applied else self.get_logger().error
+            log(f'step {t}: fault {fault.fault}' + ('' if fault.applied
+                                                    else f' not applied: {fault.reason}'))
+        self.get_logger().info(describe(record))
+        self._last_robot = record.outcome(world.robot)
+        for agent in world.agents:
+            if agent not in self._reached and world.reached(agent):
+                self._reached.add(agent)
+                self.get_logger().info(f'step {t}: {agent} reached its goal')
+        self._publish_step(record)
+
+    def _publish_step(self, record: StepRecord) -> None:
+        world = self._world
+        if world is None or not self._active:
+            return
+        stamp = self.get_clock().now().to_msg()
+        msg = record_to_msg(record)
+        msg.header.stamp = stamp
+        self._step_pub.publish(msg)
+        for out in record.outcomes:
+            if out.agent in self._observed and out.succeeded and not out.noop:
+                self._observed[out.agent] += 1
+                obs = HumanAction(agent=out.agent, action=out.action, arguments=list(out.args),
+                                  step=self._observed[out.agent])
+                obs.header.stamp = stamp
+                self._obs_pub.publish(obs)
+        self._robot_pub.publish(self._robot_state(record.step, stamp))
+
+    def _robot_state(self, step: int, stamp: object) -> RobotState:
+        world = self._world
+        msg = RobotState(agent=world.robot, step=int(step),
+                         state=[fact_to_msg(f) for f in world.view(world.robot)])
+        msg.header.stamp = stamp
+        last = self._last_robot
+        if last is None or step == 0:
+            msg.outcome = RobotState.NONE
+        else:
+            msg.last_action = action_to_msg(last.agent, last.action, last.args, step)
+            msg.outcome = RobotState.SUCCEEDED if last.succeeded else RobotState.FAILED
+            msg.reason = last.reason
+        return msg
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the world node."""
+    run_node(WorldNode, args)

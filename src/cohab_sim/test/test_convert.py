@@ -1,0 +1,67 @@
+import pytest
+from cohab_sim.convert import (
+    action_from_msg,
+    answer_to_msg,
+    record_from_msg,
+    record_to_msg,
+    request_from_msg,
+)
+from cohab_sim.errors import SimulationError
+from cohab_sim.human_model import Answer, Request
+from cohab_sim.robot_executor import plan_action
+from cohab_sim.world import World
+
+from cohab_msgs.msg import AgentAction, NegotiationRequest, PlanStep, RobotPlan, StepInterval
+
+
+def test_a_world_step_survives_the_message_round_trip(usar_scenario):
+    world = World(usar_scenario)
+    world.step({'robot': 'move robot room1 hall1', 'commander': 'pick_up_medkit commander mk1 '
+                                                                'room2'})
+    record = world.history[-1]
+    msg = record_to_msg(record)
+    assert [o.action.agent for o in msg.outcomes] == ['commander', 'robot']
+    assert msg.outcomes[0].reason.startswith('unmet') and not msg.outcomes[0].succeeded
+    assert msg.outcomes[1].action.step == 1
+    back = record_from_msg(msg)
+    assert back.outcomes == tuple(o.__class__(o.agent, o.action, o.args, o.succeeded, (),
+                                              o.reason) for o in record.outcomes)
+    assert back.holders == record.holders
+    replica = World(usar_scenario)
+    replica.replay(back)
+    assert replica.state == world.state
+
+
+def test_bad_messages_name_the_field():
+    with pytest.raises(SimulationError, match='AgentAction.agent'):
+        action_from_msg(AgentAction(agent=' ', action='move'))
+    with pytest.raises(SimulationError, match='AgentAction.action'):
+        action_from_msg(AgentAction(agent='robot', action='(move'))
+    assert action_from_msg(AgentAction(agent='Robot', action='NOOP')) == ('robot', ('noop', ()))
+    with pytest.raises(SimulationError, match=r'intervals\[0\]'):
+        request_from_msg(NegotiationRequest(resource='mk1', agent='commander',
+                                            intervals=[StepInterval(first=9, last=7)]))
+    with pytest.raises(SimulationError, match='resource'):
+        request_from_msg(NegotiationRequest(agent='commander'))
+
+
+def test_negotiation_messages():
+    agent, request = request_from_msg(NegotiationRequest(
+        resource='MK1', agent='Commander', intervals=[StepInterval(first=7, last=9)]))
+    assert (agent, request) == ('commander', Request('mk1', ((7, 9),)))
+    msg = answer_to_msg('commander', request, Answer(True, 'ok'))
+    assert msg.accepted and msg.resource == 'mk1' and msg.intervals[0].last == 9
+
+
+def test_the_executor_reads_the_plan_step_of_a_world_step():
+    plan = RobotPlan(status='OPTIMAL', origin_step=3, steps=[
+        PlanStep(index=1, action='move', arguments=['robot', 'room1', 'hall1']),
+        PlanStep(index=2, action='noop'),
+        PlanStep(index=3, action='conduct_triage', arguments=['robot', 'hall1'])])
+    assert plan_action(plan, 4) == ('move', ('robot', 'room1', 'hall1'))
+    assert plan_action(plan, 5) == ('noop', ())
+    assert plan_action(plan, 6) == ('conduct_triage', ('robot', 'hall1'))
+    assert plan_action(plan, 3) == plan_action(plan, 7) == ('noop', ())  # outside the plan
+    plan.status = 'INFEASIBLE'
+    assert plan_action(plan, 4) == ('noop', ())
+    assert plan_action(None, 1) == ('noop', ())
