@@ -14,12 +14,11 @@ from __future__ import annotations
 
 from cohab_core.errors import BeliefModelError
 from cohab_core.scenario import load_scenario
-from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
+from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import belief_to_msg, observation_from_msg
-from cohab_ros.params import RECONFIGURE, scenario_descriptor, scenario_problem
+from cohab_ros.node_setup import ScenarioLifecycleNode
+from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import STATE_QOS, event_qos
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
-from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import BeliefState, HumanAction
@@ -31,19 +30,15 @@ OBSERVATION_QOS = event_qos(100)
 """Events, deep enough that a replay at 10x the recorded rate loses nothing."""
 
 
-class BeliefNode(GuardedLifecycleNode):
+class BeliefNode(ScenarioLifecycleNode):
     """Lifecycle node holding one HumanBelief and publishing it as BeliefState."""
 
     def __init__(self, **kwargs: object) -> None:
-        super().__init__('belief_node', **kwargs)
-        self.declare_parameter('scenario', 'usar', scenario_descriptor(RECONFIGURE))
-        self.declare_parameter('agent', '', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description="human this belief is about; '' = the scenario's first human; "
-                        + RECONFIGURE))
+        super().__init__('belief_node', when=RECONFIGURE,
+                         agent="human this belief is about; '' = the scenario's first human",
+                         **kwargs)
         self.add_on_set_parameters_callback(self._check_params)
         self._belief: HumanBelief | None = None
-        self._active = False
         self._pub = None
         self._sub = None
         self._srv = None
@@ -57,44 +52,29 @@ class BeliefNode(GuardedLifecycleNode):
         return scenario_problem(p.value) if p.name == 'scenario' else ''
 
     # -- lifecycle ----------------------------------------------------------------------
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def configure(self, name: str) -> str:
         """Load the scenario and the belief of the agent; create publisher and service."""
-        name = self.get_parameter('scenario').value
-        agent = self.get_parameter('agent').value.strip().lower()
-        try:
-            scenario = load_scenario(name)
-            beliefs = load_beliefs(scenario)
-            if not agent:
-                agent = scenario.humans[0].agent
-            scenario.human(agent)
-        except BeliefModelError as err:
-            self.get_logger().error(f'configure: scenario {name!r}: {err}')
-            return TransitionCallbackReturn.FAILURE
+        agent = self.agent_param()
+        scenario = load_scenario(name)
+        beliefs = load_beliefs(scenario)
+        if not agent:
+            agent = scenario.humans[0].agent
+        scenario.human(agent)
         self._belief = beliefs[agent]
         self._pub = self.create_lifecycle_publisher(BeliefState, 'belief/state', STATE_QOS)
         self._sub = self.create_subscription(HumanAction, 'human/observations',
                                              self._on_observation, OBSERVATION_QOS)
         self._srv = self.create_service(ResetBelief, '~/reset', self._on_reset)
-        self.get_logger().info(
-            f'configured: scenario {scenario.name!r}, agent {agent!r}, '
-            f'{len(self._belief.hypotheses)} goal hypotheses')
-        return TransitionCallbackReturn.SUCCESS
+        return (f'scenario {scenario.name!r}, agent {agent!r}, '
+                f'{len(self._belief.hypotheses)} goal hypotheses')
 
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Start publishing; publish the current belief."""
-        result = super().on_activate(state)
-        self._active = True
+    def on_active(self) -> None:
+        """Publish the current belief."""
         self._publish()
-        return result
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop accepting observations and publishing."""
-        self._active = False
-        return super().on_deactivate(state)
 
     def teardown(self) -> None:
         """Forget the belief and destroy the entities made by configure."""
-        self._active = False
+        super().teardown()
         self.destroy_entities(self._pub, self._sub, self._srv)
         self._pub = self._sub = self._srv = None
         self._belief = None

@@ -13,6 +13,7 @@ import rclpy
 from cohab_belief.belief_node import BeliefNode
 from cohab_bringup.testing import free_domain
 from cohab_core.scenario import resolve
+from cohab_ros.node_setup import own_context
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
@@ -24,12 +25,8 @@ def context() -> Iterator[rclpy.Context]:
     with free_domain() as free:
         os.environ['ROS_DOMAIN_ID'] = str(free)
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx)
-        try:
+        with own_context() as ctx:
             yield ctx
-        finally:
-            rclpy.try_shutdown(context=ctx)
 
 
 @pytest.fixture

@@ -35,3 +35,7 @@ class RecognitionError(CohabError):
 
 class PlanningError(CohabError):
     """A planning problem the planner cannot accept (bad horizon, profiles, resources)."""
+
+
+class SimulationError(CohabError):
+    """A world, action, fault or simulated human the simulator cannot accept."""

@@ -69,20 +69,21 @@ def goal_name(goal: Goal) -> str:
 
 def parse_goal(text: str) -> Goal:
     """Read comma-separated literals (the public goal-recognition benchmark's hyps format)."""
-    parts = [p for p in _split_top_level(text) if p.strip()]
+    parts = [p for p in split_top_level(text) if p.strip()]
     if not parts:
         raise BeliefModelError(f'empty goal: {text!r}')
     return tuple(Literal.parse(p) for p in parts)
 
 
-def _split_top_level(text: str) -> list[str]:
+def split_top_level(text: str, separators: str = ',') -> list[str]:
+    """Split ``text`` at each of ``separators`` outside parentheses (the parts unstripped)."""
     parts, depth, start = [], 0, 0
     for i, ch in enumerate(text):
         if ch == '(':
             depth += 1
         elif ch == ')':
             depth -= 1
-        elif ch == ',' and depth == 0:
+        elif ch in separators and depth == 0:
             parts.append(text[start:i])
             start = i + 1
     parts.append(text[start:])

@@ -1,1 +1,1 @@
-"""cohab_ros: node-side helpers (lifecycle base, worker, QoS, parameters, message conversion)."""
+"""cohab_ros: node-side helpers (lifecycle, scenario nodes, worker, QoS, params, msg_convert)."""

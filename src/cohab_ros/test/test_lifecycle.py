@@ -12,6 +12,7 @@ from collections.abc import Iterator
 import pytest
 import rclpy
 from cohab_ros.lifecycle import GuardedLifecycleNode
+from cohab_ros.node_setup import own_context
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
@@ -36,12 +37,8 @@ class Recorder(GuardedLifecycleNode):
 
 @pytest.fixture
 def context() -> Iterator[rclpy.Context]:
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
+    with own_context() as context:
         yield context
-    finally:
-        rclpy.try_shutdown(context=context)
 
 
 @pytest.fixture

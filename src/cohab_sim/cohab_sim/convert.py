@@ -7,6 +7,8 @@ are lower-cased; a malformed one raises SimulationError naming the field.
 
 from __future__ import annotations
 
+from cohab_core.errors import SimulationError
+
 from cohab_msgs.msg import (
     ActionOutcome,
     AgentAction,
@@ -18,7 +20,6 @@ from cohab_msgs.msg import (
     WorldStep,
 )
 
-from .errors import SimulationError
 from .human_model import Answer, Request
 from .world import Outcome, StepRecord
 

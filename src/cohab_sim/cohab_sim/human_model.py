@@ -33,11 +33,11 @@ import random
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from cohab_core.errors import SimulationError
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 from cohab_recognition.search import DEFAULT_LIMITS, SearchLimits, astar
 
-from .errors import SimulationError
 from .world import ActionLike, World, action_demands, fact_resources, usage_masks
 
 

@@ -23,38 +23,32 @@ fixed while configured.
 
 from __future__ import annotations
 
-from cohab_core.errors import CohabError
+from cohab_core.errors import CohabError, SimulationError
 from cohab_core.scenario import load_scenario
 from cohab_core.validate import NOOP
-from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
-from cohab_ros.params import UNCONFIGURED, scenario_descriptor, scenario_problem
+from cohab_ros.lifecycle import run_node
+from cohab_ros.params import UNCONFIGURED, scenario_problem
 from cohab_ros.qos import EVENT_QOS
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
-from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
-from cohab_msgs.msg import AgentAction, NegotiationRequest, NegotiationResponse, WorldStep
+from cohab_msgs.msg import NegotiationRequest, NegotiationResponse, WorldStep
 
+from .agent_node import AgentNode
 from .convert import action_to_msg, answer_to_msg, record_from_msg, request_from_msg
-from .errors import SimulationError
 from .human_model import AcceptPolicy, HumanModel
-from .outbox import Outbox
 from .world import World, parse_action
-from .world_node import ACTION_QOS, STEP_QOS, string_array
+from .world_node import STEP_QOS, string_array
 
 FIXED = ('scenario', 'agent', 'real_goal', 'accept', 'seed', 'script')
 
 
-class HumanSim(GuardedLifecycleNode):
+class HumanSim(AgentNode):
     """Lifecycle node acting out one HumanModel against a replica of the world."""
 
     def __init__(self, **kwargs: object) -> None:
-        super().__init__('human_sim', **kwargs)
-        self.declare_parameter('scenario', 'usar', scenario_descriptor(UNCONFIGURED))
-        self.declare_parameter('agent', '', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description="the simulated human; '' = the scenario's first human; "
-                        + UNCONFIGURED))
+        super().__init__('human_sim', agent="the simulated human; '' = the scenario's first "
+                                            'human', **kwargs)
         self.declare_parameter('real_goal', '', ParameterDescriptor(
             type=ParameterType.PARAMETER_STRING,
             description="his real goal, e.g. '(conducted_triage commander room1) & (not "
@@ -74,12 +68,10 @@ class HumanSim(GuardedLifecycleNode):
         self._world: World | None = None
         self._model: HumanModel | None = None
         self._agent = ''
-        self._active = False
         self._in_sync = True
         self._decided: int | None = None  # the step the last submitted action was for
         self._seen = False  # a WorldStep arrived since configure
-        self._act_pub = self._answer_pub = self._step_sub = self._request_sub = None
-        self._outbox: Outbox | None = None
+        self._answer_pub = self._step_sub = self._request_sub = None
 
     def _bad_param(self, p: Parameter) -> str:
         if p.name in FIXED and self._world is not None:
@@ -114,18 +106,12 @@ class HumanSim(GuardedLifecycleNode):
                                      seed=self.get_parameter('seed').value)
         return world, model
 
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def configure(self, name: str) -> str:
         """Build the replica and the human; create publishers and subscriptions."""
-        try:
-            self._world, self._model = self._build()
-        except CohabError as err:
-            self.get_logger().error(f'configure: {err}')
-            return TransitionCallbackReturn.FAILURE
+        self._world, self._model = self._build()
         self._agent = self._model.agent
         self._in_sync, self._decided = True, None
-        self._act_pub = self.create_lifecycle_publisher(AgentAction, '/world/actions',
-                                                        ACTION_QOS)
-        self._outbox = Outbox(self, self._act_pub)
+        self.open_outbox()
         self._answer_pub = self.create_lifecycle_publisher(
             NegotiationResponse, '/human/negotiation_response', EVENT_QOS)
         self._step_sub = self.create_subscription(WorldStep, '/world/steps', self._on_step,
@@ -135,34 +121,19 @@ class HumanSim(GuardedLifecycleNode):
         model = self._model
         what = (f'script of {len(model.plan)} actions' if model.script is not None
                 else f'real goal {" & ".join(str(lit) for lit in model.goal)}')
-        self.get_logger().info(f'configured: {self._agent!r}, {what}, accept '
-                               f'{model.policy}')
         self._seen = False
-        return TransitionCallbackReturn.SUCCESS
+        return f'{self._agent!r}, {what}, accept {model.policy}'
 
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def on_active(self) -> None:
         """Start acting: submit for the pending step if the world's step is known."""
-        result = super().on_activate(state)
-        self._active = True
         if self._seen and self._decided != self._world.current_step + 1:
             self._decide()
-        return result
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop acting (the replica keeps following the world)."""
-        self._active = False
-        self._outbox.close()
-        return super().on_deactivate(state)
 
     def teardown(self) -> None:
         """Forget the world and the human; destroy the entities made by configure."""
-        self._active = False
-        if self._outbox is not None:
-            self._outbox.close()
-            self._outbox = None
-        self.destroy_entities(self._act_pub, self._answer_pub, self._step_sub,
-                              self._request_sub)
-        self._act_pub = self._answer_pub = self._step_sub = self._request_sub = None
+        super().teardown()
+        self.destroy_entities(self._answer_pub, self._step_sub, self._request_sub)
+        self._answer_pub = self._step_sub = self._request_sub = None
         self._world = self._model = None
 
     # -- callbacks --------------------------------------------------------------------------
@@ -222,15 +193,14 @@ class HumanSim(GuardedLifecycleNode):
             self.get_logger().info(text)
 
     def _on_request(self, msg: NegotiationRequest) -> None:
+        topic = '/robot/negotiation'
         model = self._model
         if model is None:
             return
-        topic = '/robot/negotiation'
-        try:
-            agent, request = request_from_msg(msg)
-        except SimulationError as err:
-            self.get_logger().error(f'{topic}: request rejected: {err}')
+        decoded = self.decode(request_from_msg, msg, f'{topic}: request')
+        if decoded is None:
             return
+        agent, request = decoded
         if agent != self._agent:
             self.get_logger().debug(f'{topic}: request for {agent!r} ignored')
             return

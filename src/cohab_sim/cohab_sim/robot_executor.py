@@ -20,21 +20,19 @@ Parameters: ``scenario`` (to know the robot's name) and ``agent`` ('' = the scen
 
 from __future__ import annotations
 
-from cohab_core.errors import CohabError
+from cohab_core.errors import SimulationError
 from cohab_core.scenario import load_scenario
 from cohab_core.validate import NOOP
-from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
-from cohab_ros.params import UNCONFIGURED, scenario_descriptor, scenario_problem
+from cohab_ros.lifecycle import run_node
+from cohab_ros.params import scenario_problem
 from cohab_ros.qos import STATE_QOS
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
-from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
-from cohab_msgs.msg import AgentAction, RobotPlan, WorldStep
+from cohab_msgs.msg import RobotPlan, WorldStep
 
+from .agent_node import AgentNode
 from .convert import action_to_msg
-from .outbox import Outbox
-from .world_node import ACTION_QOS, STEP_QOS
+from .world_node import STEP_QOS
 
 RUNNABLE = ('OPTIMAL', 'FEASIBLE')
 """Plan statuses the executor follows; any other gives NOOP."""
@@ -54,22 +52,17 @@ def plan_action(plan: RobotPlan | None, step: int) -> tuple[str, tuple[str, ...]
     return NOOP, ()
 
 
-class RobotExecutor(GuardedLifecycleNode):
+class RobotExecutor(AgentNode):
     """Lifecycle node submitting the robot's planned action for every world step."""
 
     def __init__(self, **kwargs: object) -> None:
-        super().__init__('robot_executor', **kwargs)
-        self.declare_parameter('scenario', 'usar', scenario_descriptor(UNCONFIGURED))
-        self.declare_parameter('agent', '', ParameterDescriptor(
-            type=ParameterType.PARAMETER_STRING,
-            description="the robot's agent name; '' = the scenario's robot; " + UNCONFIGURED))
+        super().__init__('robot_executor',
+                         agent="the robot's agent name; '' = the scenario's robot", **kwargs)
         self.add_on_set_parameters_callback(self._check_params)
         self._agent = ''
-        self._active = False
         self._plan: RobotPlan | None = None
         self._step: int | None = None  # latest world step seen
-        self._pub = self._plan_sub = self._step_sub = None
-        self._outbox: Outbox | None = None
+        self._plan_sub = self._step_sub = None
 
     def _bad_param(self, p: Parameter) -> str:
         if p.name in ('scenario', 'agent') and self._agent:
@@ -77,52 +70,32 @@ class RobotExecutor(GuardedLifecycleNode):
         return scenario_problem(p.value) if p.name == 'scenario' else ''
 
     # -- lifecycle --------------------------------------------------------------------------
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def configure(self, name: str) -> str:
         """Find the robot's name; create the publisher and subscriptions."""
-        name = self.get_parameter('scenario').value
-        agent = self.get_parameter('agent').value.strip().lower()
-        try:
-            scenario = load_scenario(name)
-        except CohabError as err:
-            self.get_logger().error(f'configure: scenario {name!r}: {err}')
-            return TransitionCallbackReturn.FAILURE
+        agent = self.agent_param()
+        scenario = load_scenario(name)
         if not agent:
             if scenario.robot is None:
-                self.get_logger().error(f'configure: scenario {name!r} has no robot')
-                return TransitionCallbackReturn.FAILURE
+                raise SimulationError('the scenario has no robot')
             agent = scenario.robot.agent
         self._agent = agent
         self._plan, self._step = None, None
-        self._pub = self.create_lifecycle_publisher(AgentAction, '/world/actions', ACTION_QOS)
-        self._outbox = Outbox(self, self._pub)
+        self.open_outbox()
         self._plan_sub = self.create_subscription(RobotPlan, '/robot/plan', self._on_plan,
                                                   STATE_QOS)
         self._step_sub = self.create_subscription(WorldStep, '/world/steps', self._on_step,
                                                   STEP_QOS)
-        self.get_logger().info(f'configured: executing the plans of {agent!r}')
-        return TransitionCallbackReturn.SUCCESS
+        return f'executing the plans of {agent!r}'
 
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Start submitting; submit for the pending step if the world is already known."""
-        result = super().on_activate(state)
-        self._active = True
+    def on_active(self) -> None:
+        """Submit for the pending step if the world is already known."""
         self._submit()
-        return result
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop submitting (the robot then does NOOP)."""
-        self._active = False
-        self._outbox.close()
-        return super().on_deactivate(state)
 
     def teardown(self) -> None:
         """Forget the plan; destroy the entities made by configure."""
-        self._active = False
-        if self._outbox is not None:
-            self._outbox.close()
-            self._outbox = None
-        self.destroy_entities(self._pub, self._plan_sub, self._step_sub)
-        self._pub = self._plan_sub = self._step_sub = None
+        super().teardown()
+        self.destroy_entities(self._plan_sub, self._step_sub)
+        self._plan_sub = self._step_sub = None
         self._agent = ''
         self._plan = self._step = None
 

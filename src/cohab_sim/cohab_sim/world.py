@@ -56,13 +56,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from cohab_core.errors import CohabError
+from cohab_core.errors import CohabError, SimulationError
 from cohab_core.pddl import Domain, Problem, ground, ground_problem, load_domain, load_problem
 from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario
-from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, State
+from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, State, split_top_level
 from cohab_core.validate import NOOP, unmet_preconditions
-
-from .errors import SimulationError
 
 Action = tuple[str, Sequence[str]]
 """An action as submitted: schema name and ground arguments, e.g. ``('move', ['robot', ...])``."""
@@ -109,17 +107,7 @@ def action_label(schema: str, args: Sequence[str]) -> str:
 
 def parse_goal_text(text: str) -> Goal:
     """A goal as ``goal_name`` writes it (``(a x) & (not (b y))``) or comma-separated."""
-    parts, depth, start = [], 0, 0
-    for i, ch in enumerate(text):
-        if ch == '(':
-            depth += 1
-        elif ch == ')':
-            depth -= 1
-        elif ch in '&,' and depth == 0:
-            parts.append(text[start:i])
-            start = i + 1
-    parts.append(text[start:])
-    parts = [p for p in parts if p.strip()]
+    parts = [p for p in split_top_level(text, '&,') if p.strip()]
     if not parts:
         raise SimulationError(f'empty goal {text!r}')
     try:

@@ -37,11 +37,12 @@ from __future__ import annotations
 
 import time
 
-from cohab_core.errors import CohabError
+from cohab_core.errors import SimulationError
 from cohab_core.scenario import load_scenario
-from cohab_ros.lifecycle import GuardedLifecycleNode, run_node
+from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import fact_to_msg
-from cohab_ros.params import UNCONFIGURED, scenario_descriptor, scenario_problem
+from cohab_ros.node_setup import ScenarioLifecycleNode
+from cohab_ros.params import UNCONFIGURED, scenario_problem
 from cohab_ros.qos import STATE_QOS, event_qos
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -50,14 +51,12 @@ from rcl_interfaces.msg import (
     ParameterType,
 )
 from rclpy.exceptions import ParameterUninitializedException
-from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import AgentAction, HumanAction, RobotState, WorldStep
 
 from .convert import action_from_msg, action_to_msg, record_to_msg
-from .errors import SimulationError
 from .world import Outcome, StepRecord, World, describe, parse_fault
 
 ACTION_QOS = event_qos(100)
@@ -87,12 +86,11 @@ def string_array(node: Node, name: str) -> list[str]:
 
 
 # -- the node ---------------------------------------------------------------------------------
-class WorldNode(GuardedLifecycleNode):
+class WorldNode(ScenarioLifecycleNode):
     """Lifecycle node holding the true World and stepping it every ``step_period``."""
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__('world_node', **kwargs)
-        self.declare_parameter('scenario', 'usar', scenario_descriptor(UNCONFIGURED))
         self.declare_parameter('step_period', 1.0, ParameterDescriptor(
             type=ParameterType.PARAMETER_DOUBLE,
             description='seconds between two world steps (the shared step clock)',
@@ -115,7 +113,6 @@ class WorldNode(GuardedLifecycleNode):
         self.add_on_set_parameters_callback(self._check_params)
         self.add_post_set_parameters_callback(self._after_params)
         self._world: World | None = None
-        self._active = False
         self._pending: dict[int, dict[str, tuple[str, tuple[str, ...]]]] = {}
         self._observed: dict[str, int] = {}
         self._last_robot: Outcome | None = None
@@ -145,18 +142,12 @@ class WorldNode(GuardedLifecycleNode):
             self._start_clock()
 
     # -- lifecycle --------------------------------------------------------------------------
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def configure(self, name: str) -> str:
         """Load the scenario, build the world and its faults; create publishers."""
-        name = self.get_parameter('scenario').value
-        try:
-            faults = [parse_fault(t) for t in string_array(self, 'faults')]
-            world = World(load_scenario(name), faults=faults,
-                          seed=self.get_parameter('seed').value)
-            if world.robot is None:
-                raise SimulationError('the scenario has no robot')
-        except CohabError as err:
-            self.get_logger().error(f'configure: scenario {name!r}: {err}')
-            return TransitionCallbackReturn.FAILURE
+        faults = [parse_fault(t) for t in string_array(self, 'faults')]
+        world = World(load_scenario(name), faults=faults, seed=self.get_parameter('seed').value)
+        if world.robot is None:
+            raise SimulationError('the scenario has no robot')
         self._world = world
         self._pending.clear()
         self._observed = {h: 0 for h in world.humans}
@@ -170,32 +161,25 @@ class WorldNode(GuardedLifecycleNode):
                                                           STATE_QOS)
         self._sub = self.create_subscription(AgentAction, '/world/actions', self._on_action,
                                              ACTION_QOS)
-        self.get_logger().info(
-            f'configured: scenario {world.scenario.name!r}, agents {", ".join(world.agents)}, '
-            f'{len(world.task.facts)} fluents, {len(faults)} fault(s)')
-        return TransitionCallbackReturn.SUCCESS
+        return (f'scenario {world.scenario.name!r}, agents {", ".join(world.agents)}, '
+                f'{len(world.task.facts)} fluents, {len(faults)} fault(s)')
 
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def on_active(self) -> None:
         """Publish the current step (step 0 at first) and start the clock."""
-        result = super().on_activate(state)
-        self._active = True
         world = self._world
         if world.current_step == 0:
             timeout = self.get_parameter('start_timeout').value
             self._start_by = time.monotonic() + timeout if timeout > 0 else None
             self._publish_step(StepRecord(0, (), world.holders()))
         self._start_clock()
-        return result
 
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def on_inactive(self) -> None:
         """Pause the clock; submissions keep being stored."""
-        self._active = False
         self._stop_clock()
-        return super().on_deactivate(state)
 
     def teardown(self) -> None:
         """Forget the world; destroy the clock and the entities made by configure."""
-        self._active = False
+        super().teardown()
         self._stop_clock()
         self.destroy_entities(self._step_pub, self._obs_pub, self._robot_pub, self._sub)
         self._step_pub = self._obs_pub = self._robot_pub = self._sub = None
@@ -218,11 +202,10 @@ class WorldNode(GuardedLifecycleNode):
         if world is None:
             return
         topic = '/world/actions'
-        try:
-            agent, action = action_from_msg(msg)
-        except SimulationError as err:
-            self.get_logger().error(f'{topic}: AgentAction step {msg.step} rejected: {err}')
+        decoded = self.decode(action_from_msg, msg, f'{topic}: AgentAction step {msg.step}')
+        if decoded is None:
             return
+        agent, action = decoded
         if agent not in world.agents:
             self.get_logger().error(f'{topic}: AgentAction step {msg.step}: agent {agent!r} '
                                     f'is not one of {", ".join(world.agents)}; dropped')

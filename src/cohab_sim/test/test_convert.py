@@ -1,4 +1,5 @@
 import pytest
+from cohab_core.errors import SimulationError
 from cohab_sim.convert import (
     action_from_msg,
     answer_to_msg,
@@ -6,7 +7,6 @@ from cohab_sim.convert import (
     record_to_msg,
     request_from_msg,
 )
-from cohab_sim.errors import SimulationError
 from cohab_sim.human_model import Answer, Request
 from cohab_sim.robot_executor import plan_action
 from cohab_sim.world import World

@@ -1,10 +1,9 @@
 import shutil
 
 import pytest
-from cohab_core.errors import CohabError
+from cohab_core.errors import CohabError, SimulationError
 from cohab_core.task import Fact, Literal
 from cohab_recognition.search import astar
-from cohab_sim.errors import SimulationError
 from cohab_sim.world import (
     Conflict,
     Fault,

@@ -1,0 +1,117 @@
+"""What the scenario-driven cohab lifecycle nodes set up alike, on top of ``lifecycle``.
+
+Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core modules never
+import it.
+
+- ``ScenarioLifecycleNode``: declares the ``scenario`` parameter (and an ``agent`` one),
+  loads on configure (a CohabError is a logged FAILURE, STYLE.md, Lifecycle nodes), keeps
+  an ``_active`` flag across activate/deactivate/teardown, and decodes messages with
+  ``decode`` (a malformed one is logged and dropped).
+- ``own_context``: an rclpy context of its own, initialised and shut down around a block.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any, TypeVar
+
+import rclpy
+from cohab_core.errors import CohabError
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
+
+from .lifecycle import GuardedLifecycleNode
+from .params import UNCONFIGURED, scenario_descriptor
+
+T = TypeVar('T')
+
+
+class ScenarioLifecycleNode(GuardedLifecycleNode):
+    """A GuardedLifecycleNode configured from a scenario.
+
+    The constructor declares ``scenario`` (default 'usar') and, when ``agent`` describes it,
+    the string parameter ``agent`` (default ''), both settable ``when``; the node registers
+    ``_check_params`` after declaring its own. ``on_configure`` calls ``configure(name)``
+    with the scenario parameter: it loads, creates the entities and returns what was
+    configured, for the log line ``configured: ...``; a CohabError it raises is logged as
+    ``configure: scenario 'name': ...`` and the transition fails. Activate sets ``_active``
+    and calls ``on_active``; deactivate clears it and calls ``on_inactive``; teardown clears
+    it (nodes extend teardown).
+    """
+
+    def __init__(self, node_name: str, *, when: str = UNCONFIGURED, agent: str | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self._active = False
+        self.declare_parameter('scenario', 'usar', scenario_descriptor(when))
+        if agent is not None:
+            self.declare_parameter('agent', '', ParameterDescriptor(
+                type=ParameterType.PARAMETER_STRING, description=f'{agent}; {when}'))
+
+    # -- configure --------------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load the scenario and create the entities (``configure``); FAILURE on bad input."""
+        name = self.get_parameter('scenario').value
+        try:
+            what = self.configure(name)
+        except CohabError as err:
+            self.get_logger().error(f'configure: scenario {name!r}: {err}')
+            return TransitionCallbackReturn.FAILURE
+        self.get_logger().info(f'configured: {what}')
+        return TransitionCallbackReturn.SUCCESS
+
+    def configure(self, scenario: str) -> str:
+        """Load ``scenario`` (the parameter's value), create the entities; say what was made.
+
+        Raise CohabError on input the node cannot accept (nodes override it).
+        """
+        raise NotImplementedError
+
+    def agent_param(self) -> str:
+        """The ``agent`` parameter, stripped and lower-cased ('' = the scenario's default)."""
+        return self.get_parameter('agent').value.strip().lower()
+
+    # -- the active flag --------------------------------------------------------------------
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Enable the lifecycle publishers, then start (``on_active``)."""
+        result = super().on_activate(state)
+        self._active = True
+        self.on_active()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop (``on_inactive``), then disable the lifecycle publishers."""
+        self._active = False
+        self.on_inactive()
+        return super().on_deactivate(state)
+
+    def on_active(self) -> None:
+        """What the node does once active (the default: nothing)."""
+
+    def on_inactive(self) -> None:
+        """What the node stops when deactivated (the default: nothing)."""
+
+    def teardown(self) -> None:
+        """No longer active; nodes extend it to destroy what configure made."""
+        self._active = False
+
+    # -- input ------------------------------------------------------------------------------
+    def decode(self, convert: Callable[[Any], T], msg: Any, what: str) -> T | None:
+        """``convert(msg)``; None, logged as ``{what} rejected: ...``, if it raises CohabError."""
+        try:
+            return convert(msg)
+        except CohabError as err:
+            self.get_logger().error(f'{what} rejected: {err}')
+            return None
+
+
+@contextmanager
+def own_context() -> Iterator[rclpy.Context]:
+    """An initialised rclpy context of its own, shut down when the block ends."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        rclpy.try_shutdown(context=context)
