@@ -33,7 +33,7 @@ setup(
     maintainer='cohab maintainers',
     maintainer_email='cohab-maintainers@example.com',
     description=(
-        'Launch files, configuration, bags and tools (graph, replay, record) of the '
+        'Launch files, configuration, bags and tools (graph, sim, replay, record) of the '
         'cohab node graph.'
     ),
     license='Apache-2.0',
@@ -43,6 +43,7 @@ setup(
             'graph = cohab_bringup.graph:main',
             'replay = cohab_bringup.replay:main',
             'record = cohab_bringup.record:main',
+            'sim = cohab_bringup.sim:main',
         ],
     },
 )

@@ -64,8 +64,12 @@ class HumanBelief:
 
     @property
     def step(self) -> int:
-        """Number of accepted observations: the origin step of predictions."""
-        return len(self.observations)
+        """Clock step of the believed state: that of the last accepted observation (0: none).
+
+        The origin step of predictions. Observations are stamped with the shared step clock
+        (README, "The step clock"); without stamps it is the number of accepted observations.
+        """
+        return self.observations[-1].step if self.observations else 0
 
     def believed_facts(self) -> list[Fact]:
         """The believed current state as fluent facts (statics left out)."""
@@ -73,9 +77,8 @@ class HumanBelief:
 
     def snapshot(self) -> BeliefSnapshot:
         """The believed state, Ψ and observations as the BeliefState message carries them."""
-        return BeliefSnapshot(
-            self.agent, tuple(self.believed_facts()), self.hypotheses, tuple(self.observations),
-            tuple(f'{r.observation.label}: {r.reason}' for r in self.rejected), self.step)
+        return BeliefSnapshot(self.agent, tuple(self.believed_facts()), self.hypotheses,
+                              tuple(self.observations), self.step)
 
     def check(self, obs: Observation) -> None:
         """Raise BeliefModelError if the observation is malformed for this human's domain."""
@@ -93,13 +96,15 @@ class HumanBelief:
         Malformed observations raise BeliefModelError and change nothing. A re-sent
         observation (same step and action as one already accepted) is a duplicate and
         ignored. An action not applicable in the believed state is recorded in
-        ``rejected`` and not applied.
+        ``rejected`` and not applied. An accepted observation keeps its clock step when it is
+        later than the believed state's; an unstamped one (step 0), or one stamped no later,
+        is taken as the next step.
         """
         self.check(obs)
-        if 0 < obs.step <= len(self.observations):
-            previous = self.observations[obs.step - 1]
-            if (previous.action, previous.args) == (obs.action, obs.args):
-                return ObservationResult(False, True, f'duplicate of step {obs.step}')
+        previous = next((o for o in self.observations if o.step == obs.step), None)
+        if obs.step > 0 and previous is not None and \
+                (previous.action, previous.args) == (obs.action, obs.args):
+            return ObservationResult(False, True, f'duplicate of step {obs.step}')
         op = self.task.operator(obs.action, obs.args)
         if op is None:
             reason = f'{obs.label} can never apply from the believed initial state'
@@ -111,7 +116,7 @@ class HumanBelief:
             self.rejected.append(Rejection(obs, reason))
             return ObservationResult(False, False, reason)
         self.state = op.apply(self.state)
-        step = len(self.observations) + 1
+        step = obs.step if obs.step > self.step else self.step + 1
         self.observations.append(Observation(obs.agent, obs.action, obs.args, step))
         return ObservationResult(True)
 

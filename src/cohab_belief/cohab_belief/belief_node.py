@@ -2,7 +2,8 @@
 
 Subscribes ``human/observations`` (HumanAction), keeps the HumanBelief of its agent and
 publishes ``belief/state`` (BeliefState, latched) after activation, after every accepted
-or rejected observation and after a reset. Serves ``~/reset`` (ResetBelief).
+observation and after a reset; a rejected observation is logged and changes nothing.
+Serves ``~/reset`` (ResetBelief).
 
 Topic names are relative: in the root namespace they are ``/human/observations`` and
 ``/belief/state``. Several humans = several belief nodes, one per namespace, each with
@@ -106,10 +107,10 @@ class BeliefNode(ScenarioLifecycleNode):
         if result.duplicate:
             self.get_logger().debug(f'{topic}: {obs.label} {result.reason}')
             return
-        if result.accepted:
-            self.get_logger().info(f'{topic}: accepted {obs.label} as step {belief.step}')
-        else:
+        if not result.accepted:
             self.get_logger().warning(f'{topic}: {obs.label} not applied: {result.reason}')
+            return
+        self.get_logger().info(f'{topic}: accepted {obs.label} as step {belief.step}')
         self._publish()
 
     def _on_reset(self, request: ResetBelief.Request,

@@ -21,6 +21,13 @@ a compact view of every profile set and every robot plan in the paper's listing 
 Exit status: 0 after a clean stop (signal, --exit-after-plans reached, --timeout without
 --exit-after-plans), 1 if a node failed, died or too few plans arrived, 2 on bad usage
 (including a scenario that cannot be read and ``--agents`` naming no human of it).
+
+The machinery is shared with ``sim`` (``cohab_bringup.sim``, a closed-loop episode): a
+``NodeSpec`` list, ``run_graph(args, specs, RunnerClass)`` (spawn, bring up, ``Runner.run``,
+bring down, terminate; signals handled) and ``add_graph_arguments`` / ``check_graph_arguments``
+for the options both take (``--params``, ``-p``, ``--timeout``, ``--wait``, ``--log``,
+``--log-level``). A subclass of ``Runner`` sets ``prog``, subscribes what it needs, decides
+when to stop (``stop_reason``) and what a timeout means (``timed_out``).
 """
 
 from __future__ import annotations
@@ -93,7 +100,8 @@ class NodeSpec:
     package: str
     executable: str
     ros_args: tuple[str, ...] = ()
-    parameters: tuple[tuple[str, str], ...] = ()
+    parameters: tuple[tuple[str, object], ...] = ()
+    """Parameters of this node alone (they win over ``-p``), any YAML value."""
 
 
 def scenario_name(args: argparse.Namespace) -> str:
@@ -227,7 +235,13 @@ def format_plan(msg: object) -> str:
 
 # -- runner ---------------------------------------------------------------------------------
 class Runner:
-    """The runner's own (plain) node: lifecycle clients and the --print subscriptions."""
+    """The runner's own (plain) node: lifecycle clients and the --print subscriptions.
+
+    Subclasses (``sim``) override ``prog``, ``subscribe``, ``announce`` and ``timed_out``.
+    """
+
+    prog = 'graph'
+    """Prefix of the runner's messages; its node is ``cohab_<prog>``."""
 
     def __init__(self, args: argparse.Namespace, children: list[Child],
                  stopping: list[str]) -> None:
@@ -238,7 +252,7 @@ class Runner:
 
         self.args = args
         self.children = children
-        self.node = rclpy.create_node('cohab_graph')
+        self.node = rclpy.create_node(f'cohab_{self.prog}')
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self.clients = {c.name: LifecycleClient(self.node, self.executor, '/' + c.name)
@@ -291,6 +305,19 @@ class Runner:
         if self.args.exit_after_plans and self.plans >= self.args.exit_after_plans:
             self.stop_reason = f'{self.plans} plans received'
 
+    def announce(self) -> None:
+        """Say that every node is active (graph: ``graph active`` on stdout)."""
+        self.out('graph active')
+
+    def timed_out(self) -> int:
+        """Log the ``--timeout`` and return the exit status it means."""
+        if self.args.exit_after_plans:
+            self.log(f'timeout after {self.args.timeout:g} s with {self.plans} of '
+                     f'{self.args.exit_after_plans} plans')
+            return 1
+        self.log(f'timeout after {self.args.timeout:g} s: shutting down')
+        return 0
+
     def run(self) -> int:
         """Spin until a signal, a stop condition or a dead child; the exit status."""
         deadline = time.monotonic() + self.args.timeout if self.args.timeout else None
@@ -307,12 +334,7 @@ class Runner:
                 self.log(f'{dead[0].name} exited with status {dead[0].process.returncode}')
                 return 1
             if deadline is not None and time.monotonic() > deadline:
-                if self.args.exit_after_plans:
-                    self.log(f'timeout after {self.args.timeout:g} s with {self.plans} of '
-                             f'{self.args.exit_after_plans} plans')
-                    return 1
-                self.log(f'timeout after {self.args.timeout:g} s: shutting down')
-                return 0
+                return self.timed_out()
 
     def bring_down(self) -> None:
         """Deactivate and shut down every live node; failures are reported, not raised."""
@@ -326,12 +348,45 @@ class Runner:
 
     def log(self, text: str) -> None:
         """A runner message on stderr."""
-        print(f'graph: {text}', file=sys.stderr, flush=True)
+        print(f'{self.prog}: {text}', file=sys.stderr, flush=True)
 
     def close(self) -> None:
         """Destroy the runner's node."""
         self.executor.shutdown()
         self.node.destroy_node()
+
+
+def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
+                        log_level: str = '') -> None:
+    """The options of every runner: --params, -p, --timeout, --wait, --log, --log-level."""
+    parser.add_argument('--params', type=Path, default=None,
+                        help='ROS 2 parameters file for all nodes (default: the installed '
+                        'cohab_bringup config/params.yaml)')
+    parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
+                        help='parameter override passed to every node (repeatable)')
+    parser.add_argument('--timeout', type=float, default=0.0, metavar='S', help=timeout_help)
+    parser.add_argument('--wait', type=float, default=10.0, metavar='S',
+                        help='how long to wait for lifecycle services and transitions')
+    parser.add_argument('--log', type=Path, default=None, metavar='FILE',
+                        help="append the nodes' output to FILE instead of this terminal")
+    parser.add_argument('--log-level', default=log_level,
+                        help='ROS log level of the nodes' + (f' (default {log_level})'
+                                                             if log_level else ''))
+
+
+def check_graph_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Check (parser.error: exit 2) and complete the options of ``add_graph_arguments``."""
+    if args.params is None:
+        args.params = default_params_file()
+    elif not args.params.is_file():
+        parser.error(f'--params: no such file: {args.params}')
+    for assignment in args.param:
+        if ':=' not in assignment:
+            parser.error(f'--param {assignment!r}: expected NAME:=VALUE')
+    if args.timeout < 0:
+        parser.error('--timeout must be >= 0')
+    if args.wait <= 0:
+        parser.error('--wait must be > 0')
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -340,11 +395,6 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         prog='graph', description='Run belief_node, recognition_node and planner_node as '
         'processes and bring them through their lifecycle.')
     parser.add_argument('scenario', help='scenario name (e.g. usar) or path to scenario.yaml')
-    parser.add_argument('--params', type=Path, default=None,
-                        help='ROS 2 parameters file for all nodes (default: the installed '
-                        'cohab_bringup config/params.yaml)')
-    parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
-                        help='parameter override passed to every node (repeatable)')
     parser.add_argument('--agents', default=None, metavar='A,B',
                         help='humans to run a belief node for, comma-separated, each as '
                         '/<agent>/belief_node (default: every human of the scenario; a '
@@ -353,21 +403,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         help='print goal posteriors, profiles and robot plans')
     parser.add_argument('--exit-after-plans', type=int, default=0, metavar='N',
                         help='stop after N robot plans were received')
-    parser.add_argument('--timeout', type=float, default=0.0, metavar='S',
-                        help='stop after S seconds (status 1 if --exit-after-plans is unmet)')
-    parser.add_argument('--wait', type=float, default=10.0, metavar='S',
-                        help='how long to wait for lifecycle services and transitions')
-    parser.add_argument('--log', type=Path, default=None, metavar='FILE',
-                        help="append the nodes' output to FILE instead of this terminal")
-    parser.add_argument('--log-level', default='', help='ROS log level of the nodes')
+    add_graph_arguments(parser, 'stop after S seconds (status 1 if --exit-after-plans is unmet)')
     args = parser.parse_args(argv)
-    if args.params is None:
-        args.params = default_params_file()
-    elif not args.params.is_file():
-        parser.error(f'--params: no such file: {args.params}')
-    for assignment in args.param:
-        if ':=' not in assignment:
-            parser.error(f'--param {assignment!r}: expected NAME:=VALUE')
+    check_graph_arguments(parser, args)
     if args.exit_after_plans < 0 or args.timeout < 0:
         parser.error('--exit-after-plans and --timeout must be >= 0')
     if args.agents is not None:
@@ -380,14 +418,18 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the graph; see the module docstring."""
-    args = parse_args(sys.argv[1:] if argv is None else argv)
-    try:
-        specs = node_specs(args)
-    except ValueError as err:
-        print(f'graph: {err}', file=sys.stderr)
-        return 2
+def run_graph(args: argparse.Namespace, specs: list[NodeSpec],
+              runner_class: type[Runner] = Runner,
+              log: TextIO | None = None) -> tuple[int, Runner | None]:
+    """Run the nodes of ``specs`` under a ``runner_class``; the exit status and the runner.
+
+    Spawns the processes (their output to ``--log``, else ``log``, else this terminal),
+    brings them up in the order of ``specs``, announces, runs until the runner stops, then
+    shuts the nodes down and ends their processes, whatever happened. SIGINT and SIGTERM
+    stop the run (status 0). The runner is returned closed (its node destroyed) but with
+    whatever it collected; None if it could not be created.
+    """
+    prog = runner_class.prog
     stopping: list[str] = []
 
     def on_signal(signum: int, frame: object) -> None:
@@ -395,25 +437,25 @@ def main(argv: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    log = open(args.log, 'a') if args.log else None  # noqa: SIM115 - closed in finally
-    tmp = tempfile.TemporaryDirectory(prefix='cohab-graph-')
+    log_file = open(args.log, 'a') if args.log else None  # noqa: SIM115 - closed in finally
+    tmp = tempfile.TemporaryDirectory(prefix=f'cohab-{prog}-')
     children: list[Child] = []
     runner = None
     status = 1
     try:
-        children = spawn(args, specs, Path(tmp.name) / 'overrides.yaml', log)
+        children = spawn(args, specs, Path(tmp.name) / 'overrides.yaml', log_file or log)
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
         from .lifecycle_client import LifecycleError
         rclpy.init(args=None, signal_handler_options=SignalHandlerOptions.NO)
-        runner = Runner(args, children, stopping)
+        runner = runner_class(args, children, stopping)
         try:
             runner.subscribe()
             runner.bring_up()
             if stopping:
                 raise LifecycleError(f'{stopping[0]} during bring-up')
-            runner.out('graph active')
+            runner.announce()
             status = runner.run()
         except LifecycleError as err:
             runner.log(f'{stopping[0]}: shutting down' if stopping else str(err))
@@ -421,7 +463,7 @@ def main(argv: list[str] | None = None) -> int:
         finally:
             runner.bring_down()
     except FileNotFoundError as err:
-        print(f'graph: {err}', file=sys.stderr)
+        print(f'{prog}: {err}', file=sys.stderr)
         status = 1
     finally:
         terminate(children)
@@ -430,10 +472,21 @@ def main(argv: list[str] | None = None) -> int:
         with contextlib.suppress(Exception):
             import rclpy
             rclpy.try_shutdown()
-        if log is not None:
-            log.close()
+        if log_file is not None:
+            log_file.close()
         tmp.cleanup()
-    return status
+    return status, runner
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the graph; see the module docstring."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        specs = node_specs(args)
+    except ValueError as err:
+        print(f'graph: {err}', file=sys.stderr)
+        return 2
+    return run_graph(args, specs)[0]
 
 
 if __name__ == '__main__':

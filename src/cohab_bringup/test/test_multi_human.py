@@ -169,7 +169,6 @@ def test_each_belief_node_takes_only_its_humans_observations(graph: Graph) -> No
     assert {a: b.step for a, b in beliefs.items()} == {'commander': 2, 'medic': 1}
     for agent, belief in beliefs.items():
         assert {o.agent for o in belief.observations} <= {agent}
-        assert list(belief.rejected) == []  # the other human's actions are ignored, not refused
     assert [o.arguments[2] for o in beliefs['commander'].observations] == ['room5', 'hall5']
     assert [o.arguments[2] for o in beliefs['medic'].observations] == ['hall5']
     # Every update of a BeliefState was published once: 0, 1, 2 for one and 0, 1 for the other.

@@ -84,13 +84,13 @@ def test_belief_node_survives_bad_actions(graph, capfd) -> None:
     send('move', 'commander', 'room8', 'room5', step=1)
     assert spin_until(executor, lambda: states[-1].step == 1)
     send('move', 'commander', 'room8', 'room5', step=1)  # re-sent: duplicate, ignored
-    send('move', 'commander', 'room1', 'hall1', step=2)  # not applicable: rejected
-    assert spin_until(executor, lambda: len(states[-1].rejected) == 1)
-    spin_for(executor, 0.3)
+    send('move', 'commander', 'room1', 'hall1', step=2)  # not applicable: logged, not applied
+    spin_for(executor, 0.5)
     final = states[-1]
     assert final.step == 1 and len(final.observations) == 1
-    assert [s.step for s in states] == [0, 1, 1]
+    assert [s.step for s in states] == [0, 1]
     err = capfd.readouterr().err
+    assert '(move commander room1 hall1) not applied: not applicable' in err
     assert "/human/observations: action 'fly'" in err
     assert "/human/observations: arguments ['commander', 'room8', 'atlantis']" in err
     assert 'unknown object' in err and 'takes 3 argument(s)' in err

@@ -80,5 +80,4 @@ class BeliefSnapshot:
     state: tuple[Fact, ...]
     hypotheses: tuple[Hypothesis, ...]
     observations: tuple[Observation, ...]
-    rejected: tuple[str, ...]
     step: int

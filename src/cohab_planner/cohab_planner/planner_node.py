@@ -3,7 +3,18 @@
 Subscribes ``recognition/profiles`` (ResourceProfiles, latched); on every update it
 re-solves, hinted by the previous solution, and publishes ``robot/plan`` (RobotPlan,
 latched) and, when negotiating, one ``robot/negotiation`` (NegotiationRequest) per
-resource asked for. Serves ``robot/plan_request`` (PlanRequest): a solve on demand
+resource asked for (a request is sent once: the same resource and steps are not asked again).
+
+Closed loop: ``robot/state`` (RobotState, latched) says where the robot is on the shared step
+clock. Once one has arrived, every solve starts from that state at that step (the plan's
+``origin_step``; the profiles are rebased onto it), and a robot state that leaves the plan in
+effect (an action failed, the state is not the one the plan predicts) triggers a re-plan
+(``execution.replan_reason``). Without a robot state the plan starts from the robot's
+problem file at the profiles' origin (open loop: a bag replay). ``human/negotiation_response``
+(NegotiationResponse): a refusal makes negotiation fall back to compromise (section 3.3)
+and re-plans; an acceptance keeps the negotiated plan.
+
+Serves ``robot/plan_request`` (PlanRequest): a solve on demand
 against the latest profiles, answered but not published. The service lives on a helper
 node spun by a thread of its own, so a request being solved delays no callback of the
 node (lifecycle, parameters, profiles), which spins a single-threaded executor.
@@ -16,18 +27,20 @@ latest profiles.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 from collections.abc import Callable
 from typing import Any
 
 from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
+from cohab_core.execution import RobotStatus
 from cohab_core.pddl import load_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 from cohab_core.task import GroundTask
 from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
-from cohab_ros.msg_convert import profiles_from_msg
+from cohab_ros.msg_convert import profiles_from_msg, robot_state_from_msg
 from cohab_ros.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from rcl_interfaces.msg import (
@@ -42,12 +55,22 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import NegotiationRequest as NegotiationMsg
-from cohab_msgs.msg import ObjectiveTerm, PlanStep, ResourceProfiles, RobotPlan, StepInterval
+from cohab_msgs.msg import (
+    NegotiationResponse,
+    ObjectiveTerm,
+    PlanStep,
+    ResourceProfiles,
+    RobotPlan,
+    RobotState,
+    StepInterval,
+)
 from cohab_msgs.srv import PlanRequest
 
+from .execution import PlanInEffect, forget_fluents, lost_fluents, perceived, replan_reason
 from .negotiation import without_negotiation
 from .problem import BEHAVIOURS, WEIGHTS, PlanningProblem, Weights, preset
 from .result import NegotiationRequest, PlanResult
+from .result import StepInterval as StepIntervalCore
 from .solve import ENCODINGS, Planner
 
 SOLVE_PARAMS = ('horizon', 'behaviour', *WEIGHTS, 'time_limit', 'workers', 'encoding',
@@ -75,12 +98,17 @@ def plan_to_msg(result: PlanResult, origin_step: int | None = None) -> RobotPlan
 
 
 def request_to_msg(request: NegotiationRequest, origin_step: int) -> NegotiationMsg:
-    """A negotiation request on plan steps 1..T -> message on absolute steps."""
+    """A negotiation request on plan steps 1..T -> message on absolute (clock) steps.
+
+    The sentence names the absolute steps too, as the human counts them.
+    """
+    absolute = dataclasses.replace(request, intervals=tuple(
+        StepIntervalCore(origin_step + i.first, origin_step + i.last)
+        for i in request.intervals))
     return NegotiationMsg(
         resource=request.resource, agent=request.agent,
-        intervals=[StepInterval(first=origin_step + i.first, last=origin_step + i.last)
-                   for i in request.intervals],
-        sentence=request.sentence)
+        intervals=[StepInterval(first=i.first, last=i.last) for i in absolute.intervals],
+        sentence=absolute.sentence)
 
 
 class ServiceThread:
@@ -172,7 +200,14 @@ class PlannerNode(WorkerLifecycleNode):
         self.planner = Planner()  # its state graphs serve every later solve of the task
         self._solve_lock = threading.Lock()  # one solve at a time: worker or plan request
         self._plan_pub = self._nego_pub = self._sub = None
+        self._state_sub = self._answer_sub = None
         self._requests: ServiceThread | None = None
+        self._robot: tuple[RobotStatus, int] | None = None  # latest robot state, as bits
+        self._in_effect: PlanInEffect | None = None  # the plan last published
+        self._lost: set = set()  # ξ fluents a failed action found false (execution.py)
+        self._refusals: set[str] = set()  # resources whose negotiation a human refused
+        self._asked: set[tuple] = set()  # negotiation requests already sent
+        self._from_state: dict[int, GroundTask] = {}  # robot task per initial state
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -196,15 +231,33 @@ class PlannerNode(WorkerLifecycleNode):
 
     def _problem(self, profiles: ProfileSet, horizon: int = 0,
                  behaviour: str = '') -> PlanningProblem:
-        """The planning problem from the parameters (horizon, behaviour: a request's)."""
+        """The planning problem from the parameters (horizon, behaviour: a request's).
+
+        With a robot state: from that state, at its step (profiles rebased, lost fluents 0).
+        """
         weights, horizon, behaviour = self._setup(horizon, behaviour)
-        problem = PlanningProblem(self._task, horizon, profiles, self._scenario.resources,
+        task = self._task
+        if self._robot is not None:
+            status, state = self._robot
+            task = self._task_from(state)
+            profiles = forget_fluents(profiles.rebased(status.step), self._lost)
+        problem = PlanningProblem(task, horizon, profiles, self._scenario.resources,
                                   self._scenario.robot.agent, weights, behaviour)
-        if behaviour == 'negotiation' and self.get_parameter('negotiation_refused').value:
+        refused = self.get_parameter('negotiation_refused').value or self._refusals
+        if behaviour == 'negotiation' and refused:
             self.get_logger().info('negotiation refused: falling back to compromise',
                                    throttle_duration_sec=30.0)
             problem = without_negotiation(problem)
         return problem
+
+    def _task_from(self, state: int) -> GroundTask:
+        """The robot's task from ``state``: one object per state, so its state graph is reused."""
+        task = self._from_state.get(state)
+        if task is None:
+            if len(self._from_state) >= 64:
+                self._from_state.pop(next(iter(self._from_state)))
+            task = self._from_state[state] = self._task.with_init(state)
+        return task
 
     def _setup(self, horizon: int = 0, behaviour: str = '') -> tuple[Weights, int, str]:
         """Weights, horizon and behaviour name from the parameters (and a request's).
@@ -237,6 +290,10 @@ class PlannerNode(WorkerLifecycleNode):
                                                          EVENT_QOS)
         self._sub = self.create_subscription(ResourceProfiles, 'recognition/profiles',
                                              self._on_profiles, STATE_QOS)
+        self._state_sub = self.create_subscription(RobotState, 'robot/state',
+                                                   self._on_robot_state, STATE_QOS)
+        self._answer_sub = self.create_subscription(
+            NegotiationResponse, 'human/negotiation_response', self._on_answer, EVENT_QOS)
         self._requests = ServiceThread(self, 'plan_request', PlanRequest, 'robot/plan_request',
                                        self._on_request)
         self.worker.start()
@@ -249,9 +306,13 @@ class PlannerNode(WorkerLifecycleNode):
         """Stop the worker and the service thread, destroy what configure made."""
         super().teardown()
         self._close_requests()
-        self.destroy_entities(self._plan_pub, self._nego_pub, self._sub)
-        self._plan_pub = self._nego_pub = self._sub = None
+        self.destroy_entities(self._plan_pub, self._nego_pub, self._sub, self._state_sub,
+                              self._answer_sub)
+        self._plan_pub = self._nego_pub = self._sub = self._state_sub = self._answer_sub = None
         self._scenario = self._task = self._profiles = self._last = None
+        self._robot = self._in_effect = None
+        self._lost, self._refusals, self._asked = set(), set(), set()
+        self._from_state = {}
 
     def destroy_node(self) -> None:
         """Stop the service thread and its helper node before the node goes."""
@@ -280,6 +341,39 @@ class PlannerNode(WorkerLifecycleNode):
         self._profiles = profiles
         self.worker.put(profiles)  # newest wins
 
+    def _on_robot_state(self, msg: RobotState) -> None:
+        topic = self._state_sub.topic_name if self._state_sub else 'robot/state'
+        try:
+            status = robot_state_from_msg(msg)
+            if status.agent != self._scenario.robot.agent:
+                raise BeliefModelError(f'RobotState.agent: {status.agent!r} is not the robot '
+                                       f'{self._scenario.robot.agent!r}')
+            state = self._task.state_of(status.state)
+        except BeliefModelError as err:
+            self.get_logger().error(f'{topic}: rejected: {err}')
+            return
+        lost = perceived(self._lost, self._task, state)
+        self._lost = lost | lost_fluents(self._task, self._scenario.resources, status, state)
+        reason = replan_reason(self._in_effect, self._task, status, state)
+        self._robot = (status, state)
+        if reason and self._profiles is not None:
+            self.get_logger().info(f'{topic}: re-plan at step {status.step}: {reason}')
+            self.worker.put(self._profiles)
+
+    def _on_answer(self, msg: NegotiationResponse) -> None:
+        resource = msg.resource.strip().lower()
+        steps = ', '.join(f'{i.first}-{i.last}' for i in msg.intervals)
+        if msg.accepted:
+            self.get_logger().info(f'negotiation: {msg.agent} accepted to leave {resource} '
+                                   f'free at steps {steps}')
+            return
+        self.get_logger().info(f'negotiation: {msg.agent} refused {resource} at steps {steps}'
+                               f'{": " + msg.reason if msg.reason else ""}; falling back to '
+                               'compromise')
+        self._refusals.add(resource)
+        if self._profiles is not None:
+            self.worker.put(self._profiles)
+
     def _on_request(self, request: PlanRequest.Request,
                     response: PlanRequest.Response) -> PlanRequest.Response:
         profiles = self._profiles or ProfileSet(0, ())
@@ -293,7 +387,7 @@ class PlannerNode(WorkerLifecycleNode):
         response.success = result.solved
         response.message = (f'{result.status} T={result.horizon} {result.behaviour} cost '
                             f'{result.cost:g}' if result.solved else result.reason)
-        response.plan = plan_to_msg(result, profiles.origin_step)
+        response.plan = plan_to_msg(result)
         response.plan.header.stamp = self.get_clock().now().to_msg()
         return response
 
@@ -318,16 +412,24 @@ class PlannerNode(WorkerLifecycleNode):
             return
         if not self.worker.active:
             return
-        msg = plan_to_msg(result, profiles.origin_step)
+        origin = problem.profiles.origin_step
+        if result.solved:
+            self._in_effect = PlanInEffect(result, problem.task.init)
+        msg = plan_to_msg(result, origin)
         msg.header.stamp = self.get_clock().now().to_msg()
         self._plan_pub.publish(msg)
         if problem.weights.negotiate:
             for request in result.requests:
-                nego = request_to_msg(request, profiles.origin_step)
+                nego = request_to_msg(request, origin)
+                key = (nego.resource, nego.agent,
+                       tuple((i.first, i.last) for i in nego.intervals))
+                if key in self._asked:
+                    continue
+                self._asked.add(key)
                 nego.header.stamp = msg.header.stamp
                 self._nego_pub.publish(nego)
         log = self.get_logger().info if result.solved else self.get_logger().warning
-        log(f'plan at step {profiles.origin_step}: {result.status} T={result.horizon} '
+        log(f'plan at step {origin}: {result.status} T={result.horizon} '
             f'{result.behaviour} cost {result.cost:g} objective {result.objective:.3f} in '
             f'{result.seconds:.3f} s' + (f' ({result.reason})' if result.reason else ''))
 

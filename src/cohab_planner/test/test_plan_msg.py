@@ -23,4 +23,4 @@ def test_plan_result_to_robot_plan() -> None:
     nego = planner_node.request_to_msg(request, origin_step=4)
     assert (nego.resource, nego.agent) == ('mk1', 'commander')
     assert [(i.first, i.last) for i in nego.intervals] == [(11, 13)]
-    assert nego.sentence == 'Can you please not use mk1 from step 7 to 9?'
+    assert nego.sentence == 'Can you please not use mk1 from step 11 to 13?'  # clock steps

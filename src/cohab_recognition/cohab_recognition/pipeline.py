@@ -7,10 +7,17 @@ the scenario's ``parameters``)::
     scenario = load_scenario('usar')
     beliefs = load_beliefs(scenario)
     pipelines = scenario_pipelines(scenario, RecognitionSettings.of_scenario(scenario), beliefs)
-    out = pipelines['commander'].run(beliefs['commander'].hypotheses, observations)
+    belief = beliefs['commander']
+    out = pipelines['commander'].run(belief.hypotheses, belief.observations,
+                                     belief.believed_facts(), belief.step)
     out.posterior      # GoalPosterior per goal of Ψ (order of Ψ); out.ranked() best first
     out.predictions    # GoalPrediction per goal: weighted predicted plans from "now"
-    out.profiles       # ProfileSet, origin_step = number of observations
+    out.profiles       # ProfileSet, origin_step = the belief's step
+
+The posterior comes from θ = ``observations``; the predictions start from the believed
+state (facts), which the belief node publishes and a reset or a corrected observation
+changes. Without one (benchmark files) it is θ applied from the initial state, and the
+origin step the number of observations.
 
 ``run`` is incremental: when ``observations`` extends the previous call's list it reuses
 the costs of the shared prefix (and every cached search, h_max table and prediction);
@@ -20,15 +27,15 @@ any other list restarts from it, still reusing what it shares.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from cohab_belief.belief import HumanBelief, load_beliefs
-from cohab_core.errors import RecognitionError
+from cohab_core.errors import BeliefModelError, RecognitionError
 from cohab_core.human import Hypothesis, Observation
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import ResourceSpec, Scenario
-from cohab_core.task import GroundTask
+from cohab_core.task import Fact, GroundTask, State
 
 from .prediction import (
     DEFAULT_LIKELIHOOD,
@@ -119,10 +126,21 @@ class RecognitionPipeline:
         self._recognizer: Recognizer | None = None
         self._last: list[tuple[str, tuple[str, ...]]] = []
 
-    def run(self, hypotheses: Sequence[Hypothesis],
-            observations: Sequence[Observation]) -> RecognitionOutput:
-        """Posterior over Ψ, predicted plans and profiles after θ = ``observations``."""
+    def run(self, hypotheses: Sequence[Hypothesis], observations: Sequence[Observation],
+            state: Iterable[Fact] | None = None, step: int | None = None,
+            idle: int = 0) -> RecognitionOutput:
+        """Posterior over Ψ after θ = ``observations``; plans and profiles from ``state``.
+
+        ``state``: the believed current state as facts (default: θ applied from the
+        initial state); ``step``: its clock step (default: the number of observations);
+        ``idle``: clock steps the human has since been seen waiting (``Recognizer.posterior``).
+        The profiles' origin is ``step + idle``: the predicted plans start now, from the
+        believed state.
+        """
+        if idle < 0:
+            raise RecognitionError(f'idle = {idle} must be >= 0')
         start = time.perf_counter()
+        believed = None if state is None else task_state(self.task, state)
         hypotheses = tuple(hypotheses)
         if not hypotheses:
             raise RecognitionError('empty hypothesis goal set Ψ')
@@ -147,20 +165,30 @@ class RecognitionPipeline:
             else:
                 rec.reset(observations)
         self._last = labels
-        posterior = rec.posterior()
+        posterior = rec.posterior(idle, believed)
         if len(self._memo) > 10_000:
             self._memo.clear()
         predictions = predict(self.task, [g.goal for g in posterior],
                               [g.posterior for g in posterior], rec.observed,
                               max_plans=settings.max_plans_per_goal,
                               likelihood=settings.likelihood, limits=settings.limits,
-                              cache=self._cache, memo=self._memo)
+                              cache=self._cache, memo=self._memo, state=believed)
+        origin = (len(observations) if step is None else int(step)) + idle
         profiles = resource_profiles(self.task, self.resources, self.agent, predictions,
-                                     len(observations), priority=self.priority,
+                                     origin, priority=self.priority,
                                      zero_conflict=self.zero_conflict)
         return RecognitionOutput(self.agent, posterior, predictions, profiles,
                                  len(observations), settings.method, settings.beta,
                                  time.perf_counter() - start)
+
+
+def task_state(task: GroundTask, facts: Iterable[Fact]) -> State:
+    """The task's state of believed facts; statics that hold are skipped, others refused."""
+    try:
+        return task.state_of(f for f in facts if f not in task.static)
+    except BeliefModelError as err:
+        raise RecognitionError(f'believed state: {err.reason} '
+                               '(nor a static fact that holds)') from None
 
 
 def scenario_pipelines(scenario: Scenario, settings: RecognitionSettings,

@@ -1,13 +1,16 @@
 """Plan prediction: the plan set Ψ_α^P and plan likelihoods l(π) (sections 2.2.2, 2.3).
 
 For each G in Ψ the robot predicts how the human goes on from "now" (the latest
-observation). The belief layer applies each accepted observation to the believed state,
-so θ is normally an executed prefix and the human's future is a plan from the believed
-current state s_θ: the prediction is the set of optimal plans from s_θ to G, which is the
-remainder of an optimal plan for G+θ whenever some such plan starts with θ (the usual
-case). Otherwise (θ with gaps, as in benchmark files, or G unreachable from s_θ) the
-prediction is the part after the last matched observation of optimal plans for G+θ,
-each starting from the state its plan reaches there. Several optimal plans per goal
+observation). The belief layer applies each accepted observation to the believed state
+and publishes it, so the human's future is a plan from the believed current state: given
+that state (``state=``, the belief node's, which a reset or a corrected observation
+changes), the prediction is the set of optimal plans from it to G (none if G is
+unreachable from it). Without a believed state (benchmark files) it is s_θ, θ applied
+from the initial state, and the prediction the set of optimal plans from s_θ to G, which
+is the remainder of an optimal plan for G+θ whenever some such plan starts with θ (the
+usual case). Otherwise (θ with gaps, or G unreachable from s_θ) the prediction is the
+part after the last matched observation of optimal plans for G+θ, each starting from the
+state its plan reaches there. Several optimal plans per goal
 (up to ``max_plans``) share the goal's weight instead of one being picked arbitrarily
 (the gap named in section 2.2.1).
 
@@ -86,15 +89,20 @@ class Continuations:
 
 def continuations(task: GroundTask, goal: Goal, observed: Sequence[Operator | None], *,
                   max_plans: int, limits: SearchLimits = DEFAULT_LIMITS,
-                  cache: HmaxCache | None = None) -> Continuations:
-    """Up to ``max_plans`` optimal continuations of G after θ (module docstring)."""
-    state = current_state(task, observed)
+                  cache: HmaxCache | None = None, state: State | None = None) -> Continuations:
+    """Up to ``max_plans`` optimal continuations of G from ``state`` (module docstring).
+
+    ``state``: the believed current state; default s_θ, with the fallbacks.
+    """
+    believed = state is not None
+    if not believed:
+        state = current_state(task, observed)
     if state is not None:
         found = astar(task, goal, init=state, limits=limits, max_plans=max_plans, cache=cache)
         if found.solved:
             return Continuations(tuple((state, plan) for plan in found.plans))
-        if not found.complete:
-            return Continuations((), False)
+        if believed or not found.complete:
+            return Continuations((), found.complete)
     found = astar(task, goal, observed, ObservationMode.EMBED, limits=limits,
                   max_plans=max_plans, cache=cache)
     out = []
@@ -143,11 +151,17 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
             likelihood: str = DEFAULT_LIKELIHOOD, limits: SearchLimits = DEFAULT_LIMITS,
             cache: HmaxCache | None = None,
             memo: dict[tuple[Goal, object], Continuations] | None = None,
+            state: State | None = None,
             ) -> tuple[GoalPrediction, ...]:
-    """Ψ_α^P with l(π): predicted plans of every goal with a non-zero posterior."""
+    """Ψ_α^P with l(π): predicted plans of every goal with a non-zero posterior.
+
+    From the believed ``state`` (default: s_θ), as ``continuations``.
+    """
     check_max_plans(max_plans)
-    state = current_state(task, observed)
-    key_obs: object = state if state is not None else tuple(
+    believed = state is not None
+    if not believed:
+        state = current_state(task, observed)
+    key_obs: object = (believed, state) if state is not None else tuple(
         None if o is None else o.label for o in observed)
     found: list[Continuations] = []
     for goal, p in zip(goals, posteriors, strict=True):
@@ -158,7 +172,7 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
         cont = memo.get(key) if memo is not None else None
         if cont is None:
             cont = continuations(task, goal, observed, max_plans=max_plans, limits=limits,
-                                 cache=cache)
+                                 cache=cache, state=state if believed else None)
             if memo is not None:
                 memo[key] = cont
         found.append(cont)

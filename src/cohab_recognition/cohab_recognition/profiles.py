@@ -12,8 +12,8 @@ t > m, the human stays in his final state), the step convention of
 and G(t) = sum_π G_π(t) l(π) with the likelihoods of ``prediction`` (they sum to 1, so
 the 1/|Ψ^P| of section 2.3 is absorbed into the normalisation and G(t) is a probability).
 Profiles cover t = 0..L+1, L the longest predicted plan, so the last value is the
-stationary one that ``ResourceProfile.at`` repeats; the set's origin step is the number
-of observations (the human's step of "now").
+stationary one that ``ResourceProfile.at`` repeats; the set's origin step is the clock
+step of the believed state (the human's step of "now").
 
 Several humans (section 2.3, notes on usefulness): each human's profiles carry
 ``source_agent``, ``priority`` and ``zero_conflict``; ``merge`` keeps them side by side

@@ -3,14 +3,23 @@
 Subscribes ``belief/state`` (BeliefState, latched) and keeps the latest belief of every
 human of the scenario: several belief nodes (one per human, each in its own namespace,
 publishing on the shared ``/belief/state``) feed this one node. For each new belief it
-runs that human's RecognitionPipeline and publishes ``recognition/goals``
-(GoalDistribution of that human) and ``recognition/profiles`` (ResourceProfiles: the
-latest profiles of every human, each tagged with its source agent and the scenario's
-priority and zero-conflict flag). Both outputs are latched, so a restarted recognition
-node picks up the latched beliefs and republishes.
+runs that human's RecognitionPipeline on it (posterior from its observations,
+predictions from its believed state, profiles from its step) and publishes
+``recognition/goals`` (GoalDistribution of that human) and ``recognition/profiles``
+(ResourceProfiles: the latest profiles of every human, each tagged with its source agent
+and the scenario's priority and zero-conflict flag). Both outputs are latched, so a
+restarted recognition node picks up the latched beliefs and republishes.
 
 The pipeline runs in a worker thread with one pending slot per human: beliefs that
 arrive while it runs are coalesced, the newest wins.
+
+The step clock: ``robot/state`` (RobotState, latched) carries the shared clock. A human whose
+belief is more than one step behind it has been seen doing nothing (an observation may
+arrive up to one step late, so the first step of silence is not counted): he is recognised
+again at every clock step with ``idle`` = the steps of silence beyond that one
+(``Recognizer.posterior``: waiting speaks against the goals he has not achieved), and his
+profiles start at the clock (he waited, his predicted plans start now). Without a
+RobotState (open loop) nobody idles.
 """
 
 from __future__ import annotations
@@ -38,7 +47,7 @@ from rcl_interfaces.msg import (
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
-from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles
+from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles, RobotState
 
 from .pipeline import (
     DEFAULT_MAX_PLANS,
@@ -80,8 +89,9 @@ class RecognitionNode(WorkerLifecycleNode):
         self._pipelines: dict[str, RecognitionPipeline] = {}
         self._outputs: dict[str, RecognitionOutput] = {}
         self._latest: dict[str, BeliefSnapshot] = {}  # agent -> its latest belief
+        self._clock_step = 0  # the shared step clock, from robot/state
         self._rebuild = False  # the parameters changed: new pipelines before the next run
-        self._goals_pub = self._profiles_pub = self._sub = None
+        self._goals_pub = self._profiles_pub = self._sub = self._clock_sub = None
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -120,6 +130,8 @@ class RecognitionNode(WorkerLifecycleNode):
             ResourceProfiles, 'recognition/profiles', STATE_QOS)
         self._sub = self.create_subscription(BeliefState, 'belief/state', self._on_belief,
                                              state_qos(max(10, humans)))
+        self._clock_sub = self.create_subscription(RobotState, 'robot/state', self._on_clock,
+                                                   STATE_QOS)
         self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, humans '
                                f'{", ".join(h.agent for h in scenario.humans)}')
@@ -128,8 +140,9 @@ class RecognitionNode(WorkerLifecycleNode):
     def teardown(self) -> None:
         """Stop the worker, destroy publishers and subscription, forget all state."""
         super().teardown()
-        self.destroy_entities(self._goals_pub, self._profiles_pub, self._sub)
-        self._goals_pub = self._profiles_pub = self._sub = None
+        self.destroy_entities(self._goals_pub, self._profiles_pub, self._sub, self._clock_sub)
+        self._goals_pub = self._profiles_pub = self._sub = self._clock_sub = None
+        self._clock_step = 0
         self._scenario = None
         self._pipelines, self._outputs, self._latest = {}, {}, {}
 
@@ -154,6 +167,19 @@ class RecognitionNode(WorkerLifecycleNode):
         self._latest[snapshot.agent] = snapshot
         self.worker.put(snapshot, key=snapshot.agent)
 
+    def _on_clock(self, msg: RobotState) -> None:
+        clock = int(msg.step)
+        if clock == self._clock_step:
+            return
+        self._clock_step = clock
+        for agent, snapshot in self._latest.items():
+            if self._idle(snapshot) > 0:
+                self.worker.put(snapshot, key=agent)
+
+    def _idle(self, snapshot: BeliefSnapshot) -> int:
+        """Steps of silence of a human beyond the first (module docstring)."""
+        return max(0, self._clock_step - snapshot.step - 1)
+
     # -- worker -----------------------------------------------------------------------------
     def _recognize(self, snapshot: BeliefSnapshot) -> None:
         if self._rebuild:
@@ -162,7 +188,8 @@ class RecognitionNode(WorkerLifecycleNode):
         start = time.monotonic()
         pipeline = self._pipelines[snapshot.agent]
         try:
-            output = pipeline.run(snapshot.hypotheses, snapshot.observations)
+            output = pipeline.run(snapshot.hypotheses, snapshot.observations, snapshot.state,
+                                  snapshot.step, self._idle(snapshot))
         except (RecognitionError, BeliefModelError, ProfileError) as err:
             self.get_logger().error(f'belief of {snapshot.agent!r} at step {snapshot.step}: '
                                     f'recognition failed, last profiles kept: {err}')

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from cohab_core.errors import RecognitionError
 from cohab_core.human import Hypothesis, Observation
-from cohab_core.task import Goal, GroundTask, Operator, goal_name
+from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
 from .compile import observation_operators
 from .costs import CostPair, ExactCosts
@@ -131,7 +131,20 @@ class Recognizer:
         """<C(G+θ), C(G−θ)> for each goal of Ψ."""
         return [self.oracle.costs(h.goal, self._observed) for h in self.hypotheses]
 
-    def posterior(self) -> tuple[GoalPosterior, ...]:
-        """Θ after the current θ, in the order of Ψ."""
-        return goal_posterior([h.goal for h in self.hypotheses], self.costs(),
+    def posterior(self, idle: int = 0, state: State | None = None) -> tuple[GoalPosterior, ...]:
+        """Θ after the current θ, in the order of Ψ.
+
+        ``idle``: steps the human has been seen doing nothing since θ, in ``state`` (the
+        believed state). Waiting is an observation too: each idle step is a NOOP of unit
+        cost that an optimal plan for a goal not yet achieved in ``state`` does not contain,
+        so C(G+θ) of such a goal grows by ``idle``; a goal achieved in ``state`` needs no
+        further action and waiting costs it nothing.
+        """
+        costs = self.costs()
+        if idle > 0:
+            state = self.task.init if state is None else state
+            costs = [c if self.task.satisfies(h.goal, state)
+                     else CostPair(c.plus + idle, c.minus, c.complete)
+                     for h, c in zip(self.hypotheses, costs, strict=True)]
+        return goal_posterior([h.goal for h in self.hypotheses], costs,
                               [h.prior for h in self.hypotheses], self.beta)

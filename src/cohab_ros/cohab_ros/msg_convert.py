@@ -12,15 +12,24 @@ case-insensitive: names read from messages are lower-cased.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Sequence
 
 from cohab_core.errors import BeliefModelError, ProfileError
+from cohab_core.execution import Outcome, RobotStatus
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.task import Fact, Goal, Literal, goal_name
 
-from cohab_msgs.msg import BeliefState, GoalLiteral, GroundAtom, HumanAction, ResourceProfiles
+from cohab_msgs.msg import (
+    BeliefState,
+    GoalLiteral,
+    GroundAtom,
+    HumanAction,
+    ResourceProfiles,
+    RobotState,
+)
 from cohab_msgs.msg import Goal as GoalMsg
 from cohab_msgs.msg import ResourceProfile as ProfileMsg
 
@@ -115,12 +124,11 @@ def belief_to_msg(belief: BeliefSnapshot) -> BeliefState:
         state=[fact_to_msg(f) for f in belief.state],
         hypotheses=hypotheses_to_msgs(belief.hypotheses),
         observations=[observation_to_msg(o) for o in belief.observations],
-        rejected=list(belief.rejected),
         step=belief.step)
 
 
 def belief_from_msg(msg: BeliefState) -> BeliefSnapshot:
-    """BeliefState -> BeliefSnapshot; ``step`` must equal the number of observations."""
+    """BeliefState -> BeliefSnapshot; ``step`` must be the step of the last observation."""
     agent = msg.agent.strip().lower()
     if not agent:
         raise BeliefModelError('BeliefState.agent: empty agent name')
@@ -128,14 +136,17 @@ def belief_from_msg(msg: BeliefState) -> BeliefSnapshot:
         raise BeliefModelError('BeliefState.hypotheses: empty hypothesis set')
     observations = tuple(observation_from_msg(o, f'BeliefState.observations[{i}]')
                          for i, o in enumerate(msg.observations))
-    if msg.step != len(observations):
-        raise BeliefModelError(f'BeliefState.step: {msg.step} but {len(observations)} '
-                               'observation(s)')
+    steps = [o.step for o in observations]
+    if any(b <= a for a, b in itertools.pairwise(steps)):
+        raise BeliefModelError(f'BeliefState.observations: steps {steps} are not increasing')
+    if msg.step != (steps[-1] if steps else 0):
+        raise BeliefModelError(f'BeliefState.step: {msg.step} but the last observation is at '
+                               f'step {steps[-1] if steps else 0}')
     return BeliefSnapshot(
         agent,
         tuple(fact_from_msg(a, f'BeliefState.state[{i}]') for i, a in enumerate(msg.state)),
         hypotheses_from_msgs(msg.hypotheses, 'BeliefState.hypotheses'),
-        observations, tuple(msg.rejected), int(msg.step))
+        observations, int(msg.step))
 
 
 # -- resource profiles ------------------------------------------------------------------
@@ -198,3 +209,25 @@ def profiles_from_msg(msg: ResourceProfiles) -> ProfileSet:
         return ProfileSet(int(msg.origin_step), profiles)
     except ProfileError as err:
         raise ProfileError(f'ResourceProfiles: {err}') from None
+
+
+# -- robot execution ----------------------------------------------------------------------
+def robot_state_from_msg(msg: RobotState, where: str = 'RobotState') -> RobotStatus:
+    """RobotState -> RobotStatus; a bad atom or outcome is an error naming the field."""
+    agent = msg.agent.strip().lower()
+    if not _is_name(agent):
+        raise BeliefModelError(f'{where}.agent: {msg.agent!r} is not an agent name')
+    try:
+        outcome = Outcome(msg.outcome)
+    except ValueError:
+        raise BeliefModelError(f'{where}.outcome: {msg.outcome} is not NONE (0), SUCCEEDED (1) '
+                               'or FAILED (2)') from None
+    action = msg.last_action.action.strip().lower()
+    if action and not _is_name(action):
+        raise BeliefModelError(f'{where}.last_action.action: {msg.last_action.action!r} is not '
+                               'an action name')
+    return RobotStatus(
+        agent, int(msg.step),
+        tuple(fact_from_msg(a, f'{where}.state[{i}]') for i, a in enumerate(msg.state)),
+        action, _object_names(msg.last_action.arguments, f'{where}.last_action.arguments'),
+        outcome, msg.reason)

@@ -70,10 +70,9 @@ def test_belief_round_trip() -> None:
     belief = BeliefSnapshot(
         'commander', (Fact('at', ('commander', 'room5')), Fact('at', ('mk1', 'room2'))),
         (Hypothesis(goal, 0.75), Hypothesis(goal[:1], 0.25)),
-        (Observation('commander', 'move', ('commander', 'room8', 'room5'), 1),),
-        ('(move commander room1 hall1): not applicable',), 1)
+        (Observation('commander', 'move', ('commander', 'room8', 'room5'), 1),), 1)
     msg = belief_to_msg(belief)
-    assert msg.step == 1 and len(msg.rejected) == 1
+    assert msg.step == 1
     assert belief_from_msg(msg) == belief
     msg.step = 5
     with pytest.raises(BeliefModelError, match=r'BeliefState\.step'):

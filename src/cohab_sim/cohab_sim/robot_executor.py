@@ -9,7 +9,8 @@ It keeps the latest ``/robot/plan`` (RobotPlan, latched) and, after each ``/worl
 WorldStep t (latched), submits on ``/world/actions`` the plan's action for world step t + 1:
 the plan step with index t + 1 - ``origin_step`` (RobotPlan.steps are indexed 1..T from its
 origin, step 0 = "now" at ``origin_step``). NOOP past the plan's end, before its origin,
-while there is no plan, and for a plan whose status is not OPTIMAL or FEASIBLE (INFEASIBLE,
+while there is no plan (except for step 1, which waits for the first plan: the world holds
+step 1 until every agent has submitted, see world_node), and for a plan whose status is not OPTIMAL or FEASIBLE (INFEASIBLE,
 UNKNOWN, MODEL_INVALID). A plan arriving between two steps replaces the action already
 submitted for the pending step (the world keeps an agent's latest submission for a step).
 The executor does not re-plan or check preconditions: the world reports a failed action and
@@ -119,6 +120,8 @@ class RobotExecutor(AgentNode):
         if not self._active or self._step is None or self._outbox is None:
             return
         step = self._step + 1
+        if self._plan is None and step == 1:
+            return  # the first action waits for the first plan (the world waits for it)
         action, args = plan_action(self._plan, step)
         self._outbox.send(action_to_msg(self._agent, action, args, step))
         self.get_logger().debug(f'step {step}: {action} {" ".join(args)}')

@@ -10,7 +10,8 @@ earlier one, one for a past step is dropped with a warning), then publishes what
 Agents act in response: after WorldStep t they submit their action for step t + 1, so an
 agent has one period to answer. At activation the node publishes step 0 (the initial state),
 which starts the agents off; step 1 is applied at the first tick at which every agent of the
-world has submitted an action for it (or ``start_timeout`` has passed): agents and world
+world has submitted an action for it and ``/human/observations`` and ``/robot/state`` have a
+subscriber (or ``start_timeout`` has passed): agents and world
 discover each other at their own pace, and an agent whose latched step 0 arrives late would
 otherwise lose step 1. Deactivation pauses the clock, ``max_steps`` (0: no limit) stops it.
 
@@ -22,8 +23,8 @@ Topics (absolute names):
   (sorted by agent), holders and actual conflicts; latched so that a late agent learns the
   current step and can submit for the next one;
 - ``/human/observations`` (HumanAction, reliable, volatile, depth 100) out: each human's
-  successful non-NOOP action, ``step`` = that human's count of observed actions (what
-  ``HumanBelief.observe`` expects: the k-th accepted observation has step k);
+  successful non-NOOP action, ``step`` = the world step it was executed in (a human who
+  waits is not observed, so his observations' steps have gaps);
 - ``/robot/state`` (RobotState, latched) out: the robot's state (the true facts that are
   fluents of the robot's task), the step, its last action and how it went.
 
@@ -114,7 +115,6 @@ class WorldNode(ScenarioLifecycleNode):
         self.add_post_set_parameters_callback(self._after_params)
         self._world: World | None = None
         self._pending: dict[int, dict[str, tuple[str, tuple[str, ...]]]] = {}
-        self._observed: dict[str, int] = {}
         self._last_robot: Outcome | None = None
         self._reached: set[str] = set()
         self._stopped = False
@@ -150,7 +150,6 @@ class WorldNode(ScenarioLifecycleNode):
             raise SimulationError('the scenario has no robot')
         self._world = world
         self._pending.clear()
-        self._observed = {h: 0 for h in world.humans}
         self._last_robot = None
         self._reached = {a for a in world.agents if world.reached(a)}
         self._stopped = False
@@ -235,11 +234,14 @@ class WorldNode(ScenarioLifecycleNode):
         t = world.current_step + 1
         if self._start_by is not None:
             missing = sorted(set(world.agents) - set(self._pending.get(t, {})))
+            missing += [topic for topic, pub in (('/human/observations', self._obs_pub),
+                                                 ('/robot/state', self._robot_pub))
+                        if not pub.get_subscription_count()]
             if missing and time.monotonic() < self._start_by:
-                return  # step 1 waits for every agent (start_timeout)
+                return  # step 1 waits for every agent and listener (start_timeout)
             if missing:
-                self.get_logger().warning(f'start_timeout: no action for step 1 from '
-                                          f'{", ".join(missing)}; starting without')
+                self.get_logger().warning(f'start_timeout: no action for step 1 from, or no '
+                                          f'subscriber of, {", ".join(missing)}; starting')
             self._start_by = None
         actions = self._pending.pop(t, {})
         record = world.step(actions)
@@ -262,12 +264,12 @@ class WorldNode(ScenarioLifecycleNode):
         stamp = self.get_clock().now().to_msg()
         msg = record_to_msg(record)
         msg.header.stamp = stamp
+        msg.goals_reached = [agent for agent in world.agents if world.reached(agent)]
         self._step_pub.publish(msg)
         for out in record.outcomes:
-            if out.agent in self._observed and out.succeeded and not out.noop:
-                self._observed[out.agent] += 1
+            if out.agent in world.humans and out.succeeded and not out.noop:
                 obs = HumanAction(agent=out.agent, action=out.action, arguments=list(out.args),
-                                  step=self._observed[out.agent])
+                                  step=record.step)
                 obs.header.stamp = stamp
                 self._obs_pub.publish(obs)
         self._robot_pub.publish(self._robot_state(record.step, stamp))

@@ -151,7 +151,8 @@ def test_the_commander_negotiated_and_was_observed(loop, usar_scenario):
     commander = [next(o for o in m.outcomes if o.action.agent == 'commander') for m in steps[1:]]
     assert [o.action.action for o in commander[6:11]] == ['noop'] * 4 + ['pick_up_medkit']
     observations = loop['observations'].messages
-    assert [o.step for o in observations] == list(range(1, 13))
+    # Stamped with the world step: the four steps he waited are not observed.
+    assert [o.step for o in observations] == [*range(1, 7), *range(11, 17)]
     task = World(usar_scenario).planning_task('commander')
     expected = [op.label for op in astar(task, task.goal).plans[0]]
     assert ['(' + ' '.join((o.action, *o.arguments)) + ')' for o in observations] == expected

@@ -1,0 +1,475 @@
+"""sim: run one closed-loop episode on the real node graph (``./cohab sim SCENARIO``).
+
+The graph of an episode, every node a process of its own, lifecycle-managed by graph's
+machinery (``graph.run_graph``: same parameters file, ``--params``, ``-p``, shutdown and
+signal handling), configured and activated in this order:
+
+- one ``belief_node`` per human, as ``graph`` runs them (``humans.belief_nodes``);
+- ``recognition_node``;
+- ``planner_node`` with ``behaviour`` = ``--behaviour`` (default: a ``-p behaviour:=``,
+  else the scenario's ``parameters.behaviour``, else compromise);
+- ``robot_executor``;
+- one ``human_sim`` per human (``/human_sim`` for a scenario with one human, else
+  ``/<agent>/human_sim``), with ``agent``, ``accept`` = ``--accept``, ``seed`` = ``--seed``,
+  and for the first human ``real_goal`` = ``--real-goal``;
+- ``world_node`` last (its activation publishes step 0, which starts the agents), with
+  ``step_period`` = ``--step-period`` (0.5 s), ``seed``, ``max_steps`` = ``--steps`` (30) and
+  ``faults`` = the ``--faults`` texts (e.g. ``take mk1 by intruder at 4``).
+
+The runner records ``/world/steps`` (WorldStep), ``/robot/plan`` (RobotPlan),
+``/robot/negotiation`` (NegotiationRequest) and ``/human/negotiation_response``
+(NegotiationResponse). It stops when a WorldStep lists the robot and every simulated human
+in ``goals_reached`` (the world judges each agent by the goal of its problem file, so a
+human sent after another ``--real-goal`` may keep the episode going to ``--steps``), when step
+``--steps`` has been applied, or after ``--timeout`` (default: 60 s + 3 periods per step);
+then it deactivates and shuts the nodes down and prints the episode.
+
+Bookkeeping:
+
+- a step's *re-plans* are the RobotPlans received after WorldStep t-1 and before WorldStep t
+  (those before step 1, the initial plan among them, count for step 1); the summary's
+  ``re-plans`` counts every plan after the first one;
+- *executed plan cost* sums, over the robot's successful non-NOOP actions, the cost of the
+  action in the plan that was current when it was submitted: the robot executor submits its
+  action for step t from the latest plan it has after WorldStep t-1 (and re-submits when a
+  plan arrives before step t), so that is the latest plan received before WorldStep t; the
+  plan step with the same action and arguments gives the cost (the one at index
+  t - origin_step first); if that plan has no such step an earlier plan's is used, else 0;
+- *actual conflicts* are the WorldSteps' conflicts (section 4.2's F);
+- *negotiation*: every request with the answer of its agent (the first response for the
+  same agent and resource after it), or ``no answer``.
+
+Output: one line per step, as it happens, then a summary block; with ``--json`` nothing but one
+JSON object at the end (``scenario``, ``behaviour``, ``summary``, ``timeline``). The nodes'
+output and the runner's messages go to stderr (nodes at ``--log-level warn`` unless told
+otherwise). Exit status: 0 when the episode ran (whatever its result, a timeout included), 1
+when a node failed or died, 2 on bad usage (a scenario that cannot be read included).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass, field
+from typing import Any
+
+from .graph import (
+    NODES,
+    Child,
+    NodeSpec,
+    Runner,
+    add_graph_arguments,
+    check_graph_arguments,
+    run_graph,
+)
+from .humans import belief_nodes
+
+BEHAVIOURS = ('compromise', 'opportunism', 'negotiation', 'custom')
+DEFAULT_STEPS = 30
+DEFAULT_PERIOD = 0.5
+
+
+# -- the episode record (no rclpy) ------------------------------------------------------------
+@dataclass
+class Plan:
+    """A received RobotPlan, reduced to what the episode needs."""
+
+    solve_time: float
+    status: str
+    origin_step: int
+    steps: list[tuple[int, str, tuple[str, ...], float]]  # index, action, arguments, cost
+
+    def cost_of(self, action: str, arguments: tuple[str, ...], step: int) -> float | None:
+        """The cost of the action in this plan (index step - origin first); None if absent."""
+        index = step - self.origin_step
+        same = [s for s in self.steps if s[1] == action and s[2] == arguments]
+        same.sort(key=lambda s: s[0] != index)
+        return same[0][3] if same else None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The timeline's view of a re-plan."""
+        return {'solve_time': self.solve_time, 'status': self.status,
+                'origin_step': self.origin_step}
+
+
+@dataclass
+class Step:
+    """One world step as the timeline shows it."""
+
+    step: int
+    actions: dict[str, dict[str, Any]]
+    holders: dict[str, str]
+    conflicts: list[dict[str, Any]]
+    goals_reached: list[str]
+    replans: list[Plan] = field(default_factory=list)
+    robot_cost: float | None = None  # the cost counted for the robot's action, if any
+
+    def as_dict(self) -> dict[str, Any]:
+        """The timeline entry of ``--json``."""
+        return {'step': self.step, 'actions': self.actions, 'holders': self.holders,
+                'conflicts': self.conflicts, 'goals_reached': self.goals_reached,
+                'replans': [p.as_dict() for p in self.replans]}
+
+
+@dataclass
+class Negotiation:
+    """A negotiation request and its answer (None: none arrived)."""
+
+    agent: str
+    resource: str
+    intervals: list[tuple[int, int]]
+    sentence: str
+    step: int  # the last world step before the request arrived
+    accepted: bool | None = None
+    reason: str = ''
+
+    def as_dict(self) -> dict[str, Any]:
+        """The summary's view."""
+        answer = {None: 'no answer', True: 'accepted', False: 'refused'}[self.accepted]
+        return {'agent': self.agent, 'resource': self.resource,
+                'intervals': [list(i) for i in self.intervals], 'sentence': self.sentence,
+                'step': self.step, 'answer': answer, 'reason': self.reason}
+
+
+class Episode:
+    """What happened in an episode, fed message by message (duck-typed cohab_msgs)."""
+
+    def __init__(self, robot: str, humans: list[str]) -> None:
+        self.robot = robot
+        self.humans = humans
+        self.timeline: list[Step] = []
+        self.plans: list[Plan] = []
+        self.pending: list[Plan] = []  # plans since the last step
+        self.current: Plan | None = None  # the latest plan received
+        self.negotiations: list[Negotiation] = []
+        self.reached: dict[str, int] = {}  # agent -> first step its goal held
+        self.last_step = 0
+
+    def on_plan(self, msg: Any) -> None:
+        """A RobotPlan: a re-plan of the coming step."""
+        plan = Plan(float(msg.solve_time), msg.status, int(msg.origin_step),
+                    [(int(s.index), s.action, tuple(s.arguments), float(s.cost))
+                     for s in msg.steps])
+        self.plans.append(plan)
+        self.pending.append(plan)
+
+    def on_step(self, msg: Any) -> Step | None:
+        """A WorldStep; the new timeline entry (None for step 0 or a repeated step)."""
+        for agent in msg.goals_reached:
+            self.reached.setdefault(agent, int(msg.step))
+        if msg.step == 0 or msg.step <= self.last_step:
+            return None
+        self.last_step = int(msg.step)
+        actions = {}
+        for out in msg.outcomes:
+            actions[out.action.agent] = {'action': out.action.action or 'noop',
+                                         'arguments': list(out.action.arguments),
+                                         'succeeded': bool(out.succeeded),
+                                         'reason': out.reason}
+        # The plan the executor used for this step: the latest one before this WorldStep.
+        plans_before = [*self.plans]
+        step = Step(int(msg.step), actions, {h.resource: h.holder for h in msg.holders},
+                    [{'step': int(c.step), 'resource': c.resource, 'agents': list(c.agents)}
+                     for c in msg.conflicts], sorted(msg.goals_reached), self.pending)
+        self.pending = []
+        robot = actions.get(self.robot)
+        if robot and robot['succeeded'] and robot['action'] != 'noop':
+            args = tuple(robot['arguments'])
+            for plan in reversed(plans_before):
+                cost = plan.cost_of(robot['action'], args, step.step)
+                if cost is not None:
+                    step.robot_cost = cost
+                    break
+            else:
+                step.robot_cost = 0.0
+        self.timeline.append(step)
+        return step
+
+    def done(self) -> bool:
+        """Whether the robot and every human have reached their goals (in the last step)."""
+        if not self.timeline:
+            return False
+        reached = set(self.timeline[-1].goals_reached)
+        return self.robot in reached and all(h in reached for h in self.humans)
+
+    def on_request(self, msg: Any) -> None:
+        """A NegotiationRequest."""
+        self.negotiations.append(Negotiation(
+            msg.agent, msg.resource, [(int(i.first), int(i.last)) for i in msg.intervals],
+            msg.sentence, self.last_step))
+
+    def on_response(self, msg: Any) -> None:
+        """A NegotiationResponse: answers the oldest unanswered request of its agent."""
+        for n in self.negotiations:
+            if n.accepted is None and n.agent == msg.agent and n.resource == msg.resource:
+                n.accepted, n.reason = bool(msg.accepted), msg.reason
+                return
+
+    def summary(self, stop_reason: str) -> dict[str, Any]:
+        """The summary of ``--json`` (and of the text block)."""
+        conflicts = [c for s in self.timeline for c in s.conflicts]
+        return {
+            'steps': len(self.timeline),
+            'robot_goal_reached': self.robot in self.reached,
+            'robot_goal_step': self.reached.get(self.robot),
+            'goals_reached': dict(sorted(self.reached.items())),
+            'executed_plan_cost': sum(s.robot_cost or 0.0 for s in self.timeline),
+            'actual_conflicts': len(conflicts),
+            'conflicts': conflicts,
+            'plans': len(self.plans),
+            'replans': max(0, len(self.plans) - 1),
+            'solve_time_total': sum(p.solve_time for p in self.plans),
+            'negotiation': [n.as_dict() for n in self.negotiations],
+            'stop_reason': stop_reason,
+        }
+
+
+# -- text output ----------------------------------------------------------------------------
+def _action_text(action: dict[str, Any]) -> str:
+    text = ' '.join([action['action'], *action['arguments']])
+    if not action['succeeded']:
+        text += f' FAILED ({action["reason"] or "no reason given"})'
+    return text
+
+
+def format_step(step: Step, order: list[str], newly_reached: list[str]) -> str:
+    """One timeline line: every agent's action, holders, conflicts, re-plans."""
+    agents = [a for a in order if a in step.actions]
+    agents += sorted(a for a in step.actions if a not in order)
+    parts = [f'{a}: {_action_text(step.actions[a])}' for a in agents]
+    holders = ' '.join(f'{r}={h or "-"}' for r, h in sorted(step.holders.items())) or '-'
+    conflicts = ', '.join(f'{c["resource"]}: {",".join(c["agents"])}'
+                          for c in step.conflicts) or '-'
+    replans = f'{len(step.replans)}'
+    if step.replans:
+        replans += ' (' + ', '.join(f'{p.solve_time * 1000:.0f} ms' for p in step.replans) + ')'
+    line = (f'step {step.step:2d}  ' + ' | '.join(parts) + f' | holders {holders} | '
+            f'conflicts {conflicts} | replans {replans}')
+    if newly_reached:
+        line += f' | goal reached: {", ".join(newly_reached)}'
+    return line
+
+
+def format_summary(scenario: str, behaviour: str, summary: dict[str, Any]) -> str:
+    """The summary block."""
+    step = summary['robot_goal_step']
+    lines = [f'summary: {scenario}, {behaviour}, {summary["steps"]} steps '
+             f'({summary["stop_reason"]})',
+             '  robot goal reached: ' + (f'step {step}' if step is not None else 'not reached')]
+    others = {a: s for a, s in summary['goals_reached'].items()}
+    if others:
+        lines.append('  goals reached: ' + ', '.join(f'{a} step {s}' for a, s in others.items()))
+    lines.append(f'  executed plan cost: {summary["executed_plan_cost"]:g}')
+    conflicts = '; '.join(f'step {c["step"]} {c["resource"]} ({", ".join(c["agents"])})'
+                          for c in summary['conflicts'])
+    lines.append(f'  actual conflicts: {summary["actual_conflicts"]}'
+                 + (f' - {conflicts}' if conflicts else ''))
+    lines.append(f'  re-plans: {summary["replans"]} ({summary["plans"]} plans, solve time '
+                 f'{summary["solve_time_total"]:.3f} s in all)')
+    if not summary['negotiation']:
+        lines.append('  negotiation: none')
+    for n in summary['negotiation']:
+        lines.append(f'  negotiation: requested "{n["sentence"]}" (to {n["agent"]}, after step '
+                     f'{n["step"]}) -> {n["answer"]}'
+                     + (f' ({n["reason"]})' if n['reason'] else ''))
+    return '\n'.join(lines)
+
+
+# -- the runner -----------------------------------------------------------------------------
+class SimRunner(Runner):
+    """graph's Runner recording an episode and stopping when it is over."""
+
+    prog = 'sim'
+
+    def __init__(self, args: argparse.Namespace, children: list[Child],
+                 stopping: list[str]) -> None:
+        super().__init__(args, children, stopping)
+        self.episode = Episode(args.robot, args.humans)
+
+    def subscribe(self) -> None:
+        """The four topics of the episode (volatile ones from before activation)."""
+        from cohab_ros.qos import EVENT_QOS, state_qos
+
+        from cohab_msgs.msg import (
+            NegotiationRequest,
+            NegotiationResponse,
+            RobotPlan,
+            WorldStep,
+        )
+
+        latched = state_qos(1)
+        self.node.create_subscription(WorldStep, '/world/steps', self._on_step, latched)
+        self.node.create_subscription(RobotPlan, '/robot/plan', self.episode.on_plan, latched)
+        self.node.create_subscription(NegotiationRequest, '/robot/negotiation',
+                                      self._on_request, EVENT_QOS)
+        self.node.create_subscription(NegotiationResponse, '/human/negotiation_response',
+                                      self.episode.on_response, EVENT_QOS)
+
+    def announce(self) -> None:
+        """Log the start (stdout is the episode's)."""
+        self.log(f'graph active: episode of {self.args.scenario} ({self.args.behaviour}), '
+                 f'at most {self.args.steps} steps of {self.args.step_period:g} s')
+
+    def timed_out(self) -> int:
+        """A timeout ends the episode; it still ran (status 0)."""
+        self.stop_reason = f'timeout after {self.args.timeout:g} s'
+        self.log(f'{self.stop_reason} at step {self.episode.last_step}: shutting down')
+        return 0
+
+    def _on_step(self, msg: Any) -> None:
+        before = set(self.episode.reached)
+        step = self.episode.on_step(msg)
+        if step is None:
+            return
+        if not self.args.json:
+            order = [*self.args.humans, self.args.robot]
+            new = [a for a in order if a in self.episode.reached and a not in before]
+            self.out(format_step(step, order, new))
+        if self.episode.done():
+            self.stop_reason = 'all goals reached'
+        elif step.step >= self.args.steps:
+            self.stop_reason = f'{self.args.steps} steps run'
+
+    def _on_request(self, msg: Any) -> None:
+        self.episode.on_request(msg)
+        if not self.args.json:
+            self.out(f'negotiation after step {self.episode.last_step}: {msg.sentence}')
+
+
+# -- command line ---------------------------------------------------------------------------
+def _accept(text: str) -> str:
+    value = text.strip().lower()
+    if value in ('yes', 'no'):
+        return value
+    try:
+        p = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected yes, no or a probability of yes '
+                                         'in [0, 1]') from None
+    if not 0.0 <= p <= 1.0:
+        raise argparse.ArgumentTypeError(f'{text!r}: a probability must be in [0, 1]')
+    return value
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """Command line of ``sim``."""
+    parser = argparse.ArgumentParser(
+        prog='sim', description='Run one closed-loop episode of a scenario on the node graph '
+        '(belief, recognition, planner, world, robot executor, simulated humans) and print '
+        "its timeline and summary.")
+    parser.add_argument('scenario', help='scenario name (e.g. usar) or path to scenario.yaml')
+    parser.add_argument('--behaviour', choices=BEHAVIOURS, default=None,
+                        help="the planner's behaviour (default: the scenario's)")
+    parser.add_argument('--real-goal', default='', metavar='G',
+                        help="the first human's real goal, e.g. '(conducted_triage commander "
+                        "room1) & (not (has_medkit commander))' (default: his problem's)")
+    parser.add_argument('--accept', type=_accept, default='yes', metavar='yes|no|P',
+                        help="the humans' answer to negotiation requests (default yes)")
+    parser.add_argument('--seed', type=int, default=0, help='seed of the world and humans')
+    parser.add_argument('--steps', type=int, default=DEFAULT_STEPS, metavar='N',
+                        help=f'world steps at most (default {DEFAULT_STEPS})')
+    parser.add_argument('--step-period', type=float, default=DEFAULT_PERIOD, metavar='S',
+                        help=f'seconds per world step (default {DEFAULT_PERIOD:g})')
+    parser.add_argument('--faults', action='append', default=[], metavar='FAULT',
+                        help="a world fault, e.g. 'take mk1 by intruder at 4' (repeatable)")
+    parser.add_argument('--json', action='store_true',
+                        help='print the summary and the timeline as one JSON object')
+    add_graph_arguments(parser, 'give up after S seconds (default: 60 + 3 periods per step)',
+                        log_level='warn')
+    args = parser.parse_args(argv)
+    check_graph_arguments(parser, args)
+    if args.steps < 1:
+        parser.error(f'--steps {args.steps}: must be >= 1')
+    if not 0.01 <= args.step_period <= 3600:
+        parser.error(f'--step-period {args.step_period:g}: must be in [0.01, 3600] s')
+    if not args.timeout:
+        args.timeout = 60.0 + 3 * args.steps * args.step_period
+    args.agents = None  # graph's belief-node choice: every human
+    return args
+
+
+def _param(args: argparse.Namespace, name: str) -> str | None:
+    """The last ``-p name:=value`` value, if any."""
+    value = None
+    for assignment in args.param:
+        key, _, text = assignment.partition(':=')
+        if key.strip() == name:
+            value = text.strip()
+    return value
+
+
+def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
+    """The episode's nodes in bring-up order; sets args.humans, robot, behaviour.
+
+    ValueError if the scenario cannot be read or has no robot or no human.
+    """
+    from cohab_core.errors import CohabError
+    from cohab_core.scenario import load_scenario
+
+    name = _param(args, 'scenario') or args.scenario
+    try:
+        scenario = load_scenario(name)
+    except CohabError as err:
+        raise ValueError(f'scenario {name!r}: {err}') from err
+    if scenario.robot is None:
+        raise ValueError(f'scenario {name!r} has no robot')
+    humans = [h.agent for h in scenario.humans]
+    if not humans:
+        raise ValueError(f'scenario {name!r} has no humans')
+    args.humans, args.robot = humans, scenario.robot.agent
+    args.behaviour = (args.behaviour or _param(args, 'behaviour')
+                      or scenario.parameters.get('behaviour') or 'compromise')
+    if args.behaviour not in BEHAVIOURS:
+        raise ValueError(f'behaviour {args.behaviour!r}: not one of {", ".join(BEHAVIOURS)}')
+    specs = [NodeSpec(b.name, 'cohab_belief', 'belief_node', tuple(b.ros_args()),
+                      tuple(b.parameters.items()))
+             for b in belief_nodes(humans, None)]
+    specs += [NodeSpec('recognition_node', NODES[1][1], 'recognition_node'),
+              NodeSpec('planner_node', NODES[2][1], 'planner_node',
+                       parameters=(('behaviour', args.behaviour),)),
+              NodeSpec('robot_executor', 'cohab_sim', 'robot_executor')]
+    for i, human in enumerate(humans):
+        params: list[tuple[str, object]] = [('agent', human), ('accept', args.accept),
+                                            ('seed', args.seed)]
+        if i == 0 and args.real_goal:
+            params.append(('real_goal', args.real_goal))
+        if len(humans) == 1:
+            specs.append(NodeSpec('human_sim', 'cohab_sim', 'human_sim',
+                                  parameters=tuple(params)))
+        else:
+            specs.append(NodeSpec(f'{human}/human_sim', 'cohab_sim', 'human_sim',
+                                  ('-r', f'__ns:=/{human}'), tuple(params)))
+    world: list[tuple[str, object]] = [('step_period', float(args.step_period)),
+                                       ('seed', args.seed), ('max_steps', args.steps)]
+    if args.faults:
+        world.append(('faults', list(args.faults)))
+    specs.append(NodeSpec('world_node', 'cohab_sim', 'world_node', parameters=tuple(world)))
+    return specs
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run an episode; see the module docstring."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        specs = episode_specs(args)
+    except ValueError as err:
+        print(f'sim: {err}', file=sys.stderr)
+        return 2
+    status, runner = run_graph(args, specs, SimRunner, log=sys.stderr)
+    if status != 0 or not isinstance(runner, SimRunner):
+        return status
+    episode = runner.episode
+    summary = episode.summary(runner.stop_reason or
+                              (runner.stopping[0] if runner.stopping else 'stopped'))
+    if args.json:
+        print(json.dumps({'scenario': args.scenario, 'behaviour': args.behaviour,
+                          'summary': summary,
+                          'timeline': [s.as_dict() for s in episode.timeline]}), flush=True)
+    else:
+        print(format_summary(args.scenario, args.behaviour, summary), flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

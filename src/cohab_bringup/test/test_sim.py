@@ -1,0 +1,107 @@
+"""sim: the episode record (no ROS), a whole usar episode on the graph, and usage errors."""
+
+from __future__ import annotations
+
+import json
+from types import SimpleNamespace as NS  # noqa: N814 - short for test messages
+
+import pytest
+from cohab_bringup.sim import Episode, format_step
+from cohab_bringup.testing import free_domain, run
+
+
+# -- the episode record, fed duck-typed messages --------------------------------------------
+def _action(agent: str, action: str = 'noop', *args: str) -> NS:
+    return NS(agent=agent, action=action, arguments=list(args), step=0)
+
+
+def _outcome(agent: str, action: str = 'noop', *args: str, ok: bool = True,
+             reason: str = '') -> NS:
+    return NS(action=_action(agent, action, *args), succeeded=ok, reason=reason)
+
+
+def _step(step: int, outcomes: list[NS], holders: dict[str, str] | None = None,
+          conflicts: list[NS] = (), reached: list[str] = ()) -> NS:
+    return NS(step=step, outcomes=outcomes,
+              holders=[NS(resource=r, holder=h) for r, h in (holders or {}).items()],
+              conflicts=list(conflicts), goals_reached=list(reached))
+
+
+def _plan(origin: int, *steps: tuple[str, tuple[str, ...], float], solve: float = 0.01) -> NS:
+    return NS(solve_time=solve, status='OPTIMAL', origin_step=origin,
+              steps=[NS(index=i + 1, action=a, arguments=list(args), cost=c)
+                     for i, (a, args, c) in enumerate(steps)])
+
+
+def test_replans_cost_conflicts_and_negotiation_are_recorded() -> None:
+    ep = Episode('robot', ['commander'])
+    ep.on_plan(_plan(0, ('move', ('robot', 'a', 'b'), 2.0), ('pick', ('robot', 'mk1'), 1.0)))
+    assert ep.on_step(_step(0, [])) is None  # step 0: the initial state, not a step
+    s1 = ep.on_step(_step(1, [_outcome('commander'), _outcome('robot', 'move', 'robot', 'a',
+                                                              'b')]))
+    assert [p.solve_time for p in s1.replans] == [0.01] and s1.robot_cost == 2.0
+    ep.on_plan(_plan(1, ('pick', ('robot', 'mk1'), 3.0), solve=0.02))
+    ep.on_request(NS(agent='commander', resource='mk1', intervals=[NS(first=7, last=9)],
+                     sentence='Can you please not use mk1 from step 7 to 9?'))
+    ep.on_response(NS(agent='commander', resource='mk1', accepted=False, reason='busy'))
+    conflict = NS(step=2, resource='mk1', agents=['commander', 'robot'])
+    s2 = ep.on_step(_step(2, [_outcome('commander', 'pick', 'commander', 'mk1', ok=False,
+                                       reason='unmet (at mk1 r)'),
+                              _outcome('robot', 'pick', 'robot', 'mk1')],
+                          {'mk1': 'robot'}, [conflict], ['robot']))
+    assert s2.robot_cost == 3.0  # the latest plan's cost for the action
+    assert not ep.done()  # the commander has not reached his goal
+    line = format_step(s2, ['commander', 'robot'], ['robot'])
+    assert 'commander: pick commander mk1 FAILED (unmet (at mk1 r))' in line
+    assert 'holders mk1=robot' in line and 'conflicts mk1: commander,robot' in line
+    assert 'replans 1 (20 ms)' in line and line.endswith('goal reached: robot')
+    summary = ep.summary('test')
+    assert summary['robot_goal_step'] == 2 and summary['executed_plan_cost'] == 5.0
+    assert summary['actual_conflicts'] == 1 and summary['replans'] == 1
+    assert summary['negotiation'][0]['answer'] == 'refused'
+    ep.on_step(_step(3, [_outcome('commander'), _outcome('robot')], reached=['commander',
+                                                                             'robot']))
+    assert ep.done()
+
+
+# -- a whole episode on the real graph ------------------------------------------------------
+def test_usar_episode_json() -> None:
+    with free_domain() as domain:
+        result = run('sim', 'usar', '--steps', '14', '--step-period', '0.3', '--json',
+                     domain=domain, timeout=120)
+    assert result.returncode == 0, result.stdout
+    lines = [line for line in result.stdout.splitlines() if line.startswith('{"scenario"')]
+    assert len(lines) == 1, result.stdout
+    report = json.loads(lines[0])
+    assert report['scenario'] == 'usar' and report['behaviour'] == 'compromise'
+    summary, timeline = report['summary'], report['timeline']
+    for key in ('robot_goal_reached', 'robot_goal_step', 'executed_plan_cost',
+                'actual_conflicts', 'conflicts', 'replans', 'negotiation', 'stop_reason'):
+        assert key in summary
+    reached_all = summary['stop_reason'] == 'all goals reached'
+    assert len(timeline) == 14 or (reached_all and 0 < len(timeline) <= 14), summary
+    assert [s['step'] for s in timeline] == list(range(1, len(timeline) + 1))
+    for step in timeline:
+        assert {'commander', 'robot'} <= set(step['actions'])
+        for action in step['actions'].values():
+            assert set(action) == {'action', 'arguments', 'succeeded', 'reason'}
+        assert set(step['holders']) == {'mk1', 'mk2'}
+        assert isinstance(step['conflicts'], list) and isinstance(step['replans'], list)
+    assert summary['plans'] >= 1 and timeline[0]['replans']  # the initial plan
+    assert summary['actual_conflicts'] == sum(len(s['conflicts']) for s in timeline)
+
+
+@pytest.mark.parametrize(('args', 'message'), [
+    (['usar', '--behaviour', 'greedy'], "invalid choice: 'greedy'"),
+    (['usar', '--steps', '0'], '--steps 0: must be >= 1'),
+    (['usar', '--step-period', '0'], '--step-period 0: must be in'),
+    (['usar', '--accept', 'maybe'], "'maybe': expected yes, no or a probability"),
+    (['usar', '-p', 'horizon=3'], "expected NAME:=VALUE"),
+    (['no_such_scenario'], "scenario 'no_such_scenario'"),
+    ([], 'the following arguments are required: scenario'),
+])
+def test_usage_errors_exit_2(args: list[str], message: str) -> None:
+    with free_domain() as domain:
+        result = run('sim', *args, domain=domain, timeout=30)
+    assert result.returncode == 2, result.stdout
+    assert message in result.stdout
