@@ -4,7 +4,8 @@
 #   make test        bootstrap; colcon test + colcon test-result --verbose (every package's
 #                    test/) and pytest tests/, against install/; then make test-install
 #   make test-install the same against copies (no --symlink-install) built in .test-install/
-#   make demo        bootstrap, then the USAR graph + bag replay (scripts/demo.py), < 60 s
+#   make demo        bootstrap, the USAR graph + bag replay (scripts/demo.py), then a closed-loop
+#                    episode (./cohab sim usar), about a minute
 #   make lint        ruff check
 #   make clean       remove build/ install/ log/ .test-install/ (keeps .venv); make distclean
 #                    also removes .venv
@@ -143,8 +144,11 @@ test-install: $(STAMPS)/venv
 
 # The graph (./cohab graph usar --print) + replay of the shipped USAR bag, until the final plan.
 DEMO_ARGS ?=
+SIM_ARGS ?=
 demo: bootstrap
 	$(IN_FREE_DOMAIN) ./cohab python scripts/demo.py $(DEMO_ARGS)
+	@echo; echo "closed loop: ./cohab sim usar (world, simulated commander, robot executing its plans)"
+	$(IN_FREE_DOMAIN) ./cohab sim usar --step-period 0.3 $(SIM_ARGS)
 
 lint: $(STAMPS)/venv
 	$(VENV)/bin/ruff check $(LINT_DIRS)

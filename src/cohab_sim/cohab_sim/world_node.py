@@ -10,8 +10,8 @@ earlier one, one for a past step is dropped with a warning), then publishes what
 Agents act in response: after WorldStep t they submit their action for step t + 1, so an
 agent has one period to answer. At activation the node publishes step 0 (the initial state),
 which starts the agents off; step 1 is applied at the first tick at which every agent of the
-world has submitted an action for it and ``/human/observations`` and ``/robot/state`` have a
-subscriber (or ``start_timeout`` has passed): agents and world
+world has submitted an action for it, ``/human/observations`` has ``observers`` subscribers
+and ``/robot/state`` one (or ``start_timeout`` has passed): agents and world
 discover each other at their own pace, and an agent whose latched step 0 arrives late would
 otherwise lose step 1. Deactivation pauses the clock, ``max_steps`` (0: no limit) stops it.
 
@@ -108,6 +108,11 @@ class WorldNode(ScenarioLifecycleNode):
             description='step 1 waits until every agent submitted an action for it, at most '
                         'this long (s); 0 = start at once',
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)]))
+        self.declare_parameter('observers', 1, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER,
+            description='step 1 also waits (at most start_timeout) for this many subscribers '
+                        'of /human/observations: the belief nodes, and a recorder if one runs',
+            integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
         self.declare_parameter('faults', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
             description='scheduled faults, e.g. "take mk1 by intruder at 4" or "take mk2 '
                         'with probability 0.05"; ' + UNCONFIGURED))
@@ -234,9 +239,11 @@ class WorldNode(ScenarioLifecycleNode):
         t = world.current_step + 1
         if self._start_by is not None:
             missing = sorted(set(world.agents) - set(self._pending.get(t, {})))
-            missing += [topic for topic, pub in (('/human/observations', self._obs_pub),
-                                                 ('/robot/state', self._robot_pub))
-                        if not pub.get_subscription_count()]
+            observers = self.get_parameter('observers').value
+            wanted = (('/human/observations', self._obs_pub, observers),
+                      ('/robot/state', self._robot_pub, 1))
+            missing += [topic for topic, pub, count in wanted
+                        if pub.get_subscription_count() < count]
             if missing and time.monotonic() < self._start_by:
                 return  # step 1 waits for every agent and listener (start_timeout)
             if missing:

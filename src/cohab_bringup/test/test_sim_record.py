@@ -1,0 +1,40 @@
+"""A recorded sim run is a bag of human observations like the bundled one (open-loop input)."""
+
+from __future__ import annotations
+
+import json
+import signal
+from pathlib import Path
+
+from cohab_belief.belief import load_beliefs
+from cohab_bringup.testing import free_domain, run, spawn
+from cohab_core.human import Observation
+from cohab_core.scenario import load_scenario
+from rclpy.serialization import deserialize_message
+
+from cohab_bringup import bagio
+from cohab_msgs.msg import HumanAction
+
+
+def test_record_of_a_sim_run_is_an_observation_bag(tmp_path: Path) -> None:
+    out = tmp_path / 'sim_observations'
+    with free_domain() as domain:
+        recorder = spawn('record', 'record', str(out), '/human/observations', domain=domain)
+        try:
+            episode = run('sim', 'usar', '--steps', '14', '--step-period', '0.3', '--json',
+                          '-p', 'observers:=2',  # the belief node and the recorder
+                          domain=domain, timeout=150.0)
+            assert episode.returncode == 0, episode.stdout[-3000:]
+            recorder.popen.send_signal(signal.SIGINT)  # as a user stops ros2 bag record
+            assert recorder.wait(30.0) == 0, recorder.output
+        finally:
+            recorder.stop()
+    summary = json.loads(episode.stdout[episode.stdout.index('{'):])['summary']
+    assert summary['actual_conflicts'] == 0
+    actions = [deserialize_message(m.data, HumanAction)
+               for _, m in bagio.read_bag(out, msgtype=bagio.HUMAN_ACTION)]
+    assert [a.step for a in actions] == list(range(1, 13)), recorder.output
+    belief = load_beliefs(load_scenario('usar'))['commander']
+    for a in actions:  # what the belief node does with the bag in the open-loop graph
+        assert belief.observe(Observation(a.agent, a.action, tuple(a.arguments), a.step)).accepted
+    assert belief.task.satisfies(belief.task.goal, belief.state)
