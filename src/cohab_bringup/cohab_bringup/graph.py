@@ -41,6 +41,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -478,15 +479,23 @@ def run_graph(args: argparse.Namespace, specs: list[NodeSpec],
     return status, runner
 
 
+def run_command(prog: str, args: argparse.Namespace,
+                specs_of: Callable[[argparse.Namespace], list[NodeSpec]],
+                runner_class: type[Runner] = Runner,
+                log: TextIO | None = None) -> tuple[int, Runner | None]:
+    """The node specs of ``args`` run by ``run_graph``; status 2 when they cannot be made."""
+    try:
+        specs = specs_of(args)
+    except ValueError as err:
+        print(f'{prog}: {err}', file=sys.stderr)
+        return 2, None
+    return run_graph(args, specs, runner_class, log)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the graph; see the module docstring."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    try:
-        specs = node_specs(args)
-    except ValueError as err:
-        print(f'graph: {err}', file=sys.stderr)
-        return 2
-    return run_graph(args, specs)[0]
+    return run_command('graph', args, node_specs)[0]
 
 
 if __name__ == '__main__':

@@ -61,7 +61,7 @@ from .graph import (
     Runner,
     add_graph_arguments,
     check_graph_arguments,
-    run_graph,
+    run_command,
 )
 from .humans import belief_nodes
 
@@ -451,12 +451,7 @@ def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
 def main(argv: list[str] | None = None) -> int:
     """Run an episode; see the module docstring."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    try:
-        specs = episode_specs(args)
-    except ValueError as err:
-        print(f'sim: {err}', file=sys.stderr)
-        return 2
-    status, runner = run_graph(args, specs, SimRunner, log=sys.stderr)
+    status, runner = run_command('sim', args, episode_specs, SimRunner, log=sys.stderr)
     if status != 0 or not isinstance(runner, SimRunner):
         return status
     episode = runner.episode

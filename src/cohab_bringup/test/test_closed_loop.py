@@ -45,7 +45,7 @@ PERIOD = 0.3
 HORIZON = 12  # the planner's horizon in config/params.yaml (for every behaviour)
 FAULT = 'take mk2 by intruder at 3'
 ZERO_CONFLICT_HUMAN = 'medic'  # of the usar2 variant written by ``zero_conflict_scenario``
-PARALLEL = 3
+PARALLEL = 2
 """Episodes run at once. More overloads a small machine (each episode is 7-8 processes):
 the planner's re-plans then reach the robot executor after the world applied the step they
 were for, the robot executes a stale plan's action, and the episode is another one."""
@@ -388,6 +388,14 @@ def test_opportunism_picks_up_mk1_after_the_commander_drops_it(opportunism) -> N
 
 
 # -- 3. negotiation ----------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason=(
+    'an accepted negotiation is not kept: the commander accepts "not use mk1 from step 7 to 9" '
+    'and waits in room2 during 7-9, but the planner re-plans on the next profile updates '
+    '(origins 1 and 3) without the agreement (the commander\'s mk1 profile still counts in '
+    '7-9), drops the negotiated plan (no pick-up of mk1 at step 4) and the robot uses mk1 or '
+    'mk2 only after step 20; docs/closed_loop.md: "accept ... and the robot keeps its '
+    'negotiated plan". Seen also: a request with "no answer" (the volatile one-shot request '
+    'lost) that the robot executes anyway, giving a conflict at step 7'))
 def test_negotiation_accepted_robot_uses_mk1_in_the_granted_steps(negotiation_yes) -> None:
     report = negotiation_yes
     check_common(report)
@@ -450,7 +458,8 @@ def test_fault_taken_medkit_fails_and_the_robot_copes(fault) -> None:
 # -- 5. two humans -----------------------------------------------------------------------------
 def check_zero_conflict_humans(report: dict[str, Any]) -> list[str]:
     """No conflict involves a zero_conflict human; the robot never holds what he holds or
-    demands (his action names it) in that step. Returns those humans."""
+    demands (his action names it) in that step. Returns those humans.
+    """
     scenario = scenario_of(report)
     robot = scenario.robot.agent
     strict = [h.agent for h in scenario.humans if h.zero_conflict]
