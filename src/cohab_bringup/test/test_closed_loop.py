@@ -1,6 +1,6 @@
 """Whole closed-loop episodes (``sim ... --json``), every node a process, checked end to end.
 
-Each episode is one ``./cohab sim SCENARIO ... --steps 45 --step-period 0.3 --json`` run in a
+Each episode is one ``./cohab sim SCENARIO ... --steps 45 --step-period 0.4 --json`` run in a
 ROS domain of its own (``free_domain``). The episodes this module's selected tests need are
 started together, in threads (``PARALLEL`` at a time), when the module's first test starts
 (``episodes``), and each
@@ -41,18 +41,18 @@ import yaml
 from cohab_bringup.testing import free_domain, run
 
 STEPS = 45
-PERIOD = 0.3
+PERIOD = 0.4
 HORIZON = 12  # the planner's horizon in config/params.yaml (for every behaviour)
-FAULT = 'take mk2 by intruder at 3'
+FAULT = 'take mk1 by intruder at 14'  # after the commander left it in room1 (step 12)
 ZERO_CONFLICT_HUMAN = 'medic'  # of the usar2 variant written by ``zero_conflict_scenario``
-PARALLEL = 2
+PARALLEL = 1
 """Episodes run at once. More overloads a small machine (each episode is 7-8 processes):
 the planner's re-plans then reach the robot executor after the world applied the step they
 were for, the robot executes a stale plan's action, and the episode is another one."""
 
 EPISODES: dict[str, tuple[str, ...]] = {
     'compromise': ('usar', '--behaviour', 'compromise'),
-    'opportunism': ('usar', '--behaviour', 'opportunism'),
+    'opportunism': ('usar', '--behaviour', 'opportunism', '-p', 'horizon:=20'),  # section 3.2
     'negotiation_yes': ('usar', '--behaviour', 'negotiation', '--accept', 'yes'),
     'negotiation_no': ('usar', '--behaviour', 'negotiation', '--accept', 'no'),
     'fault': ('usar', '--behaviour', 'compromise', '--faults', FAULT),
@@ -388,14 +388,6 @@ def test_opportunism_picks_up_mk1_after_the_commander_drops_it(opportunism) -> N
 
 
 # -- 3. negotiation ----------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason=(
-    'an accepted negotiation is not kept: the commander accepts "not use mk1 from step 7 to 9" '
-    'and waits in room2 during 7-9, but the planner re-plans on the next profile updates '
-    '(origins 1 and 3) without the agreement (the commander\'s mk1 profile still counts in '
-    '7-9), drops the negotiated plan (no pick-up of mk1 at step 4) and the robot uses mk1 or '
-    'mk2 only after step 20; docs/closed_loop.md: "accept ... and the robot keeps its '
-    'negotiated plan". Seen also: a request with "no answer" (the volatile one-shot request '
-    'lost) that the robot executes anyway, giving a conflict at step 7'))
 def test_negotiation_accepted_robot_uses_mk1_in_the_granted_steps(negotiation_yes) -> None:
     report = negotiation_yes
     check_common(report)
@@ -444,12 +436,13 @@ def test_fault_taken_medkit_fails_and_the_robot_copes(fault) -> None:
     check_common(fault)
     summary, timeline = fault['summary'], fault['timeline']
     at = int(FAULT.rsplit(' ', 1)[1])
-    assert all(s['holders']['mk2'] == 'intruder' for s in timeline if s['step'] >= at), \
+    assert all(s['holders']['mk1'] == 'intruder' for s in timeline if s['step'] >= at), \
         show(fault)
-    tried = steps_where(fault, 'robot', 'pick_up_medkit', 'robot', 'mk2', succeeded=None)
+    tried = [t for t in steps_where(fault, 'robot', 'pick_up_medkit', 'robot', 'mk1',
+                                    succeeded=None) if t >= at]
+    assert tried, f'the robot never went for the taken mk1\n{show(fault)}'
     for t in tried:
-        if t >= at:
-            assert not action_of(timeline[t - 1], 'robot')[2], f'step {t}\n{show(fault)}'
+        assert not action_of(timeline[t - 1], 'robot')[2], f'step {t}\n{show(fault)}'
     last_status = [p['status'] for s in timeline for p in s['replans']][-1]
     assert summary['robot_goal_reached'] or last_status == 'INFEASIBLE', show(fault)
     check_replay_and_robot_sequence(fault)
@@ -457,8 +450,10 @@ def test_fault_taken_medkit_fails_and_the_robot_copes(fault) -> None:
 
 # -- 5. two humans -----------------------------------------------------------------------------
 def check_zero_conflict_humans(report: dict[str, Any]) -> list[str]:
-    """No conflict involves a zero_conflict human; the robot never holds what he holds or
-    demands (his action names it) in that step. Returns those humans.
+    """The scenario's zero_conflict humans, checked to be in no conflict with the robot.
+
+    No conflict involves one; the robot never holds a resource in a step where he holds or
+    demands it (his action names it).
     """
     scenario = scenario_of(report)
     robot = scenario.robot.agent
@@ -497,12 +492,5 @@ def test_usar2_zero_conflict_human_is_never_in_conflict(usar2_zero_conflict) -> 
     check_replay_and_robot_sequence(report)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'livelock with a zero_conflict human: once both humans have reached their goals (steps '
-    '8 and 12) and idle, recognition keeps re-predicting them from "now" (idle, origin = step '
-    '+ idle) with positive probability on the other triage goals, so the medic\'s predicted '
-    'use of the medkits never ends and is a hard constraint: the planner returns INFEASIBLE '
-    'or plans that wait ever later for a medkit, and the robot never reaches its goal within '
-    '45 steps (it idles in room2 from step ~16 to 45)'))
 def test_usar2_zero_conflict_robot_still_reaches_its_goal(usar2_zero_conflict) -> None:
     assert usar2_zero_conflict['summary']['robot_goal_reached'], show(usar2_zero_conflict)

@@ -12,12 +12,16 @@ predicted world (problem.py): a medkit the predictions put in room3 is "there" f
 planner. When the robot's action failed because such a fluent did not hold, the fluent is
 *lost*: its profile is taken as 0 from now on (``forget_fluents``) until the robot perceives
 it true again, so the re-plan does not repeat the failed action.
+
+Agreements. A human who accepted a negotiation request leaves the resource free in the asked
+steps: his usage profile is taken as 0 there (``keep_agreements``), so the re-plans that follow
+keep the negotiated plan instead of planning around his predicted use again.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from cohab_core.execution import RobotStatus
@@ -95,3 +99,23 @@ def forget_fluents(profiles: ProfileSet, lost: Iterable[Fact]) -> ProfileSet:
         dataclasses.replace(p, values=(0.0,) * len(p.values))
         if p.kind is ProfileKind.FLUENT and p.fluent in lost else p
         for p in profiles.profiles))
+
+
+def keep_agreements(profiles: ProfileSet,
+                    granted: Mapping[tuple[str, str], Iterable[int]]) -> ProfileSet:
+    """``profiles`` with G^λ = 0 where a human agreed to leave λ free (section 3.3).
+
+    ``granted`` maps (human, resource) to the absolute steps of the accepted requests: his
+    usage profile of that resource is 0 there, so later re-plans keep the negotiated plan.
+    """
+    if not granted:
+        return profiles
+    origin = profiles.origin_step
+    out = []
+    for p in profiles.profiles:
+        steps = set(granted.get((p.source_agent, p.resource), ()))
+        if p.kind is ProfileKind.USAGE and steps:
+            p = dataclasses.replace(p, values=tuple(
+                0.0 if origin + i in steps else v for i, v in enumerate(p.values)))
+        out.append(p)
+    return ProfileSet(origin, tuple(out))

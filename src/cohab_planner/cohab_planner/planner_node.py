@@ -3,7 +3,7 @@
 Subscribes ``recognition/profiles`` (ResourceProfiles, latched); on every update it
 re-solves, hinted by the previous solution, and publishes ``robot/plan`` (RobotPlan,
 latched) and, when negotiating, one ``robot/negotiation`` (NegotiationRequest) per
-resource asked for (a request is sent once: the same resource and steps are not asked again).
+resource asked for (again with every re-plan until a human answered it).
 
 Closed loop: ``robot/state`` (RobotState, latched) says where the robot is on the shared step
 clock. Once one has arrived, every solve starts from that state at that step (the plan's
@@ -12,7 +12,8 @@ effect (an action failed, the state is not the one the plan predicts) triggers a
 (``execution.replan_reason``). Without a robot state the plan starts from the robot's
 problem file at the profiles' origin (open loop: a bag replay). ``human/negotiation_response``
 (NegotiationResponse): a refusal makes negotiation fall back to compromise (section 3.3)
-and re-plans; an acceptance keeps the negotiated plan.
+and re-plans; an acceptance keeps the negotiated plan: the human's usage of the resource is
+taken as 0 in the agreed steps (``execution.keep_agreements``).
 
 Serves ``robot/plan_request`` (PlanRequest): a solve on demand
 against the latest profiles, answered but not published. The service lives on a helper
@@ -66,7 +67,14 @@ from cohab_msgs.msg import (
 )
 from cohab_msgs.srv import PlanRequest
 
-from .execution import PlanInEffect, forget_fluents, lost_fluents, perceived, replan_reason
+from .execution import (
+    PlanInEffect,
+    forget_fluents,
+    keep_agreements,
+    lost_fluents,
+    perceived,
+    replan_reason,
+)
 from .negotiation import without_negotiation
 from .problem import BEHAVIOURS, WEIGHTS, PlanningProblem, Weights, preset
 from .result import NegotiationRequest, PlanResult
@@ -206,7 +214,8 @@ class PlannerNode(WorkerLifecycleNode):
         self._in_effect: PlanInEffect | None = None  # the plan last published
         self._lost: set = set()  # ξ fluents a failed action found false (execution.py)
         self._refusals: set[str] = set()  # resources whose negotiation a human refused
-        self._asked: set[tuple] = set()  # negotiation requests already sent
+        self._answered: set[tuple] = set()  # negotiation requests a human answered
+        self._granted: dict[tuple[str, str], set[int]] = {}  # (human, λ) -> agreed steps
         self._from_state: dict[int, GroundTask] = {}  # robot task per initial state
 
     # -- parameters ---------------------------------------------------------------------
@@ -241,6 +250,7 @@ class PlannerNode(WorkerLifecycleNode):
             status, state = self._robot
             task = self._task_from(state)
             profiles = forget_fluents(profiles.rebased(status.step), self._lost)
+        profiles = keep_agreements(profiles, self._granted)
         problem = PlanningProblem(task, horizon, profiles, self._scenario.resources,
                                   self._scenario.robot.agent, weights, behaviour)
         refused = self.get_parameter('negotiation_refused').value or self._refusals
@@ -311,7 +321,7 @@ class PlannerNode(WorkerLifecycleNode):
         self._plan_pub = self._nego_pub = self._sub = self._state_sub = self._answer_sub = None
         self._scenario = self._task = self._profiles = self._last = None
         self._robot = self._in_effect = None
-        self._lost, self._refusals, self._asked = set(), set(), set()
+        self._lost, self._refusals, self._answered, self._granted = set(), set(), set(), {}
         self._from_state = {}
 
     def destroy_node(self) -> None:
@@ -362,8 +372,12 @@ class PlannerNode(WorkerLifecycleNode):
 
     def _on_answer(self, msg: NegotiationResponse) -> None:
         resource = msg.resource.strip().lower()
+        agent = msg.agent.strip().lower()
         steps = ', '.join(f'{i.first}-{i.last}' for i in msg.intervals)
+        self._answered.add((resource, agent, tuple((i.first, i.last) for i in msg.intervals)))
         if msg.accepted:
+            self._granted.setdefault((agent, resource), set()).update(
+                t for i in msg.intervals for t in range(i.first, i.last + 1))
             self.get_logger().info(f'negotiation: {msg.agent} accepted to leave {resource} '
                                    f'free at steps {steps}')
             return
@@ -423,9 +437,8 @@ class PlannerNode(WorkerLifecycleNode):
                 nego = request_to_msg(request, origin)
                 key = (nego.resource, nego.agent,
                        tuple((i.first, i.last) for i in nego.intervals))
-                if key in self._asked:
-                    continue
-                self._asked.add(key)
+                if key in self._answered:
+                    continue  # asked and answered; unanswered ones are asked again
                 nego.header.stamp = msg.header.stamp
                 self._nego_pub.publish(nego)
         log = self.get_logger().info if result.solved else self.get_logger().warning

@@ -28,7 +28,8 @@ Objective (real-valued; encodings scale it, see ``SCALE``)::
 
 With several humans, G^λ(t) = Σ_i w_i G_i^λ(t) with w_i the normalised priorities
 (section 2.3, notes on usefulness) and G^f(t) the same weighted mean; a step where a
-``zero_conflict`` source has G_i^λ(t) > 0 forbids g_{λ,t} = 1 (a hard constraint).
+``zero_conflict`` source has G_i^λ(t) ≥ ε forbids g_{λ,t} = 1 (a hard constraint; below ε a
+use is as impossible as a fluent below ε is for (11)).
 Negotiation: H^λ(t) ∈ [0, G^λ(t)] (16, 17) enters the objective linearly, so an optimum
 takes H^λ(t) ∈ {0, G^λ(t)}: encodings may use one boolean n_{λ,t} ("ask the human to
 leave λ at t") with H = G (1 - n); and (5a): every demanded ξ fluent holds at T.
@@ -186,8 +187,9 @@ class PlanningProblem:
         for lam in self.resources.objects:
             sources = self.profiles.usage(lam)
             usage[lam] = priority_mean(sources, T + 1)
-            forbidden[lam] = frozenset(t for t in range(T + 1)
-                                       if any(p.zero_conflict and p.at(t) > 0 for p in sources))
+            forbidden[lam] = frozenset(
+                t for t in range(T + 1)
+                if any(p.zero_conflict and p.at(t) >= self.weights.epsilon for p in sources))
         set_(self, 'usage', usage)
         set_(self, 'forbidden', forbidden)
         set_(self, 'fluent', {i: priority_mean(self.profiles.fluent(self.task.facts[i]), T + 1)

@@ -6,6 +6,7 @@ from cohab_core.task import Fact
 from cohab_planner.execution import (
     PlanInEffect,
     forget_fluents,
+    keep_agreements,
     lost_fluents,
     perceived,
     replan_reason,
@@ -71,3 +72,17 @@ def test_an_unexpected_state_is_a_replan() -> None:
     assert reason.startswith('state at step 2 differs from the plan')
     assert replan_reason(None, problem.task, status(problem, state, 2), state) == \
         'no plan in effect'
+
+
+def test_an_agreement_zeroes_the_humans_usage_in_the_agreed_steps() -> None:
+    problem, _, _ = compromise()
+    profiles = problem.profiles
+    usage = next(p for p in profiles.profiles
+                 if p.kind is ProfileKind.USAGE and p.resource == 'mk1' and max(p.values) > 0)
+    agent = usage.source_agent
+    kept = keep_agreements(profiles, {(agent, 'mk1'): {7, 8, 9}})
+    after = next(p for p in kept.profiles if p.key == usage.key)
+    assert all(after.values[t] == 0.0 for t in (7, 8, 9))
+    assert all(after.values[t] == usage.values[t] for t in range(len(usage.values))
+               if t not in (7, 8, 9))
+    assert keep_agreements(profiles, {}) is profiles

@@ -254,7 +254,10 @@ class HumanModel:
 
     # -- negotiation ------------------------------------------------------------------------
     def answer(self, request: Request) -> Answer:
-        """Answer a request by the policy (one seeded draw per request)."""
+        """Answer a request by the policy (one seeded draw per request; a repeat, the same)."""
+        for asked, given in self.answers:
+            if asked == request:
+                return given
         draw = self._rng.random()
         accepted = draw < self.policy.probability
         if accepted:

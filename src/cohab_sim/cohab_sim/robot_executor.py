@@ -11,8 +11,9 @@ the plan step with index t + 1 - ``origin_step`` (RobotPlan.steps are indexed 1.
 origin, step 0 = "now" at ``origin_step``). NOOP past the plan's end, before its origin,
 while there is no plan (except for step 1, which waits for the first plan: the world holds
 step 1 until every agent has submitted, see world_node), and for a plan whose status is not
-OPTIMAL or FEASIBLE (INFEASIBLE, UNKNOWN, MODEL_INVALID). A plan arriving between two steps replaces the action already
-submitted for the pending step (the world keeps an agent's latest submission for a step).
+OPTIMAL or FEASIBLE (INFEASIBLE, UNKNOWN, MODEL_INVALID). A plan arriving between two steps
+replaces the action already submitted for the pending step (the world keeps an agent's latest
+submission for a step).
 The executor does not re-plan or check preconditions: the world reports a failed action and
 the planner re-plans.
 
