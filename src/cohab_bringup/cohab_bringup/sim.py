@@ -90,7 +90,8 @@ class Plan:
     def as_dict(self) -> dict[str, Any]:
         """The timeline's view of a re-plan."""
         return {'solve_time': self.solve_time, 'status': self.status,
-                'origin_step': self.origin_step}
+                'origin_step': self.origin_step,
+                'actions': [[action, *arguments] for _, action, arguments, _ in self.steps]}
 
 
 @dataclass

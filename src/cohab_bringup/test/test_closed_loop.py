@@ -368,6 +368,31 @@ def test_compromise_executes_a_valid_robot_plan(compromise) -> None:
     check_replay_and_robot_sequence(compromise)
 
 
+def test_compromise_robot_follows_the_plan_in_effect(compromise) -> None:
+    """Each step's robot action is the plan's action for that step (index step - origin).
+
+    The plan in effect is the last one received before the world applied the step; one that
+    arrived within the last moments before the tick may not have reached the executor in
+    time, so the plan before it is accepted too.
+    """
+    plans: list[dict[str, Any]] = []
+    mismatches = []
+    for step in compromise['timeline']:
+        plans += step['replans']
+        t = step['step']
+        action, args, _ = action_of(step, 'robot')
+        expected = []
+        for plan in plans[-2:]:
+            k = t - plan['origin_step']
+            runnable = plan['status'] in ('OPTIMAL', 'FEASIBLE')
+            act = plan['actions'][k - 1] if runnable and 1 <= k <= len(plan['actions']) \
+                else ['noop']
+            expected.append(act)
+        if plans and [action, *args] not in expected:
+            mismatches.append((t, [action, *args], expected))
+    assert not mismatches, f'{mismatches}\n{show(compromise)}'
+
+
 def test_compromise_first_plan_is_the_cores_step_0_plan(compromise) -> None:
     # Only steps 1..k can be compared (k = 1 here: a re-plan arrives before step 2), since
     # the JSON does not carry the plans' steps.
