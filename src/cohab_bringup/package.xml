@@ -24,6 +24,7 @@
   <!-- pip: rosbags (no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rcl_interfaces</test_depend>
   <test_depend>python3-ruamel.yaml</test_depend>
 
   <export>

@@ -16,7 +16,6 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>cohab_scenarios</test_depend>
-  <test_depend>cohab_bringup</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

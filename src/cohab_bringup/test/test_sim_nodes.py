@@ -14,8 +14,10 @@ from collections.abc import Iterator
 import pytest
 from cohab_bringup.testing import Probe, free_domain, spawn
 from cohab_core.pddl import load_task
+from cohab_core.scenario import load_scenario
 from cohab_recognition.search import astar
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
+from cohab_sim.paper_plans import PLANS
 from cohab_sim.world import World
 
 from cohab_msgs.msg import (
@@ -97,18 +99,19 @@ def closed_loop(plan: list[str], world_params: list[str], until: int,
 
 
 @pytest.fixture(scope='module')
-def loop(robot_plans) -> Iterator[dict]:
+def loop() -> Iterator[dict]:
     request = NegotiationRequest(
         resource='mk1', agent='commander', sentence='Can you please not use mk1 from step 7 '
         'to 10?', intervals=[StepInterval(first=7, last=10)])
-    with closed_loop(robot_plans['compromise'], [], STEPS, request) as boxes:
+    with closed_loop(PLANS['compromise'], [], STEPS, request) as boxes:
         boxes['probe'].spin_until(lambda: len(boxes['observations']) >= 12, 5.0,
                                   '12 observations')
         yield boxes
 
 
-def test_the_robot_state_advances_along_the_plan(loop, usar_scenario, robot_plans):
-    plan = robot_plans['compromise']
+def test_the_robot_state_advances_along_the_plan(loop):
+    usar_scenario = load_scenario('usar')
+    plan = PLANS['compromise']
     states = {m.step: m for m in loop['states'].messages}
     assert list(states) == list(range(len(states))), list(states)  # one per step, from 0
     task = load_task(usar_scenario.robot.domain, usar_scenario.robot.problem)
@@ -143,7 +146,8 @@ def test_world_steps_arrive_in_order_without_conflicts(loop):
     assert {h.resource: h.holder for h in steps[8].holders} == {'mk1': '', 'mk2': 'robot'}
 
 
-def test_the_commander_negotiated_and_was_observed(loop, usar_scenario):
+def test_the_commander_negotiated_and_was_observed(loop):
+    usar_scenario = load_scenario('usar')
     answer = loop['answers'].messages[0]
     assert answer.agent == 'commander' and answer.accepted and answer.resource == 'mk1'
     assert [(i.first, i.last) for i in answer.intervals] == [(7, 10)]
@@ -175,9 +179,9 @@ def test_parameters_are_checked_by_the_running_world(loop):
     assert not set_param('step_period', period)[0].successful  # out of range
 
 
-def test_a_fault_makes_the_robots_pick_up_fail_and_the_human_stays_in_sync(robot_plans):
+def test_a_fault_makes_the_robots_pick_up_fail_and_the_human_stays_in_sync():
     # mk2 is taken from room3 at step 3: the compromise plan's pick-up at step 7 fails
-    with closed_loop(robot_plans['compromise'], ['faults:=["take mk2 by intruder at 3"]'],
+    with closed_loop(PLANS['compromise'], ['faults:=["take mk2 by intruder at 3"]'],
                      8) as boxes:
         boxes['probe'].spin_until(lambda: len(boxes['observations']) >= 7, 5.0,
                                   '7 observations')
