@@ -148,7 +148,7 @@ SIM_ARGS ?=
 demo: bootstrap
 	$(IN_FREE_DOMAIN) ./cohab python scripts/demo.py $(DEMO_ARGS)
 	@echo; echo "closed loop: ./cohab sim usar (world, simulated commander, robot executing its plans)"
-	$(IN_FREE_DOMAIN) ./cohab sim usar --step-period 0.3 $(SIM_ARGS)
+	$(IN_FREE_DOMAIN) ./cohab sim usar --step-period 0.3 --steps 45 $(SIM_ARGS)
 
 lint: $(STAMPS)/venv
 	$(VENV)/bin/ruff check $(LINT_DIRS)
