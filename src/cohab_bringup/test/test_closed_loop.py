@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import json
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -153,39 +153,16 @@ def episodes(request: pytest.FixtureRequest,
         thread.join()
 
 
-@pytest.fixture(scope='module')
-def compromise(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('compromise')
+def _episode(name: str) -> Callable[[Episodes], dict[str, Any]]:
+    """A module fixture reading one episode's report."""
+    def fixture(episodes: Episodes) -> dict[str, Any]:
+        return episodes.get(name)
+    fixture.__name__ = name
+    return pytest.fixture(scope='module', name=name)(fixture)
 
 
-@pytest.fixture(scope='module')
-def opportunism(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('opportunism')
-
-
-@pytest.fixture(scope='module')
-def negotiation_yes(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('negotiation_yes')
-
-
-@pytest.fixture(scope='module')
-def negotiation_no(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('negotiation_no')
-
-
-@pytest.fixture(scope='module')
-def fault(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('fault')
-
-
-@pytest.fixture(scope='module')
-def usar2(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('usar2')
-
-
-@pytest.fixture(scope='module')
-def usar2_zero_conflict(episodes: Episodes) -> dict[str, Any]:
-    return episodes.get('usar2_zero_conflict')
+compromise, opportunism, negotiation_yes, negotiation_no, fault, usar2, usar2_zero_conflict = (
+    _episode(name) for name in EPISODES)
 
 
 # -- reading a report --------------------------------------------------------------------------
