@@ -316,4 +316,8 @@ def run_node(node_cls: Callable[[], Node], args: list[str] | None = None) -> Non
     finally:
         spinner.shutdown()
         node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            rclpy.try_shutdown()
+        except RuntimeError as err:  # rclpy's RCLError: a signal handler shut it down meanwhile
+            if 'already called' not in str(err):
+                raise
