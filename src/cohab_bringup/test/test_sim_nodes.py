@@ -72,7 +72,8 @@ def closed_loop(plan: list[str], world_params: list[str], until: int,
         procs = []
         try:
             for name, params in (('robot_executor', []), ('human_sim', ['agent:=commander']),
-                                 ('world_node', [f'step_period:={PERIOD}', *world_params])):
+                                 ('world_node', [f'step_period:={PERIOD}', 'state_listeners:=1',
+                                                 *world_params])):
                 args = ['--ros-args', *(a for p in params for a in ('-p', p))]
                 proc = spawn(name, name, *args, domain=domain, echo=echo)
                 procs.append(proc)

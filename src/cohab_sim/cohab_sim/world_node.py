@@ -11,9 +11,11 @@ Agents act in response: after WorldStep t they submit their action for step t + 
 agent has one period to answer. At activation the node publishes step 0 (the initial state),
 which starts the agents off; step 1 is applied at the first tick at which every agent of the
 world has submitted an action for it, ``/human/observations`` has ``observers`` subscribers
-and ``/robot/state`` one (or ``start_timeout`` has passed): agents and world
-discover each other at their own pace, and an agent whose latched step 0 arrives late would
-otherwise lose step 1. Deactivation pauses the clock, ``max_steps`` (0: no limit) stops it.
+and ``/robot/state`` ``state_listeners`` (the planner, which must plan from the robot's real
+state, and recognition, which reads the clock off it), or ``start_timeout`` has passed: agents
+and world discover each other at their own pace, and an agent whose latched step 0 arrives
+late would otherwise lose step 1. Deactivation pauses the clock, ``max_steps`` (0: no limit)
+stops it.
 
 Topics (absolute names):
 
@@ -112,6 +114,11 @@ class WorldNode(ScenarioLifecycleNode):
             type=ParameterType.PARAMETER_INTEGER,
             description='step 1 also waits (at most start_timeout) for this many subscribers '
                         'of /human/observations: the belief nodes, and a recorder if one runs',
+            integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
+        self.declare_parameter('state_listeners', 2, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER,
+            description='step 1 also waits (at most start_timeout) for this many subscribers '
+                        'of /robot/state: the planner and recognition nodes',
             integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
         self.declare_parameter('faults', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
             description='scheduled faults, e.g. "take mk1 by intruder at 4" or "take mk2 '
@@ -239,9 +246,9 @@ class WorldNode(ScenarioLifecycleNode):
         t = world.current_step + 1
         if self._start_by is not None:
             missing = sorted(set(world.agents) - set(self._pending.get(t, {})))
-            observers = self.get_parameter('observers').value
-            wanted = (('/human/observations', self._obs_pub, observers),
-                      ('/robot/state', self._robot_pub, 1))
+            param = self.get_parameter
+            wanted = (('/human/observations', self._obs_pub, param('observers').value),
+                      ('/robot/state', self._robot_pub, param('state_listeners').value))
             missing += [topic for topic, pub, count in wanted
                         if pub.get_subscription_count() < count]
             if missing and time.monotonic() < self._start_by:
