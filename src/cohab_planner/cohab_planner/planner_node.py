@@ -217,6 +217,7 @@ class PlannerNode(WorkerLifecycleNode):
         self._answered: set[tuple] = set()  # negotiation requests a human answered
         self._granted: dict[tuple[str, str], set[int]] = {}  # (human, λ) -> agreed steps
         self._from_state: dict[int, GroundTask] = {}  # robot task per initial state
+        self._from_state_lock = threading.Lock()
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -262,12 +263,13 @@ class PlannerNode(WorkerLifecycleNode):
 
     def _task_from(self, state: int) -> GroundTask:
         """The robot's task from ``state``: one object per state, so its state graph is reused."""
-        task = self._from_state.get(state)
-        if task is None:
-            if len(self._from_state) >= 64:
-                self._from_state.pop(next(iter(self._from_state)))
-            task = self._from_state[state] = self._task.with_init(state)
-        return task
+        with self._from_state_lock:  # the worker and the plan-request thread both build problems
+            task = self._from_state.get(state)
+            if task is None:
+                if len(self._from_state) >= 64:
+                    self._from_state.pop(next(iter(self._from_state)))
+                task = self._from_state[state] = self._task.with_init(state)
+            return task
 
     def _setup(self, horizon: int = 0, behaviour: str = '') -> tuple[Weights, int, str]:
         """Weights, horizon and behaviour name from the parameters (and a request's).
