@@ -96,18 +96,19 @@ $(STAMPS)/build: $(STAMPS)/venv $(STAMPS)/src-files $(SRC_FILES)
 # package's source folder (the root pyproject.toml applies; the output, summary line included,
 # is printed as each package ends) in the environment of the package and its declared
 # dependencies only: ./cohab's PYTHONPATH and prefix paths are dropped, and PYTHONSAFEPATH=1
-# keeps the source folder off sys.path, so the tests import what is installed. Packages run in
-# parallel (drop_test_deps: a package's tests need its dependencies installed, not tested).
+# keeps the source folder off sys.path, so the tests import what is installed. Packages run one
+# at a time (--executor sequential): cohab_bringup's closed-loop episodes run on a wall-clock step
+# period and a 2-core machine shared with another package's tests let re-plans miss their step.
+# drop_test_deps: a package's tests need its dependencies installed, not tested.
 colcon_test = \
 	COHAB_INSTALL=$(2) PYTHONSAFEPATH=1 HYPOTHESIS_STORAGE_DIRECTORY=$(CURDIR)/.hypothesis \
 	  $(IN_FREE_DOMAIN) env -u PYTHONPATH -u COLCON_PREFIX_PATH -u CMAKE_PREFIX_PATH \
 	  AMENT_PREFIX_PATH=$(VENV) COLCON_FEATURE_FLAGS=drop_test_deps \
 	  colcon --log-base $(4) test --base-paths src --build-base $(1) --install-base $(2) \
-	  --test-result-base $(3) --event-handlers console_cohesion+ || rc=1; \
+	  --executor sequential --test-result-base $(3) --event-handlers console_cohesion+ || rc=1; \
 	$(VENV)/bin/colcon --log-base $(4) test-result --test-result-base $(3) --verbose || rc=1
 
-# Every package's tests against install/ (colcon test: measured faster than one pytest run over
-# src/*/test, 1:40 against 2:09, as packages run in parallel), tests/ with pytest, then the same
+# Every package's tests against install/ (colcon test), tests/ with pytest, then the same
 # against a copy install. Results go to a fresh folder per run (no stale results of a package
 # removed since; concurrent runs in one checkout do not mix).
 test: bootstrap

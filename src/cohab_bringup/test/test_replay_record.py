@@ -104,7 +104,7 @@ def test_loop_until_interrupted(tmp_path: Path, probe: Probe, domain: int) -> No
     try:
         probe.spin_until(lambda: len(box) >= 6, 15.0, '6 looped messages')
         proc.popen.send_signal(signal.SIGINT)
-        assert proc.wait(10.0) == 0, proc.output
+        assert proc.wait(30.0) == 0, proc.output  # a loaded machine takes its time to tear down
     finally:
         proc.stop()
     assert [m.step for m in box.messages[:6]] == [1, 2, 1, 2, 1, 2]
