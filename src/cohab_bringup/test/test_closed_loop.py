@@ -422,13 +422,12 @@ def test_negotiation_accepted_executes_the_cores_negotiated_plan(negotiation_yes
     assert (sent['agent'], sent['resource'], sent['intervals']) in core, (sent, core)
 
 
-# Not strict: it passes in most runs. The race: the robot starts executing the negotiated plan
-# (mk1 picked up at step 4) before the refusal reaches the planner on a loaded machine; the
-# fallback then comes too late to avoid the commander at step 7 (seen in a fresh-clone CI run).
-# The fix is for the executor not to act on a step that relies on an unanswered request.
+# A fresh-clone run once saw the robot execute the negotiated plan before the refusal arrived;
+# the planner now publishes the compromise plan while a request is unanswered. Kept non-strict
+# until fresh-clone runs confirm it.
 @pytest.mark.xfail(strict=False, reason=(
-    'race: the negotiated plan is executed before the refusal arrives (robot holds mk1 at '
-    'step 7 when the commander reaches for it); the executor should wait for the answer'))
+    'was a race: the negotiated plan executed before the refusal arrived (robot held mk1 at '
+    'step 7); fixed by planning compromise while a request is unanswered'))
 def test_negotiation_refused_falls_back_to_compromise(negotiation_no) -> None:
     report = negotiation_no
     check_common(report)

@@ -3,7 +3,9 @@
 Subscribes ``recognition/profiles`` (ResourceProfiles, latched); on every update it
 re-solves, hinted by the previous solution, and publishes ``robot/plan`` (RobotPlan,
 latched) and, when negotiating, one ``robot/negotiation`` (NegotiationRequest) per
-resource asked for (again with every re-plan until a human answered it).
+resource asked for (again with every re-plan until a human answered it). While a request is
+unanswered the published plan is the compromise one: the robot never acts on an agreement it
+does not have.
 
 Closed loop: ``robot/state`` (RobotState, latched) says where the robot is on the shared step
 clock. Once one has arrived, every solve starts from that state at that step (the plan's
@@ -429,20 +431,31 @@ class PlannerNode(WorkerLifecycleNode):
         if not self.worker.active:
             return
         origin = problem.profiles.origin_step
-        if result.solved:
-            self._in_effect = PlanInEffect(result, problem.task.init)
-        msg = plan_to_msg(result, origin)
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._plan_pub.publish(msg)
+        stamp = self.get_clock().now().to_msg()
+        asked = []
         if problem.weights.negotiate:
             for request in result.requests:
                 nego = request_to_msg(request, origin)
                 key = (nego.resource, nego.agent,
                        tuple((i.first, i.last) for i in nego.intervals))
-                if key in self._answered:
-                    continue  # asked and answered; unanswered ones are asked again
-                nego.header.stamp = msg.header.stamp
-                self._nego_pub.publish(nego)
+                if key not in self._answered:  # answered ones are not asked again
+                    nego.header.stamp = stamp
+                    asked.append(nego)
+        if asked and result.solved:
+            # The robot does not act on a request nobody has answered yet: until the answer
+            # comes (it re-plans then), the plan in effect is the compromise one (section 3.3).
+            try:
+                result = self._solve(without_negotiation(problem))
+            except PlanningError as err:
+                self.get_logger().error(f'fallback plan at step {origin}: {err}')
+                return
+        if result.solved:
+            self._in_effect = PlanInEffect(result, problem.task.init)
+        msg = plan_to_msg(result, origin)
+        msg.header.stamp = stamp
+        self._plan_pub.publish(msg)
+        for nego in asked:
+            self._nego_pub.publish(nego)
         log = self.get_logger().info if result.solved else self.get_logger().warning
         log(f'plan at step {origin}: {result.status} T={result.horizon} '
             f'{result.behaviour} cost {result.cost:g} objective {result.objective:.3f} in '
