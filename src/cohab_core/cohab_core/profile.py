@@ -116,22 +116,25 @@ class ProfileSet:
         """Resources with at least one profile, sorted."""
         return sorted({p.resource for p in self.profiles})
 
-    def rebased(self, step: int) -> ProfileSet:
+    def rebased(self, step: int, length: int | None = None) -> ProfileSet:
         """The same profiles on the shared clock from absolute ``step`` on (the robot's now).
 
         Index 0 of the result is absolute step ``step``. Profiles computed at an earlier
         origin lose their first ``step - origin_step`` values (those steps are past; past the
         end the last value persists). A step before the origin (the robot's clock behind
         the latest observation) repeats the origin's value: nothing is known of the past.
+        ``length`` (e.g. the planner's T + 1) bounds the result, however far apart the two
+        clocks are.
         """
         if step < 0:
             raise ProfileError(f'step {step} < 0')
-        if step == self.origin_step:
+        if step == self.origin_step and length is None:
             return self
         skip = step - self.origin_step
-        length = max(self.length - skip, 1)
+        full = max(self.length - skip, 1)
+        size = full if length is None else max(1, min(full, length))
         return ProfileSet(step, tuple(
-            dataclasses.replace(p, values=tuple(p.at(max(skip + i, 0)) for i in range(length)))
+            dataclasses.replace(p, values=tuple(p.at(max(skip + i, 0)) for i in range(size)))
             for p in self.profiles))
 
 

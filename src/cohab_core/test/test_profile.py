@@ -76,3 +76,10 @@ def test_rebased_drops_past_steps_and_keeps_the_final_value() -> None:
     assert earlier.origin_step == 1
     assert earlier.profiles[0].values == (0.0, 0.0, 0.0, 0.5, 1.0, 0.25)
     assert profiles.rebased(3) is profiles
+
+
+def test_rebased_is_bounded_by_length_however_far_apart_the_clocks_are() -> None:
+    profiles = make_set(4_294_967_295, [ResourceProfile('mk1', ProfileKind.USAGE, (0.5, 1.0))])
+    early = profiles.rebased(5, length=13)
+    assert early.origin_step == 5 and early.profiles[0].values == (0.5,) * 13
+    assert profiles.rebased(4_294_967_296, length=13).profiles[0].values == (1.0,)

@@ -33,7 +33,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
@@ -119,6 +119,11 @@ def request_to_msg(request: NegotiationRequest, origin_step: int) -> Negotiation
         resource=request.resource, agent=request.agent,
         intervals=[StepInterval(first=i.first, last=i.last) for i in absolute.intervals],
         sentence=absolute.sentence)
+
+
+def request_key(resource: str, agent: str, intervals: Sequence[StepInterval]) -> tuple:
+    """Identity of a negotiation request (asked and answered on the same absolute steps)."""
+    return resource, agent, tuple((i.first, i.last) for i in intervals)
 
 
 class ServiceThread:
@@ -252,7 +257,8 @@ class PlannerNode(WorkerLifecycleNode):
         if self._robot is not None:
             status, state = self._robot
             task = self._task_from(state)
-            profiles = forget_fluents(profiles.rebased(status.step), self._lost)
+            profiles = forget_fluents(profiles.rebased(status.step, horizon + 1),
+                                      self._lost)
         profiles = keep_agreements(profiles, self._granted)
         problem = PlanningProblem(task, horizon, profiles, self._scenario.resources,
                                   self._scenario.robot.agent, weights, behaviour)
@@ -378,7 +384,7 @@ class PlannerNode(WorkerLifecycleNode):
         resource = msg.resource.strip().lower()
         agent = msg.agent.strip().lower()
         steps = ', '.join(f'{i.first}-{i.last}' for i in msg.intervals)
-        self._answered.add((resource, agent, tuple((i.first, i.last) for i in msg.intervals)))
+        self._answered.add(request_key(resource, agent, msg.intervals))
         if msg.accepted:
             self._granted.setdefault((agent, resource), set()).update(
                 t for i in msg.intervals for t in range(i.first, i.last + 1))
@@ -436,9 +442,8 @@ class PlannerNode(WorkerLifecycleNode):
         if problem.weights.negotiate:
             for request in result.requests:
                 nego = request_to_msg(request, origin)
-                key = (nego.resource, nego.agent,
-                       tuple((i.first, i.last) for i in nego.intervals))
-                if key not in self._answered:  # answered ones are not asked again
+                # answered ones are not asked again
+                if request_key(nego.resource, nego.agent, nego.intervals) not in self._answered:
                     nego.header.stamp = stamp
                     asked.append(nego)
         if asked and result.solved:
