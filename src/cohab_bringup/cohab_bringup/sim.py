@@ -54,6 +54,8 @@ import sys
 from dataclasses import dataclass, field
 from typing import Any
 
+from cohab_sim.world_node import MAX_STEPS
+
 from .graph import (
     NODES,
     Child,
@@ -380,8 +382,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         log_level='warn')
     args = parser.parse_args(argv)
     check_graph_arguments(parser, args)
-    if args.steps < 1:
-        parser.error(f'--steps {args.steps}: must be >= 1')
+    if not 1 <= args.steps <= MAX_STEPS:
+        parser.error(f'--steps {args.steps}: must be in 1..{MAX_STEPS}')
     if not 0.01 <= args.step_period <= 3600:
         parser.error(f'--step-period {args.step_period:g}: must be in [0.01, 3600] s')
     if not args.timeout:

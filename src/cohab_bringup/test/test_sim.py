@@ -93,7 +93,8 @@ def test_usar_episode_json() -> None:
 
 @pytest.mark.parametrize(('args', 'message'), [
     (['usar', '--behaviour', 'greedy'], "invalid choice: 'greedy'"),
-    (['usar', '--steps', '0'], '--steps 0: must be >= 1'),
+    (['usar', '--steps', '0'], '--steps 0: must be in 1..1000000'),
+    (['usar', '--steps', '99999999999'], '--steps 99999999999: must be in 1..1000000'),
     (['usar', '--step-period', '0'], '--step-period 0: must be in'),
     (['usar', '--accept', 'maybe'], "'maybe': expected yes, no or a probability"),
     (['usar', '-p', 'horizon=3'], "expected NAME:=VALUE"),

@@ -71,6 +71,9 @@ OBSERVATION_QOS = event_qos(100)
 STEP_QOS = STATE_QOS
 """The latest step, latched: the clock a late agent starts from."""
 
+MAX_STEPS = 1_000_000
+"""The longest episode the world runs (the ``max_steps`` parameter's bound)."""
+
 FUTURE_STEPS = 100
 """Submissions for steps this far ahead of the pending one are dropped."""
 
@@ -104,7 +107,7 @@ class WorldNode(ScenarioLifecycleNode):
         self.declare_parameter('max_steps', 0, ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
             description='stop the clock after this many steps; 0 = no limit',
-            integer_range=[IntegerRange(from_value=0, to_value=1_000_000, step=1)]))
+            integer_range=[IntegerRange(from_value=0, to_value=MAX_STEPS, step=1)]))
         self.declare_parameter('start_timeout', 10.0, ParameterDescriptor(
             type=ParameterType.PARAMETER_DOUBLE,
             description='step 1 waits until every agent submitted an action for it, at most '
