@@ -422,12 +422,8 @@ def test_negotiation_accepted_executes_the_cores_negotiated_plan(negotiation_yes
     assert (sent['agent'], sent['resource'], sent['intervals']) in core, (sent, core)
 
 
-# A fresh-clone run once saw the robot execute the negotiated plan before the refusal arrived;
-# the planner now publishes the compromise plan while a request is unanswered. Kept non-strict
-# until fresh-clone runs confirm it.
-@pytest.mark.xfail(strict=False, reason=(
-    'was a race: the negotiated plan executed before the refusal arrived (robot held mk1 at '
-    'step 7); fixed by planning compromise while a request is unanswered'))
+# The robot must not act on an agreement it does not have: while the request is unanswered the
+# planner publishes the compromise plan, so a refusal never finds the robot holding mk1.
 def test_negotiation_refused_falls_back_to_compromise(negotiation_no) -> None:
     report = negotiation_no
     check_common(report)

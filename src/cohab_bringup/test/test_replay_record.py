@@ -60,7 +60,7 @@ def replay(probe: Probe, domain: int, bag: Path, topic: str, expect: int, *args:
 
 
 def test_replays_the_usar_bag_into_a_subscriber(probe: Probe, domain: int) -> None:
-    got, out = replay(probe, domain, USAR_BAG, '/human/observations', 12, '--rate', '10')
+    got, out = replay(probe, domain, USAR_BAG, '/human/observations', 12, '--rate', '2')
     assert len(got) == 12
     assert 'replayed 12 messages' in out
     expected = [deserialize_message(m.data, HumanAction) for _, m in bagio.read_bag(USAR_BAG)]
@@ -68,9 +68,10 @@ def test_replays_the_usar_bag_into_a_subscriber(probe: Probe, domain: int) -> No
         assert (msg.agent, msg.action, list(msg.arguments), msg.step) == \
             (want.agent, want.action, list(want.arguments), want.step)
         assert msg.header.stamp == want.header.stamp  # recorded stamps are kept
-    # 0.5 s spacing at 10x: 0.05 s apart, 0.55 s in all (scheduling jitter allowed)
+    # 0.5 s spacing at 2x: 0.25 s apart, 2.75 s in all; the margins absorb a busy machine's
+    # delivery jitter (a receipt can lag its send by a few hundred ms under parallel colcon tests)
     span = got[-1][0] - got[0][0]
-    assert 0.45 < span < 1.5, span
+    assert 2.2 < span < 4.5, span
 
 
 def test_replays_an_sqlite3_bag(tmp_path: Path, probe: Probe, domain: int) -> None:
@@ -86,13 +87,13 @@ def test_replays_an_sqlite3_bag(tmp_path: Path, probe: Probe, domain: int) -> No
 def test_rate_start_offset_and_topic_selection(tmp_path: Path, probe: Probe,
                                                domain: int) -> None:
     bag = tmp_path / 'bag'
-    action_bag(bag, 'mcap', 5, spacing_ns=200_000_000)  # at 0.0 0.2 0.4 0.6 0.8 s
-    got, _ = replay(probe, domain, bag, '/offset/obs', 2, '--start-offset', '0.5',
+    action_bag(bag, 'mcap', 5, spacing_ns=1_000_000_000)  # at 0 1 2 3 4 s
+    got, _ = replay(probe, domain, bag, '/offset/obs', 2, '--start-offset', '2.5',
                     '--rate', '2', '--topics', '/human/observations',
                     '--remap', 'human/observations:=offset/obs')
     assert [m.step for _, m in got] == [4, 5]
     gap = got[1][0] - got[0][0]
-    assert 0.05 < gap < 0.5, gap  # 0.2 s at rate 2 = 0.1 s
+    assert 0.3 < gap < 1.5, gap  # 1 s at rate 2 = 0.5 s (margins for a busy machine)
 
 
 def test_loop_until_interrupted(tmp_path: Path, probe: Probe, domain: int) -> None:
