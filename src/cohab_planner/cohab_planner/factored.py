@@ -93,7 +93,7 @@ class Coefficients:
     conflict: dict[str, tuple[int, ...]]
     """λ -> k2 G^λ(t), t = 0..T."""
     demand: dict[int, tuple[int, ...]]
-    """ξ fact -> k3 G^f(t), t = 0..T (rewards h_{f,t})."""
+    """ξ fact -> k3 G^f(t) - c_h, t = 0..T (rewards h_{f,t}; ``Weights.demand_reward``)."""
     deviation: dict[str, tuple[int, ...]]
     """λ -> k4 G^λ(t), t = 0..T."""
 
@@ -111,7 +111,8 @@ def coefficients(problem: PlanningProblem, scale: int = SCALE) -> Coefficients:
         scale,
         tuple(round(scale * w.k1 * op.cost) for op in problem.operators),
         {lam: row(w.k2, g) for lam, g in problem.usage.items()},
-        {f: row(w.k3, g) for f, g in problem.fluent.items()},
+        {f: tuple(round(scale * w.demand_reward(v)) for v in g)
+         for f, g in problem.fluent.items()},
         {lam: row(w.k4, g) for lam, g in problem.usage.items()})
 
 

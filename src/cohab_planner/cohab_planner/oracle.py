@@ -12,7 +12,7 @@ shortest-path problem over composite states ``(y, g, L, D)`` and steps t = 0..T:
 Step t applies one operator (or NOOP): non-ξ preconditions (4) are read in ``y``, ξ
 preconditions are demands (5) allowed by (11) against ``G^f(t-1)``; a step where a
 zero-conflict source uses λ forbids ``g_{λ,t} = 1``. The step's cost is
-``k1 C_a - k3 Σ_f G^f(t-1) + Σ_λ g_{λ,t} c_λ(t)`` with ``c_λ(t) = k2 G^λ(t)``, or
+``k1 C_a - Σ_f (k3 G^f(t-1) - c_h) + Σ_λ g_{λ,t} c_λ(t)`` with ``c_λ(t) = k2 G^λ(t)``, or
 ``min(k2, k4) G^λ(t)`` when negotiating (H = 0 where the robot holds λ iff k4 < k2).
 The goal (3) and (5a) are checked at T. No projection, no relaxation, no CP-SAT: this
 module exists to check the encodings, so it is deliberately plain.
@@ -106,7 +106,8 @@ def solve_oracle(problem: PlanningProblem, max_states: int = 2_000_000) -> Oracl
                     continue
                 d2 = demanded | demand_bits[k] if w.negotiate else demanded
                 step = (w.k1 * op.cost
-                        - w.k3 * sum(problem.fluent[i][t - 1] for i in problem.demands(k))
+                        - sum(w.demand_reward(problem.fluent[i][t - 1])
+                              for i in problem.demands(k))
                         + hold(g2, t))
                 relax((y2, g2, locked | locks[k], d2), cost + step, key, k)
         visited += len(nxt)

@@ -189,7 +189,9 @@ class PlannerNode(WorkerLifecycleNode):
         for name, text in (('k1', 'weight of action cost'), ('k2', 'weight of conflicts'),
                            ('k3', 'reward of demanded resource fluents'),
                            ('k4', 'weight of negotiation deviation G - H'),
-                           ('epsilon', 'least G^f(t) a demanded fluent needs (11), <= 1')):
+                           ('epsilon', 'least G^f(t) a demanded fluent needs (11), <= 1'),
+                           ('demand_cost', 'cost of each demand h_{f,t} = 1 (the authors\' '
+                            'evaluation code: 0.01)')):
             self.declare_parameter(name, -1.0, ParameterDescriptor(
                 type=ParameterType.PARAMETER_DOUBLE,
                 description=f"{text}; -1 = the behaviour preset's value",

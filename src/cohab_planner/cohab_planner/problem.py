@@ -24,6 +24,7 @@ Objective (real-valued; encodings scale it, see ``SCALE``)::
     k1 Σ_t C_a x_{a,t}                     cost
   + k2 Σ_λ Σ_{t=1..T} g_{λ,t} G^λ(t)         conflict   (H^λ(t) instead of G^λ(t) when negotiating)
   - k3 Σ_{f∈ξ} Σ_{t=0..T-1} h_{f,t} G^f(t)   demand
+  + c_h Σ_{f∈ξ} Σ_{t=0..T-1} h_{f,t}          demand steps (``demand_cost``; 0 by default)
   + k4 Σ_λ Σ_{t=0..T} (G^λ(t) - H^λ(t))      deviation  (negotiation only; H ≤ G by (17))
 
 With several humans, G^λ(t) = Σ_i w_i G_i^λ(t) with w_i the normalised priorities
@@ -50,7 +51,7 @@ from cohab_core.task import GroundTask, Operator, bits, matches
 
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
-WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon')
+WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon', 'demand_cost')
 """The real-valued weights of :class:`Weights`, settable by name (CLI, node parameters)."""
 
 
@@ -61,14 +62,23 @@ def tiebreak_weight(horizon: int) -> int:
 
 @dataclass(frozen=True)
 class Weights:
-    """k1..k4 and ε of section 2.4 / 3.3, and whether H^λ variables exist."""
+    """k1..k4 and ε of section 2.4 / 3.3, and whether H^λ variables exist.
+
+    ``demand_cost`` c_h is not in the paper's text: the authors' evaluation code charges
+    0.01 per demanded-fluent switch variable h_{f,t} = 1 (docs/evaluation.md); 0 here.
+    """
 
     k1: float = 1.0
     k2: float = 10.0
     k3: float = 0.1
     k4: float = 0.0
     epsilon: float = 0.01
+    demand_cost: float = 0.0
     negotiate: bool = False
+
+    def demand_reward(self, value: float) -> float:
+        """Reward of one demand h_{f,t} = 1 whose fluent profile reads ``value``: k3 G^f - c_h."""
+        return self.k3 * value - self.demand_cost
 
     def __post_init__(self) -> None:
         for name in WEIGHTS:
@@ -218,16 +228,17 @@ class PlanningProblem:
     def objective(self, plan: list[int | None]) -> dict[str, float]:
         """The real-valued objective terms of a plan (operator indices, None = NOOP).
 
-        The plan is assumed valid; returns {'cost', 'conflict', 'demand', 'deviation',
-        'objective'} with negotiation choosing H optimally (H = 0 where the robot holds
+        The plan is assumed valid; returns {'cost', 'conflict', 'demand',
+        'demand_steps' (Σ h_{f,t}), 'deviation', 'objective'} with negotiation choosing H optimally (H = 0 where the robot holds
         λ and k4 < k2, else H = G).
         """
         w, T = self.weights, self.horizon
         if len(plan) != T:
             raise PlanningError(f'plan has {len(plan)} steps, horizon is {T}')
         cost = sum(self.task.operators[k].cost for k in plan if k is not None)
-        demand = sum(self.fluent[i][t - 1] for t, k in enumerate(plan, start=1)
-                     if k is not None for i in self.demands(k))
+        demanded = [self.fluent[i][t - 1] for t, k in enumerate(plan, start=1)
+                    if k is not None for i in self.demands(k)]
+        demand = sum(demanded)
         conflict = deviation = 0.0
         for t, held in enumerate(self.held(plan)[1:], start=1):
             for lam in held:
@@ -235,9 +246,11 @@ class PlanningProblem:
                     deviation += self.usage[lam][t]
                 else:
                     conflict += self.usage[lam][t]
-        total = w.k1 * cost + w.k2 * conflict - w.k3 * demand + w.k4 * deviation
+        total = (w.k1 * cost + w.k2 * conflict - w.k3 * demand + w.k4 * deviation
+                 + w.demand_cost * len(demanded))
         return {'cost': float(cost), 'conflict': conflict, 'demand': demand,
-                'deviation': deviation, 'objective': total}
+                'demand_steps': float(len(demanded)), 'deviation': deviation,
+                'objective': total}
 
     def held(self, plan: Sequence[int | None]) -> list[tuple[str, ...]]:
         """Index t = 0..len(plan): the resources λ with g_{λ,t} = 1, by (10) from Ω^±_λ."""

@@ -15,7 +15,7 @@ with the bookkeeping the IP's constraints need folded into the state:
   the caller's choice (see :mod:`cohab_planner.stategraph`).
 
 Edge costs are the IP's objective terms, scaled by ``SCALE`` and rounded per term:
-``k1 C_a - k3 Σ_{f ∈ demands(a)} G^f(t-1)`` for the action plus ``Σ_λ g_{λ,t} c_λ(t)`` for
+``k1 C_a - Σ_{f ∈ demands(a)} (k3 G^f(t-1) - c_h)`` for the action plus ``Σ_λ g_{λ,t} c_λ(t)`` for
 the state entered, with ``c_λ = k2 G^λ``; when negotiating, H = G(1 - n) enters linearly,
 so n_{λ,t} = 1 exactly where g_{λ,t} = 1 and k4 < k2, and ``c_λ = min(k2, k4) G^λ``
 (16, 17 folded into the edge cost). (11) removes edges: an action runs at t only if each
@@ -272,7 +272,10 @@ def _scaled(factor: float, values: np.ndarray) -> np.ndarray:
 
 
 def _op_costs(problem: PlanningProblem, graph: Graph) -> np.ndarray:
-    """(K+1) x T: ``M (k1 C_a - k3 Σ_f G^f(t-1)) + t``, BIG where (11) forbids; NOOP last."""
+    """(K+1) x T: ``M (k1 C_a - Σ_f (k3 G^f(t-1) - c_h)) + t``, BIG where (11) forbids.
+
+    NOOP is the last row; c_h is ``Weights.demand_cost``.
+    """
     w, n_steps = problem.weights, problem.horizon
     n_ops = len(problem.operators)
     tie_m = tiebreak_weight(n_steps)
@@ -283,7 +286,8 @@ def _op_costs(problem: PlanningProblem, graph: Graph) -> np.ndarray:
     if xi:
         col = {i: c for c, i in enumerate(xi)}
         fl = np.array([problem.fluent[i][:n_steps] for i in xi])  # G^f(t-1), t = 1..T
-        reward = _scaled(SCALE * w.k3, fl).reshape(len(xi), n_steps)
+        reward = (_scaled(SCALE * w.k3, fl).reshape(len(xi), n_steps)
+                  - round(SCALE * w.demand_cost))
         dem = np.zeros((n_ops, len(xi)), dtype=np.int64)
         for k, demanded in enumerate(graph.demands):
             for i in demanded:

@@ -11,6 +11,7 @@ derandomised without an example database, so the cases are the same on every run
 
 from __future__ import annotations
 
+import dataclasses
 import random
 
 from cohab_planner.factored import solve_factored
@@ -74,3 +75,25 @@ def test_rounded_profiles_within_the_scaling_bound(rng: random.Random):
     # is worse, but by no more than the rounding bound.
     problem = random_problem(rng, exact=False)
     _check(problem, solve_stategraph(problem, workers=1), rounding_bound(problem))
+
+
+def _with_demand_cost(rng: random.Random) -> PlanningProblem:
+    """A random problem whose every demand h_{f,t} = 1 also costs c_h (authors' code: 0.01)."""
+    problem = random_problem(rng)
+    cost = rng.choice((0.01, 1.0, 5.0, 20.0))
+    return dataclasses.replace(problem, weights=dataclasses.replace(problem.weights,
+                                                                    demand_cost=cost))
+
+
+@_settings(100)
+@given(st.randoms(use_true_random=False))
+def test_demand_cost_stategraph_equals_oracle(rng: random.Random):
+    problem = _with_demand_cost(rng)
+    _check(problem, solve_stategraph(problem, workers=1))
+
+
+@_settings(100)
+@given(st.randoms(use_true_random=False))
+def test_demand_cost_factored_equals_oracle(rng: random.Random):
+    problem = _with_demand_cost(rng)
+    _check(problem, solve_factored(problem, time_limit=30.0, workers=2))

@@ -9,7 +9,14 @@ t > m, the human stays in his final state), the step convention of
 - fluent G^f_π(t) = 1 iff f holds in s_{t−1} and in s_t (t >= 1), in s_0 for t = 0,
   for every ground fluent f of the human's task matching Γ(λ);
 
-and G(t) = sum_π G_π(t) l(π) with the likelihoods of ``prediction`` (they sum to 1, so
+The ``paper`` convention (``convention='paper'``) is the one of the authors' evaluation
+code (docs/evaluation.md): both profiles read the human's state after t actions only,
+G^λ_π(t) = [λ in use in s_t] (1 from the pick-up step up to the step before the drop-off)
+and G^f_π(t) = [f in s_t], where a resource in use by the human is where he is: a fluent of
+Γ(λ) naming λ, with λ replaced by the human, holding in s_t makes it hold ((at mk1 L) is 1
+where he is while he carries mk1, 0 elsewhere).
+
+G(t) = sum_π G_π(t) l(π) with the likelihoods of ``prediction`` (they sum to 1, so
 the 1/|Ψ^P| of section 2.3 is absorbed into the normalisation and G(t) is a probability).
 Profiles cover t = 0..L+1, L the longest predicted plan, so the last value is the
 stationary one that ``ResourceProfile.at`` repeats; the set's origin step is the clock
@@ -41,11 +48,23 @@ from cohab_core.task import Fact, GroundTask, State, matches
 
 from .prediction import GoalPrediction
 
+CONVENTIONS = ('live', 'paper')
+"""How a profile step reads the predicted states (module docstring)."""
 
-def step_values(states: Sequence[State], mask: int, length: int, usage: bool) -> list[int]:
-    """G_π(t) for t = 0..length−1 (usage: any of ``mask`` in s_{t−1} or s_t; fluent: in both)."""
+
+def step_values(states: Sequence[State], mask: int, length: int, usage: bool,
+                convention: str = 'live', carried: tuple[int, int] = (0, 0)) -> list[int]:
+    """G_π(t) for t = 0..length−1 (usage: any of ``mask`` in s_{t−1} or s_t; fluent: in both).
+
+    ``paper``: ``mask`` in s_t, or (fluents) both masks of ``carried`` = (the human's usage
+    atoms of λ, the fluent with λ replaced by the human) in s_t.
+    """
     last = len(states) - 1
-    held = [bool(states[min(t, last)] & mask) for t in range(length)]
+    use, where = carried
+    held = [bool(s & mask) or (bool(s & use) and bool(s & where))
+            for s in (states[min(t, last)] for t in range(length))]
+    if convention == 'paper':
+        return [int(h) for h in held]
     out = [int(held[0])]
     for t in range(1, length):
         out.append(int(held[t - 1] or held[t]) if usage else int(held[t - 1] and held[t]))
@@ -69,8 +88,16 @@ def resource_facts(task: GroundTask, resources: ResourceSpec, resource: str,
 
 def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
                       predictions: Sequence[GoalPrediction], origin_step: int, *,
-                      priority: float = 1.0, zero_conflict: bool = False) -> ProfileSet:
-    """G^λ and G^{f^λ} of section 2.3 for every λ in Λ, from the weighted predicted plans."""
+                      priority: float = 1.0, zero_conflict: bool = False,
+                      convention: str = 'live') -> ProfileSet:
+    """G^λ and G^{f^λ} of section 2.3 for every λ in Λ, from the weighted predicted plans.
+
+    ``convention``: one of CONVENTIONS (module docstring).
+    """
+    if convention not in CONVENTIONS:
+        raise RecognitionError(f'unknown profile convention {convention!r} '
+                               f'(known: {", ".join(CONVENTIONS)})')
+    paper = convention == 'paper'
     plans = [plan for g in predictions for plan in g.plans if plan.weight > 0.0]
     if not plans or not resources.objects:
         return ProfileSet(origin_step, ())
@@ -88,21 +115,34 @@ def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
     for resource in resources.objects:
         mask, facts = resource_facts(task, resources, resource, agent)
         out.append(ResourceProfile(resource, ProfileKind.USAGE,
-                                   _expect(trajectories, mask, length, True), None, agent,
-                                   priority, zero_conflict))
+                                   _expect(trajectories, mask, length, True, convention),
+                                   None, agent, priority, zero_conflict))
         for fact in facts:
+            carried = (mask, _carrier_mask(task, fact, resource, agent)) if paper else (0, 0)
             out.append(ResourceProfile(resource, ProfileKind.FLUENT,
                                        _expect(trajectories, 1 << task.index[fact], length,
-                                               False), fact, agent, priority, zero_conflict))
+                                               False, convention, carried),
+                                       fact, agent, priority, zero_conflict))
     return ProfileSet(origin_step, tuple(out))
 
 
+def _carrier_mask(task: GroundTask, fact: Fact, resource: str, agent: str) -> int:
+    """Bit of ``fact`` with ``resource`` replaced by ``agent`` ((at mk1 L) -> (at human L))."""
+    if resource not in fact.args:
+        return 0
+    moved = Fact(fact.predicate, tuple(agent if a == resource else a for a in fact.args))
+    i = task.index.get(moved)
+    return 0 if i is None else 1 << i
+
+
 def _expect(trajectories: Sequence[tuple[list[State], float]], mask: int, length: int,
-            usage: bool) -> tuple[float, ...]:
+            usage: bool, convention: str = 'live',
+            carried: tuple[int, int] = (0, 0)) -> tuple[float, ...]:
     sums = [0.0] * length
     if mask:
         for states, weight in trajectories:
-            for t, v in enumerate(step_values(states, mask, length, usage)):
+            for t, v in enumerate(step_values(states, mask, length, usage, convention,
+                                              carried)):
                 if v:
                     sums[t] += weight
     return tuple(min(1.0, max(0.0, v)) for v in sums)

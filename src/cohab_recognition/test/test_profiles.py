@@ -100,3 +100,48 @@ def test_validation_is_the_shared_type():
     """Profiles are cohab_core's validated type: a value outside [0, 1] is refused."""
     with pytest.raises(ProfileError):
         ResourceProfile('mk1', ProfileKind.USAGE, (0.5, 1.5))
+
+
+def test_paper_convention_reads_the_state_after_t_actions(usar_belief, res):
+    """Section 3's plan: pick-up of mk1 at step 7, drop-off at 13 (usage live 7..12).
+
+    The authors' code: usage 1 from the pick-up step to the step before the drop-off
+    (7..12 in s_t), (at mk1 L) 1 where the commander is while he carries mk1, and a fluent
+    is its value in s_t (live: in s_{t-1} and s_t).
+    """
+    task = usar_belief.task
+    plan = astar(task, task.goal).plans[0]
+    pick = next(t for t, op in enumerate(plan, start=1) if op.schema == 'pick_up_medkit')
+    drop = next(t for t, op in enumerate(plan, start=1) if op.schema == 'drop_off')
+    states = task.simulate(plan)
+    preds = [GoalPrediction(task.goal, 1.0, (PredictedPlan(plan, task.init, 1.0),))]
+    live = resource_profiles(task, res, 'commander', preds, 0)
+    paper = resource_profiles(task, res, 'commander', preds, 0, convention='paper')
+    usage = paper.usage('mk1')[0]
+    assert [t for t in range(20) if usage.at(t)] == list(range(pick, drop))
+    assert [t for t in range(20) if live.usage('mk1')[0].at(t)] == list(range(pick, drop + 1))
+    where = {t: next(f.args[1] for f in task.facts_of(states[min(t, len(plan))])
+                     if f.predicate == 'at' and f.args[0] == 'commander') for t in range(20)}
+    for t in range(20):
+        holds = {p.fluent.args[1] for p in paper.profiles
+                 if p.resource == 'mk1' and p.kind is ProfileKind.FLUENT and p.at(t) == 1.0}
+        if pick <= t < drop:
+            assert holds == {where[t]}, t  # carried: where he is
+        elif t < pick:
+            assert holds == {'room2'}, t
+        else:
+            assert holds == {where[drop]}, t  # dropped where he did it
+    live_room2 = live.fluent(Fact.parse('(at mk1 room2)'))[0]
+    assert [live_room2.at(t) for t in range(pick + 1)] == [1.0] * pick + [0.0]
+    # the carried location is what differs: live (at mk1 L) is 0 while he carries it
+    carried_at = Fact('at', ('mk1', where[pick + 1]))
+    assert live.fluent(carried_at)[0].at(pick + 1) == 0.0
+    assert paper.fluent(carried_at)[0].at(pick + 1) == 1.0
+
+
+def test_unknown_convention_is_refused(gr_task, res):
+    goal = parse_goal('(conducted_triage commander room2),(not (has_medkit commander))')
+    plan = astar(gr_task, goal).plans[0]
+    preds = [GoalPrediction(goal, 1.0, (PredictedPlan(plan, gr_task.init, 1.0),))]
+    with pytest.raises(RecognitionError, match='convention'):
+        resource_profiles(gr_task, res, 'commander', preds, 0, convention='other')
