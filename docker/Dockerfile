@@ -25,7 +25,7 @@ RUN apt-get update \
 COPY requirements.txt /tmp/cohab-requirements.txt
 RUN pip3 install --no-cache-dir --break-system-packages --ignore-installed \
       -c /tmp/cohab-requirements.txt \
-      ortools fast-downward.translate rosbags PyYAML numpy pytest hypothesis \
+      ortools fast-downward.translate rosbags PyYAML numpy pytest hypothesis matplotlib tqdm \
  && rm /tmp/cohab-requirements.txt
 
 WORKDIR /cohab
@@ -33,7 +33,7 @@ COPY src/ /cohab/src/
 RUN source /opt/ros/jazzy/setup.bash \
  && colcon build --base-paths src --cmake-args -DBUILD_TESTING=OFF \
       --packages-select cohab_msgs cohab_scenarios cohab_core cohab_ros cohab_belief \
-      cohab_recognition cohab_planner cohab_sim cohab_bringup \
+      cohab_recognition cohab_planner cohab_sim cohab_bringup cohab_eval \
  && rm -rf build log
 
 COPY docker/entrypoint.sh /cohab_entrypoint.sh

@@ -31,11 +31,13 @@ LAYER = {
     'cohab_planner': 5,
     'cohab_sim': 5,
     'cohab_bringup': 6,
+    'cohab_eval': 6,
 }
 """Package -> layer: a package's modules import only packages of a lower layer."""
 
 ROSDEP = {'yaml': 'python3-yaml', 'numpy': 'python3-numpy', 'pytest': 'python3-pytest',
-          'hypothesis': 'python3-hypothesis', 'ruamel': 'python3-ruamel.yaml'}
+          'hypothesis': 'python3-hypothesis', 'ruamel': 'python3-ruamel.yaml',
+          'matplotlib': 'python3-matplotlib', 'tqdm': 'python3-tqdm'}
 """Third-party import -> its rosdep key."""
 PIP = {'ortools': 'ortools', 'fast_downward': 'fast-downward-translate', 'rosbags': 'rosbags'}
 """Third-party import with no rosdep key -> the pip distribution a package.xml comment names."""

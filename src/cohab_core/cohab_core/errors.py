@@ -39,3 +39,7 @@ class PlanningError(CohabError):
 
 class SimulationError(CohabError):
     """A world, action, fault or simulated human the simulator cannot accept."""
+
+
+class EvaluationError(CohabError):
+    """An instance set, instance or robot side the evaluation harness cannot run."""

@@ -228,9 +228,9 @@ class PlanningProblem:
     def objective(self, plan: list[int | None]) -> dict[str, float]:
         """The real-valued objective terms of a plan (operator indices, None = NOOP).
 
-        The plan is assumed valid; returns {'cost', 'conflict', 'demand',
-        'demand_steps' (Σ h_{f,t}), 'deviation', 'objective'} with negotiation choosing H optimally (H = 0 where the robot holds
-        λ and k4 < k2, else H = G).
+        The plan is assumed valid; returns {'cost', 'conflict', 'demand', 'demand_steps'
+        (Σ h_{f,t}), 'deviation', 'objective'} with negotiation choosing H optimally (H = 0
+        where the robot holds λ and k4 < k2, else H = G).
         """
         w, T = self.weights, self.horizon
         if len(plan) != T:

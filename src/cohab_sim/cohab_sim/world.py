@@ -243,8 +243,13 @@ class AgentModel:
     human: bool
 
 
-def _problems(scenario: Scenario) -> tuple[Domain, list[AgentModel]]:
-    """The scenario's one domain and every agent's problem and own task (humans, then robot)."""
+def _problems(scenario: Scenario, given: Mapping[str, Problem] | None = None,
+              ) -> tuple[Domain, list[AgentModel]]:
+    """The scenario's one domain and every agent's problem and own task (humans, then robot).
+
+    ``given``: problems already read, by agent, used instead of reading the spec's file (a
+    benchmark template whose goal is a placeholder, say); they must be of the same domain.
+    """
     specs = [(s, True) for s in scenario.humans]
     if scenario.robot is not None:
         specs.append((scenario.robot, False))
@@ -259,8 +264,17 @@ def _problems(scenario: Scenario) -> tuple[Domain, list[AgentModel]]:
                               str(scenario.path))
     domain = load_domain(domains.pop())
     agents = []
+    given = given or {}
+    unknown = sorted(set(given) - set(names))
+    if unknown:
+        raise SimulationError(f'problems given for {", ".join(unknown)}, not agents of the '
+                              f'scenario ({", ".join(names)})', str(scenario.path))
     for spec, human in specs:
-        problem = load_problem(spec.problem, domain)
+        problem = given.get(spec.agent) or load_problem(spec.problem, domain)
+        if problem.domain.name != domain.name:
+            raise SimulationError(f'problem of {spec.agent!r} is of domain '
+                                  f'{problem.domain.name!r}, the world of {domain.name!r}',
+                                  problem.path)
         if spec.agent not in problem.objects:
             raise SimulationError(f'agent {spec.agent!r} is not an object of its problem',
                                   problem.path)
@@ -342,10 +356,12 @@ class World:
     """The true state of a scenario's world, advanced one step of all agents at a time."""
 
     def __init__(self, scenario: Scenario, *, goals: Mapping[str, Goal | str] | None = None,
-                 faults: Iterable[Fault] = (), seed: int = 0) -> None:
+                 faults: Iterable[Fault] = (), seed: int = 0,
+                 problems: Mapping[str, Problem] | None = None) -> None:
+        """The world of ``scenario``; ``problems``: agents' problems already read."""
         self.scenario = scenario
         self.resources = scenario.resources
-        self.domain, models = _problems(scenario)
+        self.domain, models = _problems(scenario, problems)
         self._models = {m.spec.agent: m for m in models}
         self.agents: tuple[str, ...] = tuple(sorted(self._models))
         self.humans: tuple[str, ...] = tuple(m.spec.agent for m in models if m.human)
@@ -363,12 +379,19 @@ class World:
         self._ops_sets = {a: frozenset(ops) for a, ops in self._ops.items()}
         self._demands: dict[tuple[str, Operator], frozenset[str]] = {}
         self._planning: dict[str, GroundTask] = {}
-        self._rng = random.Random(seed)
         self.seed = seed
-        self._faults: list[Fault] = []
-        for fault in faults:
+        self._fault_plan: tuple[Fault, ...] = tuple(faults)
+        for fault in self._fault_plan:
             self._check_fault(fault)
-            self._faults.append(fault)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to step 0: the initial state, no history, the faults and the RNG as built.
+
+        Goals set with ``set_goal`` stay; an evaluation runs many episodes on one world.
+        """
+        self._rng = random.Random(self.seed)
+        self._faults: list[Fault] = list(self._fault_plan)
         self._taken: dict[str, str] = {}
         self._state: State = self.task.init
         self._step = 0

@@ -247,3 +247,17 @@ def test_usar2_three_agents_in_one_world(run):
     # the medic's mk2 trip never meets anyone; the robot's mk1 meets the commander at 7
     assert world.conflicts == (Conflict(7, 'mk1', ('commander', 'robot')),)
     assert world.reached('medic') and world.reached('robot') and not world.reached('commander')
+
+
+def test_reset_replays_the_same_episode():
+    """reset() restores step 0: the same actions and seed give the same records again."""
+    world = World.load('usar', faults=[parse_fault('take mk2 with probability 0.3')], seed=4)
+    actions = [{'commander': '(move commander room8 room5)', 'robot': '(move robot room1 hall1)'},
+               {'commander': '(move commander room5 hall5)', 'robot': '(move robot hall1 hall2)'},
+               {}, {}, {}]
+    first = [world.step(a) for a in actions]
+    assert world.current_step == 5
+    world.reset()
+    assert world.current_step == 0 and world.history == [] and world.state == world.task.init
+    again = [world.step(a) for a in actions]
+    assert again == first

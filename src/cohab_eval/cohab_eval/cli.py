@@ -1,0 +1,101 @@
+"""``eval``: the evaluation of section 4 (instance sets, runs), without ROS.
+
+``eval generate OUT_DIR [--seed S] [--medkits M]`` writes the paper's 360 instances and the
+set's robot scenario (OUT_DIR/robot; see :mod:`cohab_eval.instances`). ``eval run
+INSTANCES_DIR --out RESULTS_DIR ...`` runs recognition, the planner and the simulation core
+on every instance (:mod:`cohab_eval.runner`). Exit codes: 0 done, 2 bad input (one line on
+stderr); ``run`` returns the runner's code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from cohab_core.errors import CohabError, EvaluationError
+
+from .configs import PROTOCOLS
+from .instances import MAX_MEDKITS, ROBOT, generate_set, robot_dir
+
+PROG = 'eval'
+MAX_JOBS = 64
+
+
+def _bounded(low: int, high: int) -> type:
+    """An argparse type: an integer in low..high."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'expected an integer, got {text!r}') from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f'expected {low}..{high}, got {value}')
+        return value
+    parse.__name__ = 'int'
+    return parse
+
+
+def parser() -> argparse.ArgumentParser:
+    """Build the command line of ``eval``."""
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest='command', required=True, metavar='COMMAND')
+    gen = sub.add_parser('generate', help="write the paper's instance set (section 4)",
+                         description="Write the paper's 360 instances and OUT_DIR/robot.")
+    gen.add_argument('out_dir', type=Path, metavar='OUT_DIR',
+                     help='new, empty, or a previous set (whose folders are replaced)')
+    gen.add_argument('--seed', type=int, default=0, metavar='S')
+    gen.add_argument('--medkits', type=_bounded(1, MAX_MEDKITS), default=2, metavar='M',
+                     help=f'medkits of the world, 1..{MAX_MEDKITS} (default 2)')
+    run = sub.add_parser('run', help='run the evaluation on an instance set',
+                         description='Run the evaluation on an instance set.')
+    run.add_argument('instances', type=Path, metavar='INSTANCES_DIR')
+    run.add_argument('--out', type=Path, required=True, metavar='RESULTS_DIR')
+    run.add_argument('--protocol', choices=[*PROTOCOLS, 'both'], default='both')
+    run.add_argument('--robot', type=Path, metavar='SCENARIO',
+                     help="the robot's scenario (default: INSTANCES_DIR/robot, else usar_eval)")
+    run.add_argument('--quick', action='store_true', help='a small subset, for a smoke test')
+    run.add_argument('--jobs', type=_bounded(1, MAX_JOBS), default=min(os.cpu_count() or 1,
+                                                                        MAX_JOBS),
+                     metavar='N', help=f'worker processes, 1..{MAX_JOBS} (default: CPUs)')
+    run.add_argument('--seed', type=int, default=0, metavar='S')
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``eval`` executable."""
+    args = parser().parse_args(argv)
+    try:
+        if args.command == 'generate':
+            folders = generate_set(args.out_dir, seed=args.seed, medkits=args.medkits)
+            print(f'wrote {len(folders)} instances to {args.out_dir} '
+                  f'(robot: {args.out_dir / ROBOT})')
+            return 0
+        return _run(args)
+    except (CohabError, OSError) as err:
+        return _fail(str(err))
+
+
+def _run(args: argparse.Namespace) -> int:
+    try:
+        from .runner import run_eval
+    except ModuleNotFoundError as err:
+        if err.name != f'{__package__}.runner':
+            raise
+        raise EvaluationError(f'run: {err.name} is not installed') from err
+
+    protocols = PROTOCOLS if args.protocol == 'both' else (args.protocol,)
+    robot = args.robot if args.robot is not None else robot_dir(args.instances)
+    return int(run_eval(instances=args.instances, out=args.out, protocols=tuple(protocols),
+                        robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed))
+
+
+def _fail(message: str) -> int:
+    print(f'{PROG}: error: {message}', file=sys.stderr)
+    return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

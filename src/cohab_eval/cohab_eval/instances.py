@@ -1,0 +1,306 @@
+"""The instance set of section 4, in the public goal-recognition benchmark format.
+
+The world is the bundled scenario ``usar_eval`` (the human in room7, the robot in room1, mk1
+in room2, mk2 in room3), with ``medkits`` = M medkits in 1..8: mk1..mk8 lie in room2, room3,
+room4, room5, room6, room7, hall5, hall4 and a world of M medkits holds the first M. Every
+text is made from usar_eval's files (its problems with their medkit objects and ``(at mkI
+L)`` facts rewritten), never from a second copy of the world.
+
+``generate_set(out)`` writes, for every |Ψ| in ``sizes`` and every number of observations
+in ``observations``, ``per_cell`` recognition problems (section 4: |Ψ| = 2..11, 1, 3 or 5
+observations, 12 each: 360) into folders ``test_{id:03d}_{psi}_{obs}``, id = 1, 2, ... in
+that order (|Ψ|, then observations, then the problem of the cell). Each holds domain.pddl,
+template.pddl, hyps.dat, obs.dat, real_hyp.dat and resources.yaml
+(:mod:`cohab_recognition.benchmark`): Ψ is drawn from the 12 triage goals
+``(conducted_triage human L),(not (has_medkit human))``, the real goal from Ψ, θ is the
+first observations of one of its optimal plans (``benchmark.generate``). A problem's random
+draws come from ``random.Random`` seeded by (seed, id) alone, so a set and any of its
+instances regenerate identically. A draw whose real goal's optimal plan is shorter than the
+cell's number of observations (possible from M = 6 on: mk6 lies in room7, where the human
+starts) is drawn again from the same generator.
+
+``out/robot/`` holds the set's robot side: scenario.yaml, robot.pddl, human.pddl and
+domain.pddl, usar_eval with M medkits (for M = 2 the same files, the scenario's domain path
+aside), loadable by ``cohab_core.scenario.load_scenario`` and ``plan``.
+
+An existing ``out`` must be empty or a previous set: only instance folders and ``robot/``
+holding nothing but the files this module writes. Those are deleted and written afresh (so
+no folder of a larger earlier set survives); anything else is refused.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+import shutil
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+from cohab_core.errors import EvaluationError
+from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
+from cohab_core.scenario import SCENARIO_FILE, Scenario, load_scenario, resolve
+from cohab_core.task import Fact, GroundTask
+from cohab_recognition.benchmark import (
+    PLACEHOLDER,
+    USAR_LOCATIONS,
+    Generated,
+    generate,
+    triage_goals,
+    write_instance,
+)
+
+WORLD = 'usar_eval'
+"""The bundled scenario of the evaluation world (cohab_scenarios)."""
+MEDKIT_LOCATIONS = ('room2', 'room3', 'room4', 'room5', 'room6', 'room7', 'hall5', 'hall4')
+"""Where mk1, mk2, ... lie; a world of M medkits holds the first M."""
+MAX_MEDKITS = len(MEDKIT_LOCATIONS)
+SIZES = range(2, 12)
+"""|Ψ| of section 4."""
+OBSERVATIONS = (1, 3, 5)
+"""Numbers of observations of section 4."""
+PER_CELL = 12
+"""Problems per (|Ψ|, observations) pair: 10 x 3 x 12 = 360."""
+ROBOT = 'robot'
+"""The set's robot folder, beside the instances."""
+INSTANCE_FILES = frozenset({'domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat',
+                            'real_hyp.dat', 'resources.yaml'})
+ROBOT_FILES = frozenset({SCENARIO_FILE, 'robot.pddl', 'human.pddl', 'domain.pddl'})
+INSTANCE_NAME = re.compile(r'test_(\d{3,})_(\d+)_(\d+)')
+MAX_REDRAWS = 100
+"""Draws per problem before a cell's number of observations is declared unreachable."""
+
+
+@dataclass(frozen=True)
+class World:
+    """The evaluation world with M medkits: the texts a set is written from, the human's task."""
+
+    medkits: int
+    agent: str
+    domain_text: str
+    human_text: str
+    robot_text: str
+    template_text: str
+    scenario_text: str
+    resources_text: str
+    task: GroundTask
+
+
+def instance_name(number: int, psi: int, obs: int) -> str:
+    """The folder name of instance ``number`` (from 1)."""
+    return f'test_{number:03d}_{psi}_{obs}'
+
+
+def instance_rng(seed: int, number: int) -> random.Random:
+    """The generator of instance ``number`` of the set of ``seed``: (seed, number) alone."""
+    return random.Random(f'cohab_eval/{seed}/{number}')
+
+
+def medkit_names(medkits: int) -> list[str]:
+    """mk1..mkM."""
+    return [f'mk{i}' for i in range(1, medkits + 1)]
+
+
+def _check_medkits(medkits: object) -> int:
+    if isinstance(medkits, bool) or not isinstance(medkits, int) \
+            or not 1 <= medkits <= MAX_MEDKITS:
+        raise EvaluationError(f'medkits: expected an integer in 1..{MAX_MEDKITS}, got {medkits!r}')
+    return medkits
+
+
+def with_medkits(text: str, medkits: int, where: str) -> str:
+    """A usar_eval problem text with mk1..mkM at MEDKIT_LOCATIONS (objects and init facts)."""
+    names = medkit_names(_check_medkits(medkits))
+    objects = re.compile(r'^([ \t]*)(?:mk\d+[ \t]+)+- medkit[ \t]*$', re.M)
+    if len(objects.findall(text)) != 1:
+        raise EvaluationError('expected one line "mk1 mk2 ... - medkit" in :objects', where)
+    text = objects.sub(lambda m: m.group(1) + ' '.join(names) + ' - medkit', text)
+    placed = re.compile(r'^([ \t]*)\(at mk\d+ \w+\)[ \t]*\n', re.M)
+    found = list(placed.finditer(text))
+    if not found:
+        raise EvaluationError('expected the medkits\' "(at mkI L)" facts in :init', where)
+    indent = found[0].group(1)
+    facts = ''.join(f'{indent}(at {mk} {loc})\n'
+                    for mk, loc in zip(names, MEDKIT_LOCATIONS, strict=False))
+    start = found[0].start()
+    text = text[:start] + placed.sub('', text[start:])
+    return text[:start] + facts + text[start:]
+
+
+def template_of(problem_text: str, where: str) -> str:
+    """A problem text with ``(:goal (and <HYPOTHESIS>))`` as its (one-line) goal."""
+    text, count = re.subn(r'\(:goal .*\)\)[ \t]*$', f'(:goal (and {PLACEHOLDER}))',
+                          problem_text, flags=re.M)
+    if count != 1:
+        raise EvaluationError('expected one one-line (:goal ...) to replace', where)
+    return text
+
+
+def _scenario_text(text: str, medkits: int, where: str) -> str:
+    """usar_eval's scenario.yaml with domain: domain.pddl and Λ = mk1..mkM."""
+    text, count = re.subn(r'^domain:.*$', 'domain: domain.pddl', text, flags=re.M)
+    if count != 1:
+        raise EvaluationError('expected one top-level "domain:" line', where)
+    text, count = re.subn(r'^([ \t]+objects:[ \t]*)\[[^\]\n]*\]', lambda m: m.group(1) + '['
+                          + ', '.join(medkit_names(medkits)) + ']', text, flags=re.M)
+    if count != 1:
+        raise EvaluationError('expected one "objects: [...]" line under resources', where)
+    if medkits != 2:
+        text = re.sub(r'^name:.*$', f'name: {WORLD}_m{medkits}', text, count=1, flags=re.M)
+        placed = ', '.join(f'{mk} in {loc}' for mk, loc in
+                           zip(medkit_names(medkits), MEDKIT_LOCATIONS, strict=False))
+        text = f'# {WORLD} with {medkits} medkit(s): {placed}.\n' + text
+    return text
+
+
+def _resources_text(scenario: Scenario, agent: str, medkits: int) -> str:
+    body = yaml.safe_dump({'agent': agent, 'objects': medkit_names(medkits),
+                           'influences': list(scenario.resources.influences),
+                           'in_use': list(scenario.resources.in_use)},
+                          default_flow_style=None, sort_keys=False, width=1000)
+    return f'# Λ and Γ of the {WORLD} world with {medkits} medkit(s) (section 4).\n' + body
+
+
+def _check_world(problem: Problem, medkits: int) -> None:
+    """The rewritten problem holds exactly mk1..mkM, each at its MEDKIT_LOCATIONS entry."""
+    names = medkit_names(medkits)
+    declared = sorted(o for o, t in problem.objects.items() if t == 'medkit')
+    placed = {f.args[0]: f.args[1] for f in problem.init
+              if f.predicate == 'at' and f.args[0] in problem.objects
+              and problem.objects[f.args[0]] == 'medkit'}
+    expected = dict(zip(names, MEDKIT_LOCATIONS, strict=False))
+    if declared != sorted(names) or placed != expected:
+        raise EvaluationError(f'medkits {declared} at {placed} after the rewrite, expected '
+                         f'{expected}', problem.path)
+
+
+def load_world(medkits: int = 2) -> World:
+    """The evaluation world with M medkits, built from the bundled usar_eval, checked, grounded."""
+    _check_medkits(medkits)
+    scenario = load_scenario(WORLD)
+    if len(scenario.humans) != 1 or scenario.robot is None:
+        raise EvaluationError('expected one human and a robot', str(scenario.path))
+    human, robot = scenario.humans[0], scenario.robot
+    if human.domain != robot.domain:
+        raise EvaluationError('expected one domain for the human and the robot',
+                              str(scenario.path))
+    domain = load_domain(human.domain)
+    human_text = with_medkits(human.problem.read_text(), medkits, str(human.problem))
+    robot_text = with_medkits(robot.problem.read_text(), medkits, str(robot.problem))
+    template = template_of(human_text, str(human.problem))
+    human_problem = load_problem(human.problem, domain, human_text)
+    for path, text in ((robot.problem, robot_text),
+                       (human.problem, template.replace(PLACEHOLDER, ''))):
+        _check_world(load_problem(path, domain, text), medkits)
+    _check_world(human_problem, medkits)
+    return World(medkits, human.agent, human.domain.read_text(), human_text, robot_text,
+                 template, _scenario_text(scenario.path.read_text(), medkits,
+                                          str(scenario.path)),
+                 _resources_text(scenario, human.agent, medkits), ground_problem(human_problem))
+
+
+def write_robot(folder: Path, world: World) -> Path:
+    """Write the set's robot scenario (scenario.yaml, robot.pddl, human.pddl, domain.pddl)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in ((SCENARIO_FILE, world.scenario_text), ('robot.pddl', world.robot_text),
+                       ('human.pddl', world.human_text), ('domain.pddl', world.domain_text)):
+        (folder / name).write_text(text)
+    return folder
+
+
+def draw(world: World, psi: int, obs: int, rng: random.Random) -> Generated:
+    """One problem: Ψ of size psi, its real goal, θ of obs actions (redrawn while shorter)."""
+    goals = triage_goals(world.agent)
+    for _ in range(MAX_REDRAWS):
+        made = generate(world.task, goals, psi, obs, rng)
+        if len(made.observations) == obs:
+            return made
+    raise EvaluationError(f'{obs} observation(s): no optimal plan of a real goal was that long in '
+                     f'{MAX_REDRAWS} draws (|Ψ| = {psi}, {world.medkits} medkits)')
+
+
+def _ours(entry: Path) -> bool:
+    """An instance folder or the robot folder, holding only files this module writes."""
+    if not entry.is_dir() or entry.is_symlink():
+        return False
+    if entry.name == ROBOT:
+        allowed = ROBOT_FILES
+    elif INSTANCE_NAME.fullmatch(entry.name):
+        allowed = INSTANCE_FILES
+    else:
+        return False
+    return all(f.is_file() and f.name in allowed for f in entry.iterdir())
+
+
+def prepare(out: Path) -> None:
+    """Make ``out`` an empty folder: new, empty, or a previous set (whose folders go)."""
+    if out.exists() and not out.is_dir():
+        raise EvaluationError('not a folder', str(out))
+    if out.is_dir():
+        entries = sorted(out.iterdir())
+        foreign = next((e for e in entries if not _ours(e)), None)
+        if foreign is not None:
+            raise EvaluationError(f'not empty and not an instance set ({foreign.name!r} is no '
+                             f'test_NNN_P_K or {ROBOT} folder of ours): choose another folder',
+                             str(out))
+        for entry in entries:
+            shutil.rmtree(entry)
+    out.mkdir(parents=True, exist_ok=True)
+
+
+def _check_grid(sizes: Sequence[int], observations: Sequence[int], per_cell: int) -> None:
+    if not sizes or any(not 1 <= s <= len(USAR_LOCATIONS) for s in sizes):
+        raise EvaluationError(f'sizes: expected |Ψ| in 1..{len(USAR_LOCATIONS)}, '
+                              f'got {list(sizes)}')
+    if not observations or any(k < 1 for k in observations):
+        raise EvaluationError(f'observations: expected numbers >= 1, got {list(observations)}')
+    if per_cell < 1:
+        raise EvaluationError(f'per_cell: expected >= 1, got {per_cell}')
+
+
+def generate_set(out_dir: Path, seed: int = 0, medkits: int = 2,
+                 sizes: Iterable[int] = SIZES, observations: Iterable[int] = OBSERVATIONS,
+                 per_cell: int = PER_CELL) -> list[Path]:
+    """Write the instance set of section 4 and its robot folder; the instance folders, sorted."""
+    out = Path(out_dir)
+    sizes, observations = list(sizes), list(observations)
+    _check_grid(sizes, observations, per_cell)
+    world = load_world(medkits)
+    prepare(out)
+    write_robot(out / ROBOT, world)
+    folders = []
+    number = 0
+    for psi in sizes:
+        for obs in observations:
+            for _ in range(per_cell):
+                number += 1
+                made = draw(world, psi, obs, instance_rng(seed, number))
+                folders.append(write_instance(
+                    out / instance_name(number, psi, obs), world.domain_text,
+                    world.template_text, made.goals, made.observations, made.real,
+                    world.resources_text))
+    return sorted(folders)
+
+
+def robot_dir(instances_dir: Path) -> Path:
+    """The robot scenario folder of a set: its ``robot/``, else the bundled usar_eval's."""
+    own = Path(instances_dir) / ROBOT
+    if (own / SCENARIO_FILE).is_file():
+        return own
+    return resolve(WORLD).parent
+
+
+def instance_cell(folder: Path) -> tuple[int, int, int] | None:
+    """(id, |Ψ|, observations) from an instance folder's name, None for another name."""
+    match = INSTANCE_NAME.fullmatch(Path(folder).name)
+    if match is None:
+        return None
+    number, psi, obs = (int(g) for g in match.groups())
+    return number, psi, obs
+
+
+def medkit_facts(medkits: int) -> list[Fact]:
+    """The ``(at mkI L)`` facts of the world with M medkits."""
+    return [Fact('at', (mk, loc)) for mk, loc in
+            zip(medkit_names(_check_medkits(medkits)), MEDKIT_LOCATIONS, strict=False)]

@@ -1,0 +1,200 @@
+"""An instance prepared under one of the two protocols, and its planning problem per config.
+
+Both protocols recognise the human's goal from θ (his observed actions, known a priori), take
+the predicted plans of every goal of Ψ weighted by l(π), and turn them into resource profiles;
+they differ in *when* the robot plans and in how the profiles read the predicted states
+(docs/evaluation.md lists every difference from the paper's text):
+
+- ``live`` (the graph's semantics): θ has happened; the recognition settings are the robot
+  scenario's ``parameters`` (``RecognitionSettings.of_scenario``), the profiles start at the
+  latest observation (origin = |θ|, the live step convention of ``cohab_core.profile``), the
+  robot plans T actions from now, and in execution it starts after θ. Weights k1, k2, k3, ε
+  of the configuration; no demand cost.
+- ``paper`` (the authors' released evaluation code): θ is the first steps of each predicted
+  plan, which starts at the human's initial state; goal recognition by the plan-graph
+  method (``fast``), one optimal plan per goal; profiles with the ``paper`` convention of
+  ``cohab_recognition.profiles`` (state after t actions, a carried medkit is where its
+  holder is); the robot's plan starts at that same step 0 and has T - 1 actions (their T
+  counts time points 0..T-1); 0.01 per demanded-fluent switch variable
+  (``Weights.demand_cost``).
+
+The human's real plan, for execution, is θ followed by the first optimal plan A* finds
+for the real goal from the state θ leads to.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from cohab_core.errors import EvaluationError
+from cohab_core.pddl import ground_problem, load_problem
+from cohab_core.profile import ProfileSet
+from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario
+from cohab_core.task import Goal, GroundTask, Operator, goal_name
+from cohab_planner.problem import PlanningProblem, Weights
+from cohab_recognition.benchmark import Instance
+from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
+from cohab_recognition.prediction import GoalPrediction, PredictedPlan
+from cohab_recognition.profiles import resource_profiles
+from cohab_recognition.search import astar
+from cohab_sim.world import World
+
+from .configs import DEMAND_COST, EPSILON, K2, PROTOCOLS, Config
+
+
+@dataclass(frozen=True)
+class RobotSide:
+    """The robot's side of an instance set: its scenario, problem file and Λ, Γ."""
+
+    scenario: Scenario
+    agent: str
+    problem: Path
+    resources: ResourceSpec
+
+
+def robot_side(path: str | Path) -> RobotSide:
+    """The robot side from a scenario (file, folder or bundled name) that has a robot."""
+    scenario = load_scenario(path)
+    if scenario.robot is None:
+        raise EvaluationError(f'{scenario.path}: the scenario has no robot')
+    if not scenario.resources.objects:
+        raise EvaluationError(f'{scenario.path}: the scenario declares no resources')
+    return RobotSide(scenario, scenario.robot.agent, Path(scenario.robot.problem),
+                     scenario.resources)
+
+
+_TASKS: dict[tuple[str, Path], GroundTask] = {}
+_OPTIMAL: dict[int, tuple[Operator, ...]] = {}
+
+
+def robot_task(instance: Instance, robot: RobotSide) -> GroundTask:
+    """The robot's task in the instance's domain (grounded once per domain text and problem)."""
+    key = ((instance.folder / 'domain.pddl').read_text(), robot.problem)
+    task = _TASKS.get(key)
+    if task is None:
+        if len(_TASKS) > 8:
+            _TASKS.clear()
+        task = _TASKS[key] = ground_problem(load_problem(robot.problem, instance.domain))
+    return task
+
+
+def optimal_plan(task: GroundTask) -> tuple[Operator, ...]:
+    """The robot's cost-optimal plan ignoring the human (table 2's "Optimal"), cached."""
+    plan = _OPTIMAL.get(id(task))
+    if plan is None:
+        found = astar(task, task.goal)
+        if not found.solved:
+            raise EvaluationError(f'the robot goal {goal_name(task.goal)} is unreachable')
+        plan = _OPTIMAL[id(task)] = tuple(found.plans[0])
+    return plan
+
+
+_WORLDS: dict[tuple, World] = {}
+
+
+def world_of(instance: Instance, robot: RobotSide) -> World:
+    """The true world of the instance's human and the robot, real goal set (cached per set).
+
+    Instances of one generated set share their domain and template up to the goal, so
+    one world (grounded once) serves them all; ``World.reset`` starts each episode.
+    """
+    key = ((instance.folder / 'domain.pddl').read_text(),
+           (instance.folder / 'template.pddl').read_text(), robot.problem, instance.agent)
+    world = _WORLDS.get(key)
+    if world is None:
+        if len(_WORLDS) > 8:
+            _WORLDS.clear()
+        domain = instance.folder / 'domain.pddl'
+        template = instance.folder / 'template.pddl'
+        scenario = Scenario(f'instance {instance.folder.name}', template,
+                            (AgentSpec(instance.agent, domain, template),),
+                            AgentSpec(robot.agent, domain, robot.problem), robot.resources, {})
+        world = _WORLDS[key] = World(scenario, problems={instance.agent: instance.problem})
+    if instance.real_goal is not None:
+        world.set_goal(instance.agent, instance.real_goal)
+    return world
+
+
+@dataclass(frozen=True)
+class Case:
+    """One instance under one protocol: profiles, the robot's task and start, the truth."""
+
+    name: str
+    protocol: str
+    psi: int
+    obs: int
+    profiles: ProfileSet
+    task: GroundTask
+    robot_start: int
+    human_plan: tuple[Operator, ...]
+    recognition_s: float
+    real_rank: int | None
+    real_posterior: float | None
+
+
+def human_plan(instance: Instance, real: Goal) -> tuple[Operator, ...]:
+    """θ, then the first optimal plan for the real goal from the state θ leads to."""
+    task = instance.task
+    observed = [task.operator(o.action, o.args) for o in instance.observations]
+    if any(op is None for op in observed):
+        raise EvaluationError(f'{instance.folder}: an observed action is not an action of '
+                              "the human's task")
+    states = task.simulate(observed)
+    if states is None:
+        raise EvaluationError(f'{instance.folder}: the observations do not apply in order from '
+                              'the initial state')
+    rest = astar(task, real, init=states[-1])
+    if not rest.solved:
+        raise EvaluationError(f'{instance.folder}: the real goal {goal_name(real)} is '
+                              'unreachable after the observations')
+    return (*observed, *rest.plans[0])
+
+
+def settings_for(protocol: str, robot: RobotSide) -> RecognitionSettings:
+    """Recognition settings: the scenario's (live) or fast with one plan per goal (paper)."""
+    if protocol == 'paper':
+        return RecognitionSettings(method='fast', beta=1.0, max_plans_per_goal=1)
+    return RecognitionSettings.of_scenario(robot.scenario)
+
+
+def prepare(instance: Instance, robot: RobotSide, protocol: str) -> Case:
+    """Recognise, predict and build the profiles of ``instance`` under ``protocol``."""
+    if protocol not in PROTOCOLS:
+        raise EvaluationError(f'unknown protocol {protocol!r} (known: {", ".join(PROTOCOLS)})')
+    if instance.real_goal is None:
+        raise EvaluationError(f'{instance.folder}: no real_hyp.dat (execution needs the real '
+                              'goal)')
+    start = time.perf_counter()
+    pipeline = RecognitionPipeline(instance.task, robot.resources, instance.agent,
+                                   settings_for(protocol, robot))
+    out = pipeline.run(instance.hypotheses, instance.observations)
+    theta = [instance.task.operator(o.action, o.args) for o in instance.observations]
+    if protocol == 'paper':
+        predictions = [GoalPrediction(g.goal, g.posterior, tuple(
+            PredictedPlan((*theta, *p.actions), instance.task.init, p.weight) for p in g.plans),
+            g.complete) for g in out.predictions]
+        profiles = resource_profiles(instance.task, robot.resources, instance.agent,
+                                     predictions, 0, convention='paper')
+    else:
+        profiles = out.profiles
+    seconds = time.perf_counter() - start
+    real = goal_name(instance.real_goal)
+    posterior = next((g.posterior for g in out.posterior if g.name == real), None)
+    return Case(instance.folder.name, protocol, len(instance.hypotheses),
+                len(instance.observations), profiles,
+                robot_task(instance, robot),
+                0 if protocol == 'paper' else len(instance.observations),
+                human_plan(instance, instance.real_goal), seconds, out.rank_of(real),
+                posterior)
+
+
+def planning_problem(case: Case, robot: RobotSide, config: Config) -> PlanningProblem:
+    """The robot's problem of ``config`` for ``case`` (horizon and weights per protocol)."""
+    paper = case.protocol == 'paper'
+    weights = Weights(k1=config.k1, k2=K2, k3=config.k3, epsilon=EPSILON,
+                      demand_cost=DEMAND_COST if paper else 0.0)
+    horizon = config.T - 1 if paper else config.T
+    return PlanningProblem(case.task, horizon, case.profiles, robot.resources, robot.agent,
+                           weights, 'custom')

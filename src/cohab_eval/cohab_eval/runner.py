@@ -1,0 +1,251 @@
+"""``eval run``: every instance under the protocols asked for, every configuration, the report.
+
+Per instance folder and protocol: ``protocol.prepare`` (recognition, profiles), then per
+configuration of ``configs.CONFIGS`` the robot's plan (CP-SAT, proven optimal, or the
+A* plan ignoring the human for ``optimal``), its C, U and S (``metrics``) and its execution
+beside the human's real plan in the simulation core (``execute``: F). Then the solve-time
+curves of figure 4: T = 5..60 on a seeded sample of the instances, and 2..8 medkits at
+T = 10 on small sets generated with ``instances.generate_set``. Work is spread over
+``jobs`` processes by instance; each process keeps one ``Planner`` (its state graphs) and
+one world per instance set. A bad instance folder is reported by name and skipped.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import random
+import sys
+import tempfile
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from cohab_core.errors import CohabError, EvaluationError
+from cohab_planner.solve import Planner
+from cohab_recognition.benchmark import load_instance
+
+from . import instances as instance_sets
+from .configs import CONFIGS, HORIZONS, K2, MEDKITS, PROTOCOLS, Config
+from .execute import execute
+from .metrics import expected
+from .protocol import (
+    Case,
+    RobotSide,
+    optimal_plan,
+    planning_problem,
+    prepare,
+    robot_side,
+    world_of,
+)
+from .report import summary, write_report
+
+TIME_LIMIT = 60.0
+"""Seconds per solve; a solve that is not proven optimal within it is reported as such."""
+QUICK_PER_CELL = 1
+"""--quick: instances per (|Ψ|, #obs) cell kept, drawn with the run's seed."""
+QUICK_CELLS = 6
+"""--quick: number of cells kept."""
+CURVE_INSTANCES = (6, 2)
+"""Instances sampled for the T curve (full run, --quick)."""
+MEDKIT_INSTANCES = (3, 1)
+"""Instances generated per medkit count for figure 4b (full run, --quick)."""
+MEDKIT_T = 10
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work for a process."""
+
+    kind: str  # 'instance' | 'horizon' | 'medkits'
+    folder: Path
+    robot: Path
+    protocols: tuple[str, ...]
+    medkits: int = 2
+
+
+_PLANNER: Planner | None = None
+_ROBOTS: dict[Path, RobotSide] = {}
+
+
+def _planner() -> Planner:
+    global _PLANNER
+    if _PLANNER is None:
+        _PLANNER = Planner()
+    return _PLANNER
+
+
+def _robot(path: Path) -> RobotSide:
+    side = _ROBOTS.get(path)
+    if side is None:
+        side = _ROBOTS[path] = robot_side(path)
+    return side
+
+
+def instance_rows(case: Case, robot: RobotSide, world: Any,
+                  configs: Sequence[Config] = CONFIGS) -> list[dict[str, Any]]:
+    """The result rows of one prepared case, one per configuration (configs.ROW_FIELDS)."""
+    rows = []
+    for config in configs:
+        row: dict[str, Any] = {
+            'instance': case.name, 'psi': case.psi, 'obs': case.obs, 'protocol': case.protocol,
+            'config': config.name, 'T': config.T, 'k1': None, 'k2': K2, 'k3': config.k3,
+            'recognition_s': case.recognition_s, 'real_rank': case.real_rank,
+            'real_posterior': case.real_posterior}
+        problem = planning_problem(case, robot, config)
+        row['k1'] = problem.weights.k1
+        if config.optimal:
+            start = time.perf_counter()
+            steps: tuple = optimal_plan(case.task)
+            row.update(status='optimal-plan', solve_s=time.perf_counter() - start,
+                       C=math.fsum(op.cost for op in steps), U=None, S=None)
+        else:
+            result = _planner().solve(problem, workers=1, time_limit=TIME_LIMIT)
+            row.update(status=result.status, solve_s=result.seconds)
+            if not result.solved:
+                rows.append(row)
+                continue
+            steps = result.steps
+            index = {op: k for k, op in enumerate(problem.operators)}
+            quality = expected(problem, [None if op is None else index[op] for op in steps])
+            row.update(C=quality.C, U=quality.U, S=quality.S)
+        run = execute(world, world.humans[0], case.human_plan, steps, case.robot_start)
+        row.update(F=int(run.actual_conflict), conflicts=len(run.conflicts),
+                   robot_failed=int(bool(run.failures)), robot_goal=int(run.robot_goal))
+        rows.append(row)
+    return rows
+
+
+def _work(task: Task) -> tuple[str, list[dict[str, Any]], str]:
+    """(kind, rows, error) of one task; an error names the folder and what was wrong."""
+    try:
+        robot = _robot(task.robot)
+        instance = load_instance(task.folder)
+        world = world_of(instance, robot)
+        rows: list[dict[str, Any]] = []
+        for protocol in task.protocols:
+            case = prepare(instance, robot, protocol)
+            if task.kind == 'instance':
+                rows += instance_rows(case, robot, world)
+                continue
+            horizons = HORIZONS if task.kind == 'horizon' else (MEDKIT_T,)
+            for T in horizons:
+                problem = planning_problem(case, robot, Config(f'T{T}', T))
+                result = _planner().solve(problem, workers=1, time_limit=TIME_LIMIT)
+                rows.append({'curve': task.kind, 'protocol': protocol, 'instance': case.name,
+                             'T': T, 'medkits': task.medkits, 'status': result.status,
+                             'solve_s': result.seconds})
+        return task.kind, rows, ''
+    except (CohabError, OSError, ValueError) as err:
+        return task.kind, [], f'{task.folder.name}: {err}'
+
+
+def instance_folders(instances: Path) -> list[Path]:
+    """The instance folders of a set: its sub-folders except ``robot`` and hidden ones."""
+    if not instances.is_dir():
+        raise EvaluationError('not a folder', str(instances))
+    return sorted(p for p in instances.iterdir()
+                  if p.is_dir() and p.name != instance_sets.ROBOT and not p.name.startswith('.'))
+
+
+def quick_subset(folders: Sequence[Path], seed: int) -> list[Path]:
+    """QUICK_CELLS (|Ψ|, #obs) cells, QUICK_PER_CELL instances each, drawn with ``seed``."""
+    cells: dict[tuple[int, int] | str, list[Path]] = {}
+    for folder in folders:
+        cell = instance_sets.instance_cell(folder)
+        cells.setdefault((cell[1], cell[2]) if cell else folder.name, []).append(folder)
+    rng = random.Random(seed)
+    keys = sorted(cells, key=str)
+    chosen = rng.sample(keys, min(QUICK_CELLS, len(keys)))
+    return sorted(f for k in chosen for f in rng.sample(cells[k], min(QUICK_PER_CELL,
+                                                                      len(cells[k]))))
+
+
+def _progress(results: Iterator, total: int) -> Iterator:
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a declared dependency
+        return results
+    return tqdm(results, total=total, desc='eval', unit='task', file=sys.stderr,
+                disable=None, leave=False)
+
+
+def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live',),
+             robot: Path | None = None, quick: bool = False, jobs: int = 1,
+             seed: int = 0) -> int:
+    """Run the evaluation and write the report; 0 when at least one instance ran."""
+    start = time.perf_counter()
+    for protocol in protocols:
+        if protocol not in PROTOCOLS:
+            raise EvaluationError(f'unknown protocol {protocol!r} (known: {", ".join(PROTOCOLS)})')
+    instances = Path(instances)
+    robot_path = Path(robot) if robot else instance_sets.robot_dir(instances)
+    robot_side(robot_path)  # a bad robot side fails here, once
+    folders = instance_folders(instances)
+    if not folders:
+        raise EvaluationError('no instance folders', str(instances))
+    if quick:
+        folders = quick_subset(folders, seed)
+    full = 0 if not quick else 1
+    rng = random.Random(seed)
+    curve = sorted(rng.sample(folders, min(CURVE_INSTANCES[full], len(folders))))
+    tasks = [Task('instance', f, robot_path, protocols) for f in folders]
+    tasks += [Task('horizon', f, robot_path, protocols) for f in curve]
+    with tempfile.TemporaryDirectory(prefix='cohab-eval-') as tmp:
+        for medkits in MEDKITS:
+            made = instance_sets.generate_set(Path(tmp) / f'm{medkits}', seed, medkits,
+                                              sizes=(4,), observations=(3,),
+                                              per_cell=MEDKIT_INSTANCES[full])
+            mk_robot = instance_sets.robot_dir(Path(tmp) / f'm{medkits}')
+            tasks += [Task('medkits', f, mk_robot, protocols, medkits) for f in made]
+        rows, timing, skipped = _run(tasks, jobs)
+    if not rows:
+        for line in skipped:
+            print(f'eval: skipped {line}', file=sys.stderr)
+        raise EvaluationError('no instance could be run', str(instances))
+    paths = write_report(out, rows, timing, [s.split(':', 1)[0] for s in skipped])
+    for line in skipped:
+        print(f'eval: skipped {line}', file=sys.stderr)
+    print('\n'.join(_summary_lines(rows, len(folders), len(skipped),
+                                   time.perf_counter() - start, jobs)))
+    print(f'wrote {", ".join(str(p) for p in paths)}')
+    return 0
+
+
+def _run(tasks: Sequence[Task], jobs: int) -> tuple[list[dict], list[dict], list[str]]:
+    rows: list[dict] = []
+    timing: list[dict] = []
+    skipped: list[str] = []
+    if jobs > 1:
+        ctx = multiprocessing.get_context('fork')
+        with ctx.Pool(min(jobs, len(tasks))) as pool:
+            results = list(_progress(pool.imap_unordered(_work, tasks, chunksize=2),
+                                     len(tasks)))
+    else:
+        results = list(_progress(map(_work, tasks), len(tasks)))
+    for kind, got, error in results:
+        if error:
+            skipped.append(error if kind == 'instance' else f'{error} ({kind} curve)')
+        elif kind == 'instance':
+            rows += got
+        else:
+            timing += got
+    rows.sort(key=lambda r: (r['protocol'], r['instance'], r['config']))
+    timing.sort(key=lambda r: (r['curve'], r['protocol'], r['medkits'], r['instance'], r['T']))
+    return rows, timing, sorted(skipped)
+
+
+def _summary_lines(rows: list[dict], n: int, skipped: int, seconds: float,
+                   jobs: int) -> list[str]:
+    solves = sum(1 for r in rows if r['status'] != 'optimal-plan')
+    lines = [f'eval: {n} instances ({skipped} skipped), {solves} solves in {seconds:.1f} s '
+             f'with {jobs} jobs']
+    for protocol, data in summary(rows).items():
+        for name, c in data['configs'].items():
+            def fmt(v: float | None, d: int = 3) -> str:
+                return '-' if v is None else f'{v:.{d}f}'
+            lines.append(f'{protocol:<5} {name:<10} C {fmt(c["C"], 2)}  U {fmt(c["U"])}  '
+                         f'S {fmt(c["S"])}  F {fmt(c["F"], 1)}%  solved {c["solved"]}/{c["n"]}')
+    return lines
