@@ -7,6 +7,10 @@ is formed:
 - C(G+θ) = inf (θ impossible under G, or G unreachable): P(θ | G) = 0;
 - C(G−θ) = inf, C(G+θ) finite (every plan for G embeds θ, e.g. θ empty): P(θ | G) = 1;
 - if every goal ends with P(θ | G) P(G) = 0, no goal of Ψ explains θ: RecognitionError.
+
+The posterior is computed in log space (log P(θ | G) + log P(G), normalised by log-sum-exp),
+so it is defined whenever some goal has a finite C(G+θ) and a prior > 0, however small every
+P(θ | G) is (many observations no goal needs, or a large β, make them all underflow to 0).
 """
 
 from __future__ import annotations
@@ -58,6 +62,18 @@ def likelihood(costs: CostPair, beta: float) -> float:
     return e / (1.0 + e)
 
 
+def log_likelihood(costs: CostPair, beta: float) -> float:
+    """log P(θ | G) = log σ(βΔ), computed without underflow (−inf iff P(θ | G) = 0)."""
+    if costs.plus == math.inf:
+        return -math.inf
+    if costs.minus == math.inf:
+        return 0.0
+    x = beta * costs.delta
+    if x >= 0:
+        return -math.log1p(math.exp(-x))
+    return x - math.log1p(math.exp(x))
+
+
 def check_beta(beta: float) -> float:
     """β must be a finite number >= 0."""
     if not isinstance(beta, int | float) or math.isnan(beta) or math.isinf(beta) or beta < 0:
@@ -80,13 +96,16 @@ def goal_posterior(goals: Sequence[Goal], costs: Sequence[CostPair], priors: Seq
         raise RecognitionError('empty hypothesis goal set Ψ')
     beta = check_beta(beta)
     likes = [likelihood(c, beta) for c in costs]
-    joint = [lk * p for lk, p in zip(likes, priors, strict=True)]
-    total = math.fsum(joint)
-    if total <= 0.0:
+    logs = [log_likelihood(c, beta) + math.log(p) if p > 0 else -math.inf
+            for c, p in zip(costs, priors, strict=True)]
+    top = max(logs)
+    if top == -math.inf:
         detail = '; '.join(f'{goal_name(g)}: C(G+θ)={c.plus}, C(G−θ)={c.minus}, P(G)={p}'
                            for g, c, p in zip(goals, costs, priors, strict=True))
         raise RecognitionError('no goal of Ψ explains the observations (every '
                                f'P(θ|G)·P(G) is 0): {detail}')
+    joint = [math.exp(v - top) for v in logs]  # log-sum-exp: the largest term is 1
+    total = math.fsum(joint)
     return tuple(GoalPosterior(g, p, j / total, lk, c.plus, c.minus, c.complete)
                  for g, p, j, lk, c in zip(goals, priors, joint, likes, costs, strict=True))
 

@@ -51,6 +51,23 @@ def test_infinite_costs_without_nan():
     assert not any(math.isnan(g.posterior) for g in post)
 
 
+def test_posterior_when_every_likelihood_underflows():
+    """Δ = −1000 and −1002 (β = 1): both P(θ|G) underflow to 0.0, the posterior does not.
+
+    P(G1|θ) = 1 / (1 + e^-2) = 0.880797 (the log-likelihoods differ by 2), as it would be
+    at any offset; β = 10 after many unneeded observations is the same situation.
+    """
+    goals = [parse_goal('(a)'), parse_goal('(b)')]
+    costs = [CostPair(1010, 10), CostPair(1012, 10)]
+    assert likelihood(costs[0], 1.0) == 0.0 and likelihood(costs[1], 1.0) == 0.0
+    post = goal_posterior(goals, costs, [0.5, 0.5], 1.0)
+    assert [g.posterior for g in post] == pytest.approx([0.880797, 0.119203], abs=1e-6)
+    post = goal_posterior(goals, costs, [0.25, 0.75], 10.0)  # Δ gap 2 at β = 10: e^-20
+    assert post[0].posterior == pytest.approx(0.25 / (0.25 + 0.75 * math.exp(-20)), rel=1e-9)
+    with pytest.raises(RecognitionError, match='no goal'):
+        goal_posterior(goals, costs, [0.0, 0.0], 1.0)
+
+
 def test_no_goal_explains_the_observations():
     """Every likelihood 0: a RecognitionError that says so and lists the costs."""
     goals = [parse_goal('(a)'), parse_goal('(b)')]
