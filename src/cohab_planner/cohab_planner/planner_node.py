@@ -78,7 +78,7 @@ from .execution import (
     replan_reason,
 )
 from .negotiation import without_negotiation
-from .problem import BEHAVIOURS, WEIGHTS, PlanningProblem, Weights, preset
+from .problem import BEHAVIOURS, MAX_HORIZON, WEIGHTS, PlanningProblem, Weights, preset
 from .result import NegotiationRequest, PlanResult
 from .result import StepInterval as StepIntervalCore
 from .solve import ENCODINGS, Planner
@@ -182,7 +182,7 @@ class PlannerNode(WorkerLifecycleNode):
             type=ParameterType.PARAMETER_INTEGER,
             description="plan length T in steps; 0 = the behaviour preset's (12, or 20 for "
                         'opportunism)',
-            integer_range=[IntegerRange(from_value=0, to_value=200, step=1)]))
+            integer_range=[IntegerRange(from_value=0, to_value=MAX_HORIZON, step=1)]))
         self.declare_parameter('behaviour', 'compromise', choice_descriptor(
             BEHAVIOURS, 'objective preset of section 3; custom = the k1..k4, epsilon given '
             '(negotiating iff k4 > 0)'))

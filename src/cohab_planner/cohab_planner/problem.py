@@ -94,6 +94,9 @@ class Weights:
         return self.negotiate and self.k4 < self.k2
 
 
+MAX_HORIZON = 200
+"""The largest T any entry point accepts (CLI, node parameter, plan_request, scenario): a
+larger one would build a model of millions of variables before any solver time limit applies."""
 DEFAULT_HORIZON = 12
 """T of compromise (3.1), negotiation (3.3) and ``custom``."""
 PRESETS: dict[str, tuple[Weights, int]] = {
@@ -159,6 +162,8 @@ class PlanningProblem:
         set_ = object.__setattr__
         if not isinstance(self.horizon, int) or self.horizon < 1:
             raise PlanningError(f'horizon T = {self.horizon!r} must be an integer >= 1')
+        if self.horizon > MAX_HORIZON:
+            raise PlanningError(f'horizon T = {self.horizon} is above the limit {MAX_HORIZON}')
         declared = set(self.resources.objects)
         for p in self.profiles.profiles:
             if p.resource not in declared:

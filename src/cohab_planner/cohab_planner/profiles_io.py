@@ -95,6 +95,12 @@ def _entry(raw: object, where: str) -> ResourceProfile:
     if not isinstance(values, list) or not all(
             isinstance(v, int | float) and not isinstance(v, bool) for v in values):
         raise PlanningError(f'{where}: values must be a list of numbers')
+    zero = raw.get('zero_conflict', False)
+    if not isinstance(zero, bool):
+        raise PlanningError(f'{where}: zero_conflict must be true or false, got {zero!r}')
+    priority = raw.get('priority', 1.0)
+    if not isinstance(priority, int | float) or isinstance(priority, bool):
+        raise PlanningError(f'{where}: priority must be a number in [0, 1], got {priority!r}')
     fluent = None
     if raw.get('fluent') is not None:
         try:
@@ -104,7 +110,6 @@ def _entry(raw: object, where: str) -> ResourceProfile:
     try:
         return ResourceProfile(str(raw.get('resource', '')), ProfileKind[kind_name],
                                tuple(values), fluent, str(raw.get('source_agent', '')),
-                               float(raw.get('priority', 1.0)),
-                               bool(raw.get('zero_conflict', False)))
+                               float(priority), zero)
     except (ProfileError, TypeError, ValueError) as err:
         raise PlanningError(f'{where}: {err}') from err

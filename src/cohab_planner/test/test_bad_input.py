@@ -8,7 +8,7 @@ import pytest
 from cohab_core.errors import PlanningError, ProfileError
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
 from cohab_planner.factored import solve_factored
-from cohab_planner.problem import PlanningProblem, Weights, preset
+from cohab_planner.problem import MAX_HORIZON, PlanningProblem, Weights, preset
 from cohab_planner.profiles_io import loads, read_profiles
 from cohab_planner.solve import solve
 
@@ -41,6 +41,14 @@ def test_horizon_below_one(usar, horizon):
     scenario, task = usar
     with pytest.raises(PlanningError, match='horizon'):
         PlanningProblem(task, horizon, read_profiles(DATA), scenario.resources, 'robot')
+
+
+def test_horizon_above_the_limit_is_refused_before_any_model(usar):
+    # 1,000,000 used to run past 60 s at 4.6 GB; 4294967295 (a uint32 plan_request) wedged the node
+    scenario, task = usar
+    for horizon in (MAX_HORIZON + 1, 1_000_000, 4_294_967_295):
+        with pytest.raises(PlanningError, match='above the limit'):
+            PlanningProblem(task, horizon, read_profiles(DATA), scenario.resources, 'robot')
 
 
 def test_bad_weights():
@@ -96,6 +104,10 @@ def test_solver_options_are_checked(usar):
     ('profiles: [{resource: mk1, kind: fluent, fluent: "at mk1", values: [1]}]', 'ground atom'),
     ('profiles: [{resource: mk1, kind: usage, colour: red, values: [1]}]', 'unknown keys'),
     ('origin_step: x\nprofiles: []', 'origin_step'),
+    # a string is not a boolean: "false" used to be read as true
+    ('profiles: [{resource: mk1, kind: usage, zero_conflict: "false", values: [1]}]',
+     'zero_conflict must be true or false'),
+    ('profiles: [{resource: mk1, kind: usage, priority: high, values: [1]}]', 'priority must be'),
 ])
 def test_profiles_yaml_errors(text, message):
     with pytest.raises(PlanningError, match=message):
