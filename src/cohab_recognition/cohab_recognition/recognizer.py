@@ -63,7 +63,7 @@ def likelihood(costs: CostPair, beta: float) -> float:
 
 
 def log_likelihood(costs: CostPair, beta: float) -> float:
-    """The log-likelihood log P(θ | G) = log σ(βΔ), computed without underflow (−inf iff P(θ | G) = 0)."""
+    """The log-likelihood log P(θ | G) = log σ(βΔ) without underflow (−inf iff P = 0)."""
     if costs.plus == math.inf:
         return -math.inf
     if costs.minus == math.inf:
