@@ -17,6 +17,7 @@ from pathlib import Path
 from cohab_core.errors import BeliefModelError
 from cohab_core.human import Observation
 from cohab_core.scenario import load_scenario
+from cohab_core.textfile import read_text
 
 from .belief import HumanBelief, load_beliefs
 
@@ -36,7 +37,7 @@ def _observations(args: argparse.Namespace) -> list[str]:
     lines = list(args.observe)
     if args.obs_file:
         try:
-            lines += [ln for ln in args.obs_file.read_text().splitlines() if ln.strip()]
+            lines += [ln for ln in read_text(args.obs_file).splitlines() if ln.strip()]
         except OSError as err:
             raise BeliefModelError(f'cannot read observations: {err.strerror}',
                                    str(args.obs_file)) from err

@@ -9,6 +9,7 @@ from cohab_core.errors import BeliefModelError
 from cohab_core.pddl import Problem, check_literals
 from cohab_core.relaxed import relaxed_levels
 from cohab_core.task import Fact, Goal, GroundTask, Literal, goal_name, matches, parse_goal
+from cohab_core.textfile import read_text
 
 
 def extend_goal(task: GroundTask, believed: Goal, patterns: Sequence[Fact] = (),
@@ -34,7 +35,7 @@ def load_hypotheses(path: str | Path, problem: Problem) -> list[Goal]:
     """Read a hyps file (one goal a line, comma-separated literals) and check each atom."""
     path = Path(path)
     try:
-        lines = path.read_text().splitlines()
+        lines = read_text(path).splitlines()
     except OSError as err:
         raise BeliefModelError(f'cannot read hypotheses: {err.strerror}', str(path)) from err
     goals: list[Goal] = []

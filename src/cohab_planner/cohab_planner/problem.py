@@ -52,6 +52,8 @@ from cohab_core.task import GroundTask, Operator, bits, matches
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
 WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon', 'demand_cost')
+MAX_WEIGHT = 1e6
+"""The largest weight: SCALE x weight x the tie-break factor must stay far inside int64."""
 """The real-valued weights of :class:`Weights`, settable by name (CLI, node parameters)."""
 
 
@@ -83,8 +85,10 @@ class Weights:
     def __post_init__(self) -> None:
         for name in WEIGHTS:
             value = getattr(self, name)
-            if not isinstance(value, int | float) or math.isnan(value) or value < 0:
-                raise PlanningError(f'weight {name} = {value!r} must be a number >= 0')
+            if (not isinstance(value, int | float) or isinstance(value, bool)
+                    or not math.isfinite(value) or not 0 <= value <= MAX_WEIGHT):
+                raise PlanningError(f'weight {name} = {value!r} must be a number in '
+                                    f'[0, {MAX_WEIGHT:g}]')
         if self.epsilon > 1:
             raise PlanningError(f'epsilon = {self.epsilon} must be in [0, 1]')
 

@@ -29,6 +29,7 @@ import yaml
 from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
 from cohab_core.task import Fact
+from cohab_core.textfile import read_text
 
 _KEYS = {'resource', 'kind', 'fluent', 'source_agent', 'priority', 'zero_conflict', 'values'}
 
@@ -76,7 +77,7 @@ def loads(text: str, where: str = '<string>') -> ProfileSet:
 def read_profiles(path: str | Path) -> ProfileSet:
     """Read a profile set from a YAML file."""
     try:
-        text = Path(path).read_text()
+        text = read_text(path)
     except OSError as err:
         raise PlanningError(f'{path}: cannot read profiles: {err.strerror or err}') from err
     return loads(text, str(path))

@@ -54,6 +54,10 @@ def test_horizon_above_the_limit_is_refused_before_any_model(usar):
 def test_bad_weights():
     with pytest.raises(PlanningError, match='k2'):
         Weights(k2=float('nan'))
+    # --k2 1e13 was an IndexError in the state graph, --k1 inf an OverflowError
+    for name, value in (('k2', 1e13), ('k1', float('inf')), ('k3', -1.0), ('k4', True)):
+        with pytest.raises(PlanningError, match=rf'weight {name} = .* must be a number in'):
+            Weights(**{name: value})
     with pytest.raises(PlanningError, match='unknown behaviour'):
         preset('cowardice')
 

@@ -122,3 +122,21 @@ def test_profiles_from_recognition(capsys):
 
 def test_fixture_file_matches(profiles_file):
     assert read_profiles(profiles_file) == read_profiles(DATA)
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--k2', '1e13'], 'weight k2 = 10000000000000.0 must be a number in [0, 1e+06]'),
+    (['--k1', 'inf'], 'weight k1 = inf must be a number in'),
+    (['--horizon', '1000000'], 'horizon T = 1000000 is above the limit 200'),
+])
+def test_out_of_range_numbers_are_one_line_errors(capsys, args, message):
+    assert main([SCENARIO, *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('plan: error: ') and message in err and 'Traceback' not in err
+
+
+def test_a_profiles_file_that_is_not_utf8(tmp_path, capsys):
+    bad = tmp_path / 'p.yaml'
+    bad.write_bytes(b'profiles: []\n# caf\xe9\n')
+    assert main([SCENARIO, '--profiles', str(bad)]) == 2
+    assert f'{bad}:2: not UTF-8 text: byte 0xe9 at column 6' in capsys.readouterr().err

@@ -31,6 +31,7 @@ from cohab_core.human import Hypothesis, Observation, check_action
 from cohab_core.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Fact, Goal, GroundTask, Literal, goal_name, parse_goal, parse_pattern
+from cohab_core.textfile import read_text
 
 from .search import HmaxCache, astar
 
@@ -65,7 +66,7 @@ class Instance:
 def load_template(path: Path, domain: Domain) -> Problem:
     """The template problem with an empty goal in place of ``<HYPOTHESIS>``."""
     try:
-        text = path.read_text()
+        text = read_text(path)
     except OSError as err:
         raise RecognitionError(f'cannot read template: {err.strerror}', str(path)) from err
     if PLACEHOLDER not in text:
@@ -79,7 +80,7 @@ def load_template(path: Path, domain: Domain) -> Problem:
 def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observation, ...]:
     """θ from obs.dat, each action checked by ``check_action`` (name, arity, object types)."""
     try:
-        lines = path.read_text().splitlines()
+        lines = read_text(path).splitlines()
     except OSError as err:
         raise RecognitionError(f'cannot read observations: {err.strerror}', str(path)) from err
     out = []
@@ -102,7 +103,7 @@ def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observa
 def load_real_goal(path: Path, problem: Problem) -> Goal:
     """The real goal from real_hyp.dat (its first non-empty line)."""
     try:
-        lines = path.read_text().splitlines()
+        lines = read_text(path).splitlines()
     except OSError as err:
         raise RecognitionError(f'cannot read real goal: {err.strerror}', str(path)) from err
     for number, line in enumerate(lines, start=1):
@@ -121,7 +122,7 @@ def load_resources(path: Path, default_agent: str) -> tuple[ResourceSpec, str]:
     if not path.is_file():
         return ResourceSpec(), default_agent
     try:
-        data = yaml.safe_load(path.read_text()) or {}
+        data = yaml.safe_load(read_text(path)) or {}
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         raise RecognitionError(f'invalid YAML: {getattr(err, "problem", err)}', str(path),
