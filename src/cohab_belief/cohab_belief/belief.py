@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 from cohab_core.errors import BeliefModelError
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation, check_action
+from cohab_core.names import check_agent_problem
 from cohab_core.pddl import Domain, Problem, ground, load_domain, load_problem
 from cohab_core.scenario import AgentSpec, Scenario
 from cohab_core.task import Fact, Goal, GroundTask, State
@@ -159,5 +160,7 @@ def load_beliefs(scenario: Scenario) -> dict[str, HumanBelief]:
     beliefs = {}
     for spec in scenario.humans:
         domain = load_domain(spec.domain)
-        beliefs[spec.agent] = human_belief(domain, load_problem(spec.problem, domain), spec)
+        problem = load_problem(spec.problem, domain)
+        check_agent_problem(scenario, spec, problem)
+        beliefs[spec.agent] = human_belief(domain, problem, spec)
     return beliefs

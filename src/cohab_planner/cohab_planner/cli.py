@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from cohab_core.errors import CohabError, PlanningError
-from cohab_core.pddl import load_task
+from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 
@@ -72,7 +72,7 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
     if horizon is None and args.behaviour is None:
         horizon = scenario.parameters.get('horizon')
     weights, horizon = preset(behaviour, horizon, **{n: getattr(args, n) for n in WEIGHTS})
-    task = load_task(scenario.robot.domain, scenario.robot.problem)
+    task = load_agent_task(scenario, scenario.robot)
     profiles = read_profiles(args.profiles) if args.profiles else recognised(scenario)
     return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
                            weights, behaviour)

@@ -38,7 +38,7 @@ from typing import Any
 
 from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
 from cohab_core.execution import RobotStatus
-from cohab_core.pddl import load_task
+from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 from cohab_core.task import GroundTask
@@ -301,7 +301,7 @@ class PlannerNode(WorkerLifecycleNode):
             scenario = load_scenario(name)
             if scenario.robot is None:
                 raise BeliefModelError('no robot agent', str(scenario.path))
-            self._task = load_task(scenario.robot.domain, scenario.robot.problem)
+            self._task = load_agent_task(scenario, scenario.robot)
             self._setup()
         except (BeliefModelError, PlanningError) as err:
             self.get_logger().error(f'configure: scenario {name!r}: {err}')
