@@ -21,7 +21,7 @@ from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 
-from .problem import PRESETS, WEIGHTS, PlanningProblem, preset
+from .problem import MAX_HORIZON, PRESETS, WEIGHTS, PlanningProblem, preset
 from .profiles_io import read_profiles
 from .result import PlanResult
 from .solve import ENCODINGS, solve
@@ -70,12 +70,30 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
     behaviour = args.behaviour or str(scenario.parameters.get('behaviour', 'compromise'))
     horizon = args.horizon
     if horizon is None and args.behaviour is None:
-        horizon = scenario.parameters.get('horizon')
-    weights, horizon = preset(behaviour, horizon, **{n: getattr(args, n) for n in WEIGHTS})
+        horizon = scenario_horizon(scenario)
+    try:
+        weights, horizon = preset(behaviour, horizon, **{n: getattr(args, n) for n in WEIGHTS})
+    except PlanningError as err:
+        if args.behaviour is None and 'behaviour' in scenario.parameters:
+            raise PlanningError(f'parameters.behaviour: {err.reason}',
+                                str(scenario.path)) from None
+        raise
     task = load_agent_task(scenario, scenario.robot)
     profiles = read_profiles(args.profiles) if args.profiles else recognised(scenario)
     return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
                            weights, behaviour)
+
+
+def scenario_horizon(scenario: Scenario) -> int | None:
+    """The scenario's ``horizon`` parameter, checked (1..MAX_HORIZON; errors name the file)."""
+    horizon = scenario.parameters.get('horizon')
+    if horizon is None:
+        return None
+    if (not isinstance(horizon, int) or isinstance(horizon, bool)
+            or not 1 <= horizon <= MAX_HORIZON):
+        raise PlanningError(f'parameters.horizon: expected an integer in 1..{MAX_HORIZON}, got '
+                            f'{horizon!r}', str(scenario.path))
+    return horizon
 
 
 def recognised(scenario: Scenario) -> ProfileSet:

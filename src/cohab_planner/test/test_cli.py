@@ -140,3 +140,21 @@ def test_a_profiles_file_that_is_not_utf8(tmp_path, capsys):
     bad.write_bytes(b'profiles: []\n# caf\xe9\n')
     assert main([SCENARIO, '--profiles', str(bad)]) == 2
     assert f'{bad}:2: not UTF-8 text: byte 0xe9 at column 6' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('old, new, message', [
+    ('  horizon: 12', '  horizon: -5', 'scenario.yaml: parameters.horizon: expected an integer'),
+    ('  method: exact', '  method: wrong', "scenario.yaml: parameters: unknown recognition method"),
+    ('  behaviour: compromise', '  behaviour: cowardly',
+     "scenario.yaml: parameters.behaviour: unknown behaviour 'cowardly'"),
+])
+def test_scenario_parameter_errors_name_the_file(tmp_path, capsys, old, new, message):
+    import shutil
+    folder = tmp_path / 'usar'
+    shutil.copytree(USAR.parent if USAR.is_file() else USAR, folder)
+    path = folder / 'scenario.yaml'
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+    assert main([str(folder)]) == 2
+    assert message in capsys.readouterr().err

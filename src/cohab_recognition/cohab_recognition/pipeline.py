@@ -75,6 +75,11 @@ class RecognitionSettings:
     def of_scenario(cls, scenario: Scenario, **overrides: object) -> RecognitionSettings:
         """The SETTINGS a scenario's ``parameters`` give, then ``overrides``; others default."""
         given = {k: v for k, v in scenario.parameters.items() if k in SETTINGS}
+        try:
+            cls(**given)
+        except (RecognitionError, TypeError, ValueError) as err:
+            raise RecognitionError(f'parameters: {getattr(err, "reason", err)}',
+                                   str(scenario.path)) from None
         return cls(**{**given, **overrides})
 
 
