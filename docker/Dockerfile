@@ -33,7 +33,7 @@ COPY src/ /cohab/src/
 RUN source /opt/ros/jazzy/setup.bash \
  && colcon build --base-paths src --cmake-args -DBUILD_TESTING=OFF \
       --packages-select cohab_msgs cohab_scenarios cohab_core cohab_ros cohab_belief \
-      cohab_recognition cohab_planner cohab_sim cohab_bringup cohab_eval \
+      cohab_recognition cohab_planner cohab_sim cohab_viz cohab_bringup cohab_eval \
  && rm -rf build log
 
 COPY docker/entrypoint.sh /cohab_entrypoint.sh

@@ -20,12 +20,14 @@
   <exec_depend>cohab_recognition</exec_depend>
   <exec_depend>cohab_planner</exec_depend>
   <exec_depend>cohab_sim</exec_depend>
+  <exec_depend>cohab_viz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- pip: rosbags (no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>rcl_interfaces</test_depend>
   <test_depend>python3-ruamel.yaml</test_depend>
+  <test_depend>visualization_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

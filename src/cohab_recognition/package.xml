@@ -13,6 +13,7 @@
   <exec_depend>cohab_core</exec_depend>
   <exec_depend>cohab_ros</exec_depend>
   <exec_depend>cohab_belief</exec_depend>
+  <exec_depend>cohab_viz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

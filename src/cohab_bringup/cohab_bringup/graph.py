@@ -1,6 +1,7 @@
 """graph: run the cohab node graph without the ros2 CLI (``./cohab graph SCENARIO``).
 
-Starts belief_node, recognition_node and planner_node as separate processes, each with
+Starts belief_node, recognition_node and planner_node (and viz_node, see below) as separate
+processes, each with
 ``--ros-args --params-file FILE --params-file OVERRIDES`` (OVERRIDES: a temporary file
 with ``scenario``, the ``--param`` values and the node's own ``agent``, keyed by the
 node's full name so that they win over FILE's ``/**/NODE`` sections), brings them
@@ -18,6 +19,10 @@ feeding the one recognition_node (see ``humans.py``). A scenario with one human 
 With ``--print`` it subscribes to the graph's outputs and prints every goal posterior,
 a compact view of every profile set and every robot plan in the paper's listing format.
 
+Every runner (``graph``, ``sim``) also starts ``viz_node`` (cohab_viz) after the nodes of its
+graph, unless ``--no-viz``: the scene as a latched MarkerArray on ``/cohab/markers`` for RViz2
+or Foxglove (``run_command`` adds it, ``VIZ``).
+
 Exit status: 0 after a clean stop (signal, --exit-after-plans reached, --timeout without
 --exit-after-plans), 1 if a node failed, died or too few plans arrived, 2 on bad usage
 (including a scenario that cannot be read and ``--agents`` naming no human of it).
@@ -26,8 +31,8 @@ The machinery is shared with ``sim`` (``cohab_bringup.sim``, a closed-loop episo
 ``NodeSpec`` list, ``run_graph(args, specs, RunnerClass)`` (spawn, bring up, ``Runner.run``,
 bring down, terminate; signals handled) and ``add_graph_arguments`` / ``check_graph_arguments``
 for the options both take (``--params``, ``-p``, ``--timeout``, ``--wait``, ``--log``,
-``--log-level``). A subclass of ``Runner`` sets ``prog``, subscribes what it needs, decides
-when to stop (``stop_reason``) and what a timeout means (``timed_out``).
+``--log-level``, ``--no-viz``). A subclass of ``Runner`` sets ``prog``, subscribes what it
+needs, decides when to stop (``stop_reason``) and what a timeout means (``timed_out``).
 """
 
 from __future__ import annotations
@@ -103,6 +108,17 @@ class NodeSpec:
     ros_args: tuple[str, ...] = ()
     parameters: tuple[tuple[str, object], ...] = ()
     """Parameters of this node alone (they win over ``-p``), any YAML value."""
+
+
+VIZ = NodeSpec('viz_node', 'cohab_viz', 'viz_node')
+"""The markers node (``/cohab/markers``) every runner starts after its graph's nodes."""
+
+
+def with_viz(args: argparse.Namespace, specs: list[NodeSpec]) -> list[NodeSpec]:
+    """``specs`` and the viz node last, unless ``--no-viz`` (or it is there already)."""
+    if not getattr(args, 'viz', True) or any(s.name == VIZ.name for s in specs):
+        return list(specs)
+    return [*specs, VIZ]
 
 
 def scenario_name(args: argparse.Namespace) -> str:
@@ -359,7 +375,7 @@ class Runner:
 
 def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
                         log_level: str = '') -> None:
-    """The options of every runner: --params, -p, --timeout, --wait, --log, --log-level."""
+    """The options of every runner: --params, -p, --timeout, --wait, --log(-level), --no-viz."""
     parser.add_argument('--params', type=Path, default=None,
                         help='ROS 2 parameters file for all nodes (default: the installed '
                         'cohab_bringup config/params.yaml)')
@@ -373,6 +389,9 @@ def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
     parser.add_argument('--log-level', default=log_level,
                         help='ROS log level of the nodes' + (f' (default {log_level})'
                                                              if log_level else ''))
+    parser.add_argument('--no-viz', dest='viz', action='store_false',
+                        help='do not start viz_node (the scene as markers on /cohab/markers '
+                        'for RViz2 or Foxglove)')
 
 
 def check_graph_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
@@ -483,9 +502,12 @@ def run_command(prog: str, args: argparse.Namespace,
                 specs_of: Callable[[argparse.Namespace], list[NodeSpec]],
                 runner_class: type[Runner] = Runner,
                 log: TextIO | None = None) -> tuple[int, Runner | None]:
-    """The node specs of ``args`` run by ``run_graph``; status 2 when they cannot be made."""
+    """The node specs of ``args`` and the viz node (``with_viz``) run by ``run_graph``.
+
+    Status 2 when the specs cannot be made.
+    """
     try:
-        specs = specs_of(args)
+        specs = with_viz(args, specs_of(args))
     except ValueError as err:
         print(f'{prog}: {err}', file=sys.stderr)
         return 2, None

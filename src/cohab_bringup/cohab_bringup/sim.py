@@ -42,8 +42,12 @@ Bookkeeping:
 Output: one line per step, as it happens, then a summary block; with ``--json`` nothing but one
 JSON object at the end (``scenario``, ``behaviour``, ``summary``, ``timeline``). The nodes'
 output and the runner's messages go to stderr (nodes at ``--log-level warn`` unless told
-otherwise). Exit status: 0 when the episode ran (whatever its result, a timeout included), 1
-when a node failed or died, 2 on bad usage (a scenario that cannot be read included).
+otherwise). ``--plot FILE.png`` also draws the episode (``cohab_viz.plots.episode_figure``:
+actions, holders, conflicts, re-plans, and each human's predicted usage of each resource from
+the latest ``/recognition/profiles`` received before the step ran); its folder must exist and
+be writable, else the run stops before it starts (status 2). Exit status: 0 when the episode
+ran (whatever its result, a timeout included), 1 when a node failed or died or the figure could
+not be written, 2 on bad usage (a scenario that cannot be read, a ``--plot`` folder, included).
 """
 
 from __future__ import annotations
@@ -54,7 +58,16 @@ import sys
 from dataclasses import dataclass, field
 from typing import Any
 
+from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_sim.world_node import MAX_STEPS
+from cohab_viz.plots import (
+    AgentAction,
+    Conflict,
+    EpisodeRecord,
+    Replan,
+    episode_figure,
+    plot_path_problem,
+)
 
 from .graph import (
     NODES,
@@ -89,6 +102,18 @@ class Plan:
         same.sort(key=lambda s: s[0] != index)
         return same[0][3] if same else None
 
+    def by_step(self) -> dict[int, tuple[str, tuple[str, ...]]]:
+        """Absolute step -> (action, arguments) of every plan step."""
+        return {self.origin_step + index: (action, arguments)
+                for index, action, arguments, _ in self.steps}
+
+    def changed_from(self, previous: Plan) -> bool:
+        """Whether this plan differs from ``previous`` on the absolute steps both cover."""
+        old, new = previous.by_step(), self.by_step()
+        shared = [t for t in new if t in old]
+        return (self.status != previous.status or not shared
+                or any(old[t] != new[t] for t in shared))
+
     def as_dict(self) -> dict[str, Any]:
         """The timeline's view of a re-plan."""
         return {'solve_time': self.solve_time, 'status': self.status,
@@ -107,6 +132,8 @@ class Step:
     goals_reached: list[str]
     replans: list[Plan] = field(default_factory=list)
     robot_cost: float | None = None  # the cost counted for the robot's action, if any
+    usage: dict[tuple[str, str], float] = field(default_factory=dict)
+    """(human, resource) -> predicted usage for this step by the latest profiles before it."""
 
     def as_dict(self) -> dict[str, Any]:
         """The timeline entry of ``--json``."""
@@ -148,6 +175,20 @@ class Episode:
         self.negotiations: list[Negotiation] = []
         self.reached: dict[str, int] = {}  # agent -> first step its goal held
         self.last_step = 0
+        self.profiles: ProfileSet | None = None  # the latest profiles received
+
+    def on_profiles(self, profiles: ProfileSet) -> None:
+        """The latest /recognition/profiles (converted): read for the steps that follow."""
+        self.profiles = profiles
+
+    def _usage(self, step: int) -> dict[tuple[str, str], float]:
+        """Each human's usage probability of each resource for ``step``, latest profiles."""
+        if self.profiles is None:
+            return {}
+        origin = self.profiles.origin_step
+        default = self.humans[0] if self.humans else ''
+        return {(p.source_agent or default, p.resource): p.at(max(0, step - origin))
+                for p in self.profiles.profiles if p.kind is ProfileKind.USAGE}
 
     def on_plan(self, msg: Any) -> None:
         """A RobotPlan: a re-plan of the coming step."""
@@ -174,7 +215,8 @@ class Episode:
         plans_before = [*self.plans]
         step = Step(int(msg.step), actions, {h.resource: h.holder for h in msg.holders},
                     [{'step': int(c.step), 'resource': c.resource, 'agents': list(c.agents)}
-                     for c in msg.conflicts], sorted(msg.goals_reached), self.pending)
+                     for c in msg.conflicts], sorted(msg.goals_reached), self.pending,
+                    usage=self._usage(int(msg.step)))
         self.pending = []
         robot = actions.get(self.robot)
         if robot and robot['succeeded'] and robot['action'] != 'noop':
@@ -208,6 +250,37 @@ class Episode:
             if n.accepted is None and n.agent == msg.agent and n.resource == msg.resource:
                 n.accepted, n.reason = bool(msg.accepted), msg.reason
                 return
+
+    def record(self, title: str = '') -> EpisodeRecord:
+        """The timeline as ``cohab_viz.plots`` draws it (every plan after the first a re-plan)."""
+        order = [*self.humans, self.robot]
+        order += sorted({a for s in self.timeline for a in s.actions} - set(order))
+        resources = sorted({r for s in self.timeline for r in s.holders})
+        keys = sorted({k for s in self.timeline for k in s.usage},
+                      key=lambda k: (order.index(k[0]) if k[0] in order else len(order), k[1]))
+        actions: dict[str, list[AgentAction | None]] = {a: [] for a in order}
+        for s in self.timeline:
+            for agent in order:
+                done = s.actions.get(agent)
+                actions[agent].append(None if done is None else AgentAction(
+                    done['action'], tuple(done['arguments']), done['succeeded'],
+                    done['reason']))
+        replans: list[Replan] = []
+        previous: Plan | None = None
+        for s in self.timeline:
+            for plan in s.replans:
+                if previous is not None:
+                    replans.append(Replan(s.step, plan.solve_time, plan.changed_from(previous),
+                                          plan.status))
+                previous = plan
+        return EpisodeRecord(
+            steps=tuple(s.step for s in self.timeline), actions=actions,
+            holders={r: [s.holders.get(r, '') for s in self.timeline] for r in resources},
+            conflicts=tuple(Conflict(c['step'], c['resource'], tuple(c['agents']))
+                            for s in self.timeline for c in s.conflicts),
+            replans=tuple(replans),
+            usage={k: [s.usage.get(k) for s in self.timeline] for k in keys},
+            goals_reached=dict(self.reached), title=title)
 
     def summary(self, stop_reason: str) -> dict[str, Any]:
         """The summary of ``--json`` (and of the text block)."""
@@ -308,6 +381,10 @@ class SimRunner(Runner):
                                       self._on_request, EVENT_QOS)
         self.node.create_subscription(NegotiationResponse, '/human/negotiation_response',
                                       self.episode.on_response, EVENT_QOS)
+        if self.args.plot:
+            from cohab_msgs.msg import ResourceProfiles
+            self.node.create_subscription(ResourceProfiles, '/recognition/profiles',
+                                          self._on_profiles, latched)
 
     def announce(self) -> None:
         """Log the start (stdout is the episode's)."""
@@ -333,6 +410,15 @@ class SimRunner(Runner):
             self.stop_reason = 'all goals reached'
         elif step.step >= self.args.steps:
             self.stop_reason = f'{self.args.steps} steps run'
+
+    def _on_profiles(self, msg: Any) -> None:
+        from cohab_core.errors import ProfileError
+        from cohab_ros.msg_convert import profiles_from_msg
+
+        try:
+            self.episode.on_profiles(profiles_from_msg(msg))
+        except ProfileError as err:
+            self.log(f'/recognition/profiles: {err} (dropped)')
 
     def _on_request(self, msg: Any) -> None:
         self.episode.on_request(msg)
@@ -378,6 +464,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         help="a world fault, e.g. 'take mk1 by intruder at 4' (repeatable)")
     parser.add_argument('--json', action='store_true',
                         help='print the summary and the timeline as one JSON object')
+    parser.add_argument('--plot', default=None, metavar='FILE.png',
+                        help='also draw the episode (timeline, holders, predicted usage, '
+                        'conflicts, re-plans) into the PNG FILE.png')
     add_graph_arguments(parser, 'give up after S seconds (default: 60 + 3 periods per step)',
                         log_level='warn')
     args = parser.parse_args(argv)
@@ -451,9 +540,23 @@ def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
     return specs
 
 
+def plot_title(scenario: str, behaviour: str, summary: dict[str, Any]) -> str:
+    """The episode figure's title: the summary in one line."""
+    step = summary['robot_goal_step']
+    return (f'{scenario}, {behaviour}: {summary["steps"]} steps ({summary["stop_reason"]}); '
+            'robot goal ' + (f'at step {step}' if step is not None else 'not reached')
+            + f'; executed plan cost {summary["executed_plan_cost"]:g}; actual conflicts '
+            f'{summary["actual_conflicts"]}; re-plans {summary["replans"]}')
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run an episode; see the module docstring."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.plot is not None:
+        problem = plot_path_problem(args.plot)
+        if problem:
+            print(f'sim: --plot {args.plot}: {problem}', file=sys.stderr)
+            return 2
     status, runner = run_command('sim', args, episode_specs, SimRunner, log=sys.stderr)
     if status != 0 or not isinstance(runner, SimRunner):
         return status
@@ -466,6 +569,14 @@ def main(argv: list[str] | None = None) -> int:
                           'timeline': [s.as_dict() for s in episode.timeline]}), flush=True)
     else:
         print(format_summary(args.scenario, args.behaviour, summary), flush=True)
+    if args.plot is not None:
+        try:
+            episode_figure(episode.record(plot_title(args.scenario, args.behaviour, summary)),
+                           args.plot)
+        except (OSError, ValueError) as err:
+            print(f'sim: --plot {args.plot}: {err}', file=sys.stderr)
+            return 1
+        print(f'sim: episode figure written to {args.plot}', file=sys.stderr, flush=True)
     return 0
 
 

@@ -38,7 +38,8 @@ from typing import Any
 PORT_BASE = 32768
 """domain_coordinator's scheme: domain id N is taken while TCP port PORT_BASE + N is bound."""
 
-NODES = {'belief': 'belief_node', 'recognition': 'recognition_node', 'planner': 'planner_node'}
+NODES = {'belief': 'belief_node', 'recognition': 'recognition_node', 'planner': 'planner_node',
+         'viz': 'viz_node'}
 """Graph role -> executable = node name."""
 
 
@@ -340,7 +341,7 @@ class NodeGraph:
 
     def start(self, role: str, name: str | None = None, *ros_args: str,
               timeout: float = 30.0) -> Proc:
-        """Start one node (role: belief/recognition/planner) and bring it to active.
+        """Start one node (role: belief/recognition/planner/viz) and bring it to active.
 
         ``name`` (default: the executable) renames the node; ``ros_args`` are extra ROS
         arguments such as ``-r`` remappings.

@@ -32,3 +32,7 @@
     time_limit: 10.0           # CP-SAT time limit per solve, s
     workers: 2                 # CP-SAT search workers, 1..64
     encoding: auto             # auto | factored | stategraph
+
+/**/viz_node:
+  ros__parameters:
+    frame_id: map              # frame of the markers on cohab/markers (RViz2's fixed frame)

@@ -1,7 +1,8 @@
 """Launch the cohab node graph on ROS 2 Jazzy: ``ros2 launch cohab_bringup cohab.launch.py``.
 
-Starts one belief_node per human, recognition_node and planner_node as lifecycle nodes
-with the same parameters file and scenario, and (autostart:=true, the default)
+Starts one belief_node per human, recognition_node, planner_node and (viz:=true, the
+default) viz_node, the scene as markers on ``cohab/markers``, as lifecycle nodes with the
+same parameters file and scenario, and (autostart:=true, the default)
 configures each one and activates it as soon as its configure transition has reached
 ``inactive`` (a later deactivate is not undone). Arguments::
 
@@ -11,6 +12,7 @@ configures each one and activates it as soon as its configure transition has rea
     agents:=                       humans with a belief node, comma-separated
                                    (default: every human of the scenario)
     autostart:=true                configure + activate via lifecycle events
+    viz:=true                      also viz_node (MarkerArray on cohab/markers, frame map)
 
 Several humans (section 2.3): each human's belief_node runs in ``<namespace>/<agent>``
 with ``agent:=<agent>`` and its ``belief/state`` and ``human/observations`` remapped to
@@ -43,9 +45,10 @@ from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 from lifecycle_msgs.msg import Transition
 
-# (node name = executable, package), in data-flow order.
+# (node name = executable, package), in data-flow order; viz_node draws what they publish.
 NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognition'),
-         ('planner_node', 'cohab_planner'))
+         ('planner_node', 'cohab_planner'), ('viz_node', 'cohab_viz'))
+TRUE = ('true', '1', 'yes', 'on')
 
 
 def belief_specs(scenario: str, agents: str, namespace: str) -> list[BeliefNodeSpec]:
@@ -75,14 +78,17 @@ def lifecycle_actions(node: LifecycleNode, autostart: IfCondition) -> list:
 
 
 def graph_nodes(context: LaunchContext) -> list:
-    """One LifecycleNode per human's belief, the recognition and planner nodes, and events."""
+    """One LifecycleNode per human's belief, the recognition, planner and viz nodes, events."""
     scenario = LaunchConfiguration('scenario').perform(context)
     namespace = LaunchConfiguration('namespace').perform(context)
     agents = LaunchConfiguration('agents').perform(context)
     params_file = LaunchConfiguration('params_file')
     autostart = IfCondition(LaunchConfiguration('autostart'))
+    viz = LaunchConfiguration('viz').perform(context).strip().lower() in TRUE
     actions = []
     for name, package in NODES:
+        if name == 'viz_node' and not viz:
+            continue
         if name == 'belief_node':
             nodes = [LifecycleNode(package=package, executable=name, name=name,
                                    namespace=spec.namespace, output='screen',
@@ -116,5 +122,8 @@ def generate_launch_description() -> LaunchDescription:
                               '(default: every human of the scenario)'),
         DeclareLaunchArgument('autostart', default_value='true',
                               description='configure and activate the nodes on start'),
+        DeclareLaunchArgument('viz', default_value='true',
+                              description='also run viz_node: the scene as a MarkerArray on '
+                              'cohab/markers (frame map) for RViz2 or Foxglove'),
         OpaqueFunction(function=graph_nodes),
     ])

@@ -6,7 +6,14 @@ from pathlib import Path
 
 import pytest
 import yaml
-from cohab_bringup.graph import default_params_file, node_specs, overrides_yaml, parse_args
+from cohab_bringup.graph import (
+    VIZ,
+    default_params_file,
+    node_specs,
+    overrides_yaml,
+    parse_args,
+    with_viz,
+)
 from cohab_bringup.humans import BeliefNodeSpec, belief_nodes, parse_agents, scenario_humans
 from cohab_core.scenario import resolve
 
@@ -74,3 +81,16 @@ def test_runner_nodes_and_overrides(tmp_path: Path) -> None:
     single = parse_args([str(SCENARIOS / 'usar')])
     assert [s.name for s in node_specs(single)] == ['belief_node', 'recognition_node',
                                                     'planner_node']
+
+
+def test_every_runner_adds_the_viz_node_unless_told_not_to() -> None:
+    args = parse_args([str(SCENARIOS / 'usar')])
+    specs = with_viz(args, node_specs(args))
+    assert [s.name for s in specs] == ['belief_node', 'recognition_node', 'planner_node',
+                                       'viz_node']
+    assert (specs[-1].package, specs[-1].executable) == ('cohab_viz', 'viz_node')
+    assert with_viz(args, specs) == specs  # once
+    doc = yaml.safe_load(overrides_yaml(args, specs))
+    assert doc['/viz_node']['ros__parameters'] == {'scenario': str(SCENARIOS / 'usar')}
+    quiet = parse_args([str(SCENARIOS / 'usar'), '--no-viz'])
+    assert VIZ not in with_viz(quiet, node_specs(quiet))

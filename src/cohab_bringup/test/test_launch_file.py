@@ -18,7 +18,7 @@ LAUNCH = PKG / 'launch' / 'cohab.launch.py'
 PARAMS = PKG / 'config' / 'params.yaml'
 USAR2 = resolve('usar2').parent
 NODES = {'belief_node': 'cohab_belief', 'recognition_node': 'cohab_recognition',
-         'planner_node': 'cohab_planner'}
+         'planner_node': 'cohab_planner', 'viz_node': 'cohab_viz'}
 
 
 def test_launch_file_compiles_and_names_the_nodes(tmp_path: Path) -> None:
@@ -29,7 +29,7 @@ def test_launch_file_compiles_and_names_the_nodes(tmp_path: Path) -> None:
     strings = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
                and isinstance(n.value, str)}
     assert set(NODES) <= strings and set(NODES.values()) <= strings
-    assert {'scenario', 'params_file', 'namespace', 'agents', 'params.yaml'} <= strings
+    assert {'scenario', 'params_file', 'namespace', 'agents', 'viz', 'params.yaml'} <= strings
     names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
     assert {'LifecycleNode', 'ChangeState', 'OnStateTransition'} <= names
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
@@ -111,7 +111,7 @@ def test_launch_file_runs_one_belief_node_per_human(monkeypatch: pytest.MonkeyPa
     nodes = _launched(monkeypatch, scenario=str(USAR2))
     assert [(n['name'], n['namespace']) for n in nodes] == [
         ('belief_node', '/commander'), ('belief_node', '/medic'), ('recognition_node', ''),
-        ('planner_node', '')]
+        ('planner_node', ''), ('viz_node', '')]
     for node, agent in zip(nodes[:2], ('commander', 'medic'), strict=True):
         assert node['remappings'] == [('belief/state', '/belief/state'),
                                       ('human/observations', '/human/observations')]
@@ -122,7 +122,8 @@ def test_launch_file_runs_one_belief_node_per_human(monkeypatch: pytest.MonkeyPa
 def test_launch_file_agents_and_namespace(monkeypatch: pytest.MonkeyPatch) -> None:
     nodes = _launched(monkeypatch, scenario=str(USAR2), agents='medic', namespace='team')
     assert [(n['name'], n['namespace']) for n in nodes] == [
-        ('belief_node', '/team/medic'), ('recognition_node', '/team'), ('planner_node', '/team')]
+        ('belief_node', '/team/medic'), ('recognition_node', '/team'), ('planner_node', '/team'),
+        ('viz_node', '/team')]
     assert nodes[0]['remappings'] == [('belief/state', '/team/belief/state'),
                                       ('human/observations', '/team/human/observations')]
     with pytest.raises(ValueError, match='nurse'):
@@ -133,6 +134,11 @@ def test_launch_file_keeps_one_root_belief_node_for_one_human(
         monkeypatch: pytest.MonkeyPatch) -> None:
     nodes = _launched(monkeypatch, scenario=str(resolve('usar').parent))
     assert [(n['name'], n['namespace']) for n in nodes] == [
-        ('belief_node', ''), ('recognition_node', ''), ('planner_node', '')]
+        ('belief_node', ''), ('recognition_node', ''), ('planner_node', ''), ('viz_node', '')]
     assert nodes[0]['parameters'][1] == {'scenario': str(resolve('usar').parent)}
     assert not nodes[0]['remappings']
+
+
+def test_launch_file_viz_false_leaves_the_viz_node_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    nodes = _launched(monkeypatch, scenario=str(resolve('usar').parent), viz='false')
+    assert [n['name'] for n in nodes] == ['belief_node', 'recognition_node', 'planner_node']

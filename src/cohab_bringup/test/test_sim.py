@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import struct
+from pathlib import Path
 from types import SimpleNamespace as NS  # noqa: N814 - short for test messages
 
 import pytest
 from cohab_bringup.sim import Episode, format_step
 from cohab_bringup.testing import free_domain, run
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 
 
 # -- the episode record, fed duck-typed messages --------------------------------------------
@@ -64,6 +67,29 @@ def test_replans_cost_conflicts_and_negotiation_are_recorded() -> None:
     assert ep.done()
 
 
+def test_the_plot_record_reads_the_latest_profiles_and_marks_changed_plans() -> None:
+    ep = Episode('robot', ['commander'])
+    move = ('move', ('robot', 'a', 'b'), 1.0)
+    noop = ('noop', (), 0.0)
+    ep.on_plan(_plan(0, move, noop, noop))
+    ep.on_step(_step(1, [_outcome('commander'), _outcome('robot', *move[:1], *move[1])]))
+    usage = ResourceProfile('mk1', ProfileKind.USAGE, (0.0, 0.25, 1.0), source_agent='commander')
+    ep.on_profiles(ProfileSet(1, (usage,)))  # origin 1: steps 1, 2, 3 (and after)
+    ep.on_plan(_plan(1, noop, noop))  # the same plan from step 1 on
+    ep.on_step(_step(2, [_outcome('commander', 'pick', 'commander', 'mk1')],
+                     {'mk1': 'commander'}))
+    ep.on_plan(_plan(2, move))  # changed: a move at step 3 instead of a noop
+    ep.on_step(_step(4, [_outcome('robot', 'move', 'robot', 'a', 'b', ok=False)]))
+    record = ep.record('title')
+    assert record.steps == (1, 2, 4) and record.title == 'title'
+    assert list(record.actions) == ['commander', 'robot']
+    assert record.actions['commander'][0].idle and record.actions['robot'][1] is None
+    assert not record.actions['robot'][2].succeeded
+    assert record.usage == {('commander', 'mk1'): [None, 0.25, 1.0]}
+    assert record.holders == {'mk1': ['', 'commander', '']}
+    assert [(r.step, r.changed) for r in record.replans] == [(2, False), (4, True)]
+
+
 # -- a whole episode on the real graph ------------------------------------------------------
 def test_usar_episode_json() -> None:
     with free_domain() as domain:
@@ -89,6 +115,28 @@ def test_usar_episode_json() -> None:
         assert isinstance(step['conflicts'], list) and isinstance(step['replans'], list)
     assert summary['plans'] >= 1 and timeline[0]['replans']  # the initial plan
     assert summary['actual_conflicts'] == sum(len(s['conflicts']) for s in timeline)
+
+
+def test_usar_episode_plot(tmp_path: Path) -> None:
+    png = tmp_path / 'episode.png'
+    with free_domain() as domain:
+        result = run('sim', 'usar', '--steps', '12', '--step-period', '0.5', '--plot', str(png),
+                     domain=domain, timeout=120)
+    assert result.returncode == 0, result.stdout
+    assert f'episode figure written to {png}' in result.stdout
+    head = png.read_bytes()[:24]
+    assert head[:8] == b'\x89PNG\r\n\x1a\n' and head[12:16] == b'IHDR'
+    width, height = struct.unpack('>II', head[16:24])
+    assert width == 1600 and height > 0
+
+
+def test_plot_into_a_missing_folder_is_one_line_before_the_episode(tmp_path: Path) -> None:
+    png = tmp_path / 'no_such_folder' / 'episode.png'
+    with free_domain() as domain:
+        result = run('sim', 'usar', '--plot', str(png), domain=domain, timeout=30)
+    assert result.returncode == 2
+    assert result.stdout.splitlines() == [
+        f'sim: --plot {png}: no such folder: {tmp_path / "no_such_folder"}']
 
 
 @pytest.mark.parametrize(('args', 'message'), [

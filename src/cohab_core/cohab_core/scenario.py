@@ -20,6 +20,7 @@
       influences: ["(at {resource} ?l)"] # Γ(λ): the fluents λ influences
       in_use: ["(has ?agent {resource})"]  # the atoms that mean "λ is in use by ?agent"
     parameters: {beta: 1.0, horizon: 12, behaviour: compromise}
+    layout: {room1: [0, 2], hall1: [0, 0]}  # optional: 2-D positions of locations (m)
 
 Paths are relative to the scenario file. A scenario is named by a path (file or folder
 holding ``scenario.yaml``) or by a bundled name such as ``usar`` (looked up in
@@ -29,6 +30,7 @@ resource ``cohab_scenarios``).
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +40,7 @@ import yaml
 
 from .errors import BeliefModelError
 from .task import Fact, Goal, Literal, matches, parse_pattern
+from .textfile import read_text
 
 SCENARIO_FILE = 'scenario.yaml'
 RESOURCE_TYPE = 'cohab_scenarios'
@@ -107,6 +110,12 @@ class Scenario:
     robot: AgentSpec | None
     resources: ResourceSpec
     parameters: dict[str, Any]
+    layout: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """Positions (x, y) of locations for drawing the map, from the optional ``layout:`` block.
+
+    Names are lower-cased; whether they are locations is checked by whoever draws the map
+    (``cohab_viz.layout``), which places the locations missing here itself.
+    """
 
     @property
     def folder(self) -> Path:
@@ -165,7 +174,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """Read and check a scenario file; errors name the file and the offending key."""
     path = resolve(name_or_path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(read_text(path))
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         raise BeliefModelError(f'invalid YAML: {getattr(err, "problem", err)}', str(path),
@@ -195,7 +204,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if not isinstance(params, dict):
         raise reader.error('parameters', 'expected a mapping')
     return Scenario(str(data.get('name', path.parent.name)), path, humans, robot, resources,
-                    dict(params))
+                    dict(params), reader.layout(data.get('layout')))
 
 
 class _Reader:
@@ -226,6 +235,29 @@ class _Reader:
             return parse_pattern(text)
         except BeliefModelError as err:
             raise self.error(key, str(err)) from err
+
+    def layout(self, raw: object) -> dict[str, tuple[float, float]]:
+        """``layout: {location: [x, y], ...}`` (absent or empty: {}); names lower-cased."""
+        if raw is None:
+            return {}
+        if not isinstance(raw, dict):
+            raise self.error('layout', 'expected a mapping location -> [x, y]')
+        out: dict[str, tuple[float, float]] = {}
+        for name, value in raw.items():
+            if not isinstance(name, str) or not name.strip() or any(
+                    c.isspace() or c in '()' for c in name.strip()):
+                raise self.error('layout', f'{name!r} is not a location name')
+            key = f'layout.{name}'
+            if not (isinstance(value, list) and len(value) == 2 and all(
+                    isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                    for v in value)):
+                raise self.error(key, f'expected [x, y], two finite numbers, got {value!r}')
+            location = name.strip().lower()
+            if location in out:
+                raise self.error(key, f'{location!r} is given twice (names are '
+                                 'case-insensitive)')
+            out[location] = (float(value[0]), float(value[1]))
+        return out
 
     def agent(self, raw: object, key: str, default_domain: object) -> AgentSpec:
         if not isinstance(raw, dict):

@@ -56,3 +56,43 @@ def test_invalid_yaml_has_a_line(tmp_path):
     path.write_text('name: x\nhumans: [\n')
     with pytest.raises(BeliefModelError, match=rf'{path}:\d+: invalid YAML'):
         load_scenario(path)
+
+
+def _usar_copy(tmp_path, layout_text: str):
+    """The bundled usar scenario in tmp_path with its layout block replaced by ``layout_text``."""
+    text = (USAR / 'scenario.yaml').read_text()
+    assert '\nlayout:\n' in text
+    for name in ('domain.pddl', 'commander.pddl', 'robot.pddl'):
+        (tmp_path / name).write_text((USAR / name).read_text())
+    path = tmp_path / 'scenario.yaml'
+    path.write_text(text[:text.index('\nlayout:\n') + 1] + layout_text)
+    return path
+
+
+def test_layout_block(usar_scenario, tmp_path):
+    assert usar_scenario.layout['hall1'] == (0.0, 0.0)
+    assert len(usar_scenario.layout) == 13
+    path = _usar_copy(tmp_path, 'layout:\n  Room1: [0, 2]\n  hall1: [1.5, -0.25]\n')
+    assert load_scenario(path).layout == {'room1': (0.0, 2.0), 'hall1': (1.5, -0.25)}
+    assert load_scenario(_usar_copy(tmp_path, '')).layout == {}
+    assert load_scenario(_usar_copy(tmp_path, 'layout: {}\n')).layout == {}
+
+
+@pytest.mark.parametrize(('block', 'fragment'), [
+    ('layout: [1, 2]\n', 'layout: expected a mapping location -> [x, y]'),
+    ('layout:\n  room1: [0]\n', 'layout.room1: expected [x, y], two finite numbers, got [0]'),
+    ('layout:\n  room1: [0, 1, 2]\n', 'layout.room1: expected [x, y]'),
+    ('layout:\n  room1: [0, x]\n', "layout.room1: expected [x, y], two finite numbers, got "
+     "[0, 'x']"),
+    ('layout:\n  room1: 3\n', 'layout.room1: expected [x, y]'),
+    ('layout:\n  room1: [true, 0]\n', 'layout.room1: expected [x, y]'),
+    ('layout:\n  room1: [.nan, 0]\n', 'layout.room1: expected [x, y]'),
+    ('layout:\n  room1: [0, 0]\n  ROOM1: [1, 1]\n', "layout.ROOM1: 'room1' is given twice"),
+    ('layout:\n  1: [0, 0]\n', 'layout: 1 is not a location name'),
+])
+def test_layout_errors_name_file_and_key(tmp_path, block, fragment):
+    path = _usar_copy(tmp_path, block)
+    with pytest.raises(BeliefModelError) as info:
+        load_scenario(path)
+    assert str(info.value).startswith(f'{path}: ')
+    assert fragment in str(info.value)

@@ -3,14 +3,17 @@
 ::
 
     recognize DIR [--method exact|fast] [--beta B] [--json]
-                  [--max-plans N] [--likelihood spread|goal|length]
+                  [--max-plans N] [--likelihood spread|goal|length] [--plot FILE.png]
 
 DIR holds domain.pddl, template.pddl (``<HYPOTHESIS>`` in the goal), hyps.dat, obs.dat
 and optionally real_hyp.dat and resources.yaml (see ``benchmark``). The text output
 ranks the posterior, lists the predicted plans and the profiles, and the real goal's
 rank; ``--json`` prints one object with ``goals`` (each ``goal``, ``posterior``, ...),
 ``real_goal_rank`` (int or null), ``profiles`` and ``seconds``. Infinite costs are
-``null`` in JSON. Bad input: a ``file:line:`` message on stderr and exit code 2.
+``null`` in JSON. ``--plot FILE.png`` also draws the posterior (bars, the real goal in its own
+colour) and the profiles (heat strips) into a PNG (``cohab_viz.plots.recognition_figure``).
+Bad input: a ``file:line:`` message on stderr and exit code 2; so is a ``--plot`` whose folder
+is missing or not writable, checked before any work.
 """
 
 from __future__ import annotations
@@ -21,10 +24,12 @@ import math
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.task import goal_name
+from cohab_viz.plots import plot_path_problem, recognition_figure
 
 from .benchmark import load_instance
 from .pipeline import (
@@ -121,12 +126,29 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         help='optimal plans kept per goal (default %(default)s)')
     parser.add_argument('--likelihood', choices=LIKELIHOODS, default=DEFAULT_LIKELIHOOD,
                         help='plan likelihood l(π) (default %(default)s)')
+    parser.add_argument('--plot', default=None, metavar='FILE.png',
+                        help='also draw the posterior and the profiles into the PNG FILE.png')
     return parser.parse_args(argv)
 
 
+def plot(out: RecognitionOutput, path: str, instance: str, real_rank: int | None,
+         real_name: str | None) -> None:
+    """The posterior and the profiles as a PNG (OSError if it cannot be written)."""
+    title = (f'{instance}: {out.observation_count} observation(s), method {out.method}, '
+             f'beta {out.beta:g}')
+    if real_name is not None:
+        title += f'; real goal rank {real_rank} of {len(out.posterior)}'
+    recognition_figure([(g.name, g.posterior) for g in out.ranked()], out.profiles, path,
+                       real_goal=real_name, title=title)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (0, or 2 on bad input)."""
+    """Run the CLI; the exit code: 0, 2 on bad input, 1 if the figure cannot be written."""
     args = parse_args(argv)
+    problem = plot_path_problem(args.plot) if args.plot is not None else None
+    if problem:
+        print(f'recognize: --plot {args.plot}: {problem}', file=sys.stderr)
+        return EXIT_INPUT
     start = time.perf_counter()
     try:
         inst = load_instance(args.dir)
@@ -145,6 +167,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(json.dumps(to_json(out, rank, real_name, seconds)))
     else:
         print(to_text(out, rank, real_name, seconds))
+    if args.plot is not None:
+        try:
+            plot(out, args.plot, Path(args.dir).name, rank, real_name)
+        except OSError as err:
+            print(f'recognize: --plot {args.plot}: {err}', file=sys.stderr)
+            return 1
+        print(f'recognize: figure written to {args.plot}', file=sys.stderr)
     return 0
 
 

@@ -6,6 +6,7 @@ import json
 import math
 import os
 import shutil
+import struct
 import subprocess
 import sys
 
@@ -53,6 +54,27 @@ def test_text_report(inst, capsys):
     out = capsys.readouterr().out
     assert 'rank  posterior' in out and 'predicted plans' in out and 'profiles' in out
     assert 'real goal (conducted_triage' in out and 'rank ' in out
+
+
+def test_plot_writes_a_png_1600_wide(inst, tmp_path, capsys):
+    """--plot: the posterior and profiles as a PNG 1600 px wide; the text report as before."""
+    png = tmp_path / 'recognition.png'
+    assert main([str(inst), '--plot', str(png)]) == 0
+    assert 'rank  posterior' in capsys.readouterr().out
+    head = png.read_bytes()[:24]
+    assert head[:8] == b'\x89PNG\r\n\x1a\n' and head[12:16] == b'IHDR'
+    width, height = struct.unpack('>II', head[16:24])
+    assert width == 1600 and height > 0
+
+
+def test_plot_into_a_missing_folder_is_one_line_and_exit_2(inst, tmp_path, capsys):
+    png = tmp_path / 'no_such_folder' / 'recognition.png'
+    assert main([str(inst), '--json', '--plot', str(png)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ''
+    assert captured.err == (f'recognize: --plot {png}: no such folder: '
+                            f'{tmp_path / "no_such_folder"}\n')
+    assert not png.parent.exists()
 
 
 def run_error(inst, capsys) -> str:

@@ -73,6 +73,22 @@ class GuardedLifecycleNode(LifecycleNode):
             if service.srv_type is ChangeState and service.service_name == change_state:
                 service.callback = self._on_change_state
 
+    def declare_parameter(self, name: str, value: Any = None, descriptor: Any = None,
+                          ignore_override: bool = False) -> Parameter:
+        """rclpy's, but an integer override of a double parameter is that number as a double.
+
+        ``-p beta:=10`` reaches the node as an INTEGER override; rclpy refuses it for a
+        parameter declared with a float default (InvalidParameterTypeException, and the node
+        died). An integer is a valid double, so it is coerced (rclpy keeps overrides in
+        ``_parameter_overrides``, read here only when present).
+        """
+        overrides = getattr(self, '_parameter_overrides', None)
+        given = overrides.get(name) if isinstance(overrides, dict) else None
+        if (isinstance(value, float) and given is not None
+                and given.type_ is Parameter.Type.INTEGER):
+            overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(given.value))
+        return super().declare_parameter(name, value, descriptor, ignore_override)
+
     # -- transitions, checked before rclpy sees them ----------------------------------
     def trigger_configure(self) -> TransitionCallbackReturn:
         """Configure, or FAILURE (logged) when configure is not valid now."""

@@ -131,3 +131,18 @@ def test_rclpy_still_needs_the_guard(context: rclpy.Context) -> None:
             plain.trigger_activate()
     finally:
         plain.destroy_node()
+
+
+def test_an_integer_override_of_a_double_parameter_is_coerced(context):
+    """``-p beta:=10`` used to kill the node (InvalidParameterTypeException at declare)."""
+    from rclpy.parameter import Parameter
+
+    node = Recorder(context=context, parameter_overrides=[Parameter('beta', value=10),
+                                                          Parameter('name', value=3)])
+    try:
+        beta = node.declare_parameter('beta', 1.0)
+        assert beta.type_ is Parameter.Type.DOUBLE and beta.value == 10.0
+        with pytest.raises(Exception, match='name'):  # a string stays a string: refused
+            node.declare_parameter('name', 'x')
+    finally:
+        node.destroy_node()

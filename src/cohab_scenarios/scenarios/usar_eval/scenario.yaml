@@ -28,3 +28,18 @@ parameters:
   method: fast
   horizon: 16
   behaviour: compromise
+# Positions (x, y) in metres of the map's locations for RViz2/Foxglove (cohab_viz), after the
+# paper's Figure 2: the halls in a row as a corridor, the rooms above and below it by their halls.
+layout:
+  hall1: [0, 0]
+  hall2: [2, 0]
+  hall3: [4, 0]
+  hall4: [6, 0]
+  hall5: [8, 0]
+  room1: [0, 2]
+  room6: [0, -2]
+  room2: [2, 2]
+  room4: [6, 2]
+  room3: [6, 4]
+  room5: [8, 2]
+  room7: [8, -2]

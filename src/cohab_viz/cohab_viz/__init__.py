@@ -1,0 +1,1 @@
+"""cohab_viz: see it. The map, agents, resources and plans as markers; plots."""

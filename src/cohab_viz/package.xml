@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>cohab_viz</name>
+  <version>0.1.0</version>
+  <description>See it: a scenario's map, the agents, the resources, the robot's plan and the humans' goals as RViz2/Foxglove markers (viz_node), and plots.</description>
+  <maintainer email="cohab-maintainers@example.com">cohab maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>cohab_msgs</exec_depend>
+  <exec_depend>cohab_core</exec_depend>
+  <exec_depend>cohab_ros</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>cohab_scenarios</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
