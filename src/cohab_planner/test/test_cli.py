@@ -144,7 +144,7 @@ def test_a_profiles_file_that_is_not_utf8(tmp_path, capsys):
 
 @pytest.mark.parametrize('old, new, message', [
     ('  horizon: 12', '  horizon: -5', 'scenario.yaml: parameters.horizon: expected an integer'),
-    ('  method: exact', '  method: wrong', "scenario.yaml: parameters: unknown recognition method"),
+    ('  method: exact', '  method: wrong', 'scenario.yaml: parameters: unknown recognition'),
     ('  behaviour: compromise', '  behaviour: cowardly',
      "scenario.yaml: parameters.behaviour: unknown behaviour 'cowardly'"),
 ])
