@@ -155,6 +155,8 @@ def priority_mean(sources: Sequence[ResourceProfile], steps: int) -> tuple[float
     """
     if not sources:
         return (0.0,) * steps
+    if len(sources) == 1:  # weight 1: the source's own values (what the sum below gives)
+        return tuple(min(1.0, sources[0].at(t)) for t in range(steps))
     total = math.fsum(p.priority for p in sources)
     weights = ([p.priority / total for p in sources] if total > 0
                else [1.0 / len(sources)] * len(sources))

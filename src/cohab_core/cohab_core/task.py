@@ -8,6 +8,7 @@ precondition holds, undefined otherwise.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -251,8 +252,12 @@ class GroundTask:
         return self.by_label.get((schema.lower(), tuple(a.lower() for a in args)))
 
 
+@functools.lru_cache(maxsize=4096)
 def parse_pattern(text: str) -> Fact:
-    """Read an atom pattern such as ``(at mk1 ?l)``: ``?``-arguments match anything."""
+    """Read an atom pattern such as ``(at mk1 ?l)``: ``?``-arguments match anything.
+
+    Memoised (a Fact is immutable): ``ResourceSpec`` parses its patterns on every query.
+    """
     return Fact.parse(text)
 
 

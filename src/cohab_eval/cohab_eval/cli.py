@@ -17,7 +17,7 @@ from pathlib import Path
 
 from cohab_core.errors import CohabError, EvaluationError
 
-from .configs import PROTOCOLS
+from .configs import CLOSED_CONFIGS, OPEN_LOOP, PROTOCOLS
 from .instances import MAX_MEDKITS, ROBOT, generate_set, robot_dir
 
 PROG = 'eval'
@@ -53,7 +53,10 @@ def parser() -> argparse.ArgumentParser:
                          description='Run the evaluation on an instance set.')
     run.add_argument('instances', type=Path, metavar='INSTANCES_DIR')
     run.add_argument('--out', type=Path, required=True, metavar='RESULTS_DIR')
-    run.add_argument('--protocol', choices=[*PROTOCOLS, 'both'], default='both')
+    run.add_argument('--protocol', choices=[*PROTOCOLS, 'both', 'all'], default='both',
+                     help='live, paper (open loop: plan once), closed (re-plan every step, '
+                          f'configs {", ".join(CLOSED_CONFIGS)} only); both = '
+                          f'{" + ".join(OPEN_LOOP)} (default), all = {" + ".join(PROTOCOLS)}')
     run.add_argument('--robot', type=Path, metavar='SCENARIO',
                      help="the robot's scenario (default: INSTANCES_DIR/robot, else usar_eval)")
     run.add_argument('--quick', action='store_true', help='a small subset, for a smoke test')
@@ -86,7 +89,7 @@ def _run(args: argparse.Namespace) -> int:
             raise
         raise EvaluationError(f'run: {err.name} is not installed') from err
 
-    protocols = PROTOCOLS if args.protocol == 'both' else (args.protocol,)
+    protocols = {'both': OPEN_LOOP, 'all': PROTOCOLS}.get(args.protocol, (args.protocol,))
     robot = args.robot if args.robot is not None else robot_dir(args.instances)
     return int(run_eval(instances=args.instances, out=args.out, protocols=tuple(protocols),
                         robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed))

@@ -16,7 +16,10 @@ K2 = 100.0
 K3 = 20.0
 EPSILON = 0.001
 DEMAND_COST = 0.01
-PROTOCOLS = ('live', 'paper')
+PROTOCOLS = ('live', 'paper', 'closed')
+"""Every protocol (``protocol`` for live and paper, ``closed`` for the closed loop)."""
+OPEN_LOOP = ('live', 'paper')
+"""The open-loop protocols: ``eval run --protocol both``."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,6 +51,11 @@ CONFIGS: tuple[Config, ...] = (
     Config('optimal', 16, optimal=True),
 )
 """Every configuration a run solves per instance (table 1, table 2, figures 5 and 6)."""
+CLOSED_CONFIGS = ('r0.5_T16', 'r0.5_T10', 'r0.5_T13')
+"""The configurations the ``closed`` protocol runs: k1/k3 = 0.5 at T = 16 (FIGURES), 13 and
+10. An episode solves once per step (about 20 solves), so all five CP-SAT configurations
+would take about 230 s on the 360 instances with 2 jobs (estimated from a sample), these
+three took 142 s; ``optimal`` (the plan ignoring the human) has no closed loop."""
 TABLE1 = ('r0.05_T16', 'r0.5_T16', 'r5_T16')
 """Table 1's columns: k1/k3 = 0.05, 0.5, 5.0 at T = 16."""
 TABLE2 = ('r0.5_T10', 'r0.5_T13', 'r0.5_T16', 'optimal')
@@ -80,7 +88,9 @@ psi = |Ψ|, obs = number of observations; status = the solver's (OPTIMAL, ...) o
 demand success (empty where undefined); F = 1 if execution met an actual conflict, else 0;
 conflicts = their number; robot_failed = 1 if a robot action failed; robot_goal = 1 if the
 robot's goal held at the end; solve_s, recognition_s in seconds; real_rank = rank of the real
-goal in the posterior (ties counted optimistically), real_posterior its probability.
+goal in the posterior (ties counted optimistically), real_posterior its probability. Under
+``closed`` (:mod:`cohab_eval.closed`): C is the cost of the actions the robot did, U and S
+its first plan's, status the first solve's, solve_s and recognition_s the episode's totals.
 """
 TIMING_FIELDS = ('curve', 'protocol', 'instance', 'T', 'medkits', 'status', 'solve_s')
 """Columns of ``timing.csv``: curve ``horizon`` (figure 4a) or ``medkits`` (figure 4b)."""

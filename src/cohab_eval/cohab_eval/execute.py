@@ -4,7 +4,9 @@ The human really follows his plan (the observed prefix, then an optimal continua
 his real goal), the robot its plan, one action each per step of ``cohab_sim.world.World``,
 from the robot's start step on (the paper protocol: step 0, with the human's first
 observed action; the live protocol: after the observations). Neither re-plans: the
-evaluation measures the plan the robot made. An *actual conflict* is, at some step,
+evaluation measures the plan the robot made (the ``closed`` protocol's re-planning robot,
+``cohab_eval.closed``, is judged by the same ``Recorder``). An *actual conflict* is, at
+some step,
 
 - a ``Conflict`` of the world between the robot and another agent: both demand one medkit
   at one step (one holds it while the other reaches for it, or both reach for it); or
@@ -23,7 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cohab_core.task import Operator
-from cohab_sim.world import Conflict, Outcome, World
+from cohab_sim.world import Conflict, Outcome, StepRecord, World
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,42 @@ class Execution:
         return bool(self.conflicts or self.gone)
 
 
+class Recorder:
+    """F's evidence over one episode of the world, fed each StepRecord as it is applied.
+
+    The one conflict rule of the module docstring, shared by ``execute`` (open loop) and
+    ``cohab_eval.closed`` (closed loop): call ``add`` right after each ``World.step`` (the
+    world's state is then the one the record led to), from ``World.reset`` on.
+    """
+
+    def __init__(self, world: World, agent: str) -> None:
+        self.world = world
+        self.agent = agent
+        self.steps = 0
+        self.conflicts: list[Conflict] = []
+        self.gone: list[Outcome] = []
+        self.failures: list[Outcome] = []
+        self._seen = world.state  # every fluent that held at some step so far
+
+    def add(self, record: StepRecord) -> None:
+        """Count the step's conflicts and the agent's failure, if any."""
+        self.steps += 1
+        self.conflicts += [c for c in record.conflicts
+                           if self.agent in c.agents and len(c.agents) > 1]
+        out = record.outcome(self.agent)
+        if not out.succeeded:  # a NOOP never fails
+            self.failures.append(out)
+            if _found_gone(self.world, out, self._seen):
+                self.gone.append(out)
+        self._seen |= self.world.state
+
+    def execution(self, human: str) -> Execution:
+        """The record so far; the goals as the world's state has them now."""
+        return Execution(self.steps, tuple(self.conflicts), tuple(self.gone),
+                         tuple(self.failures), self.world.reached(self.agent),
+                         self.world.reached(human))
+
+
 def execute(world: World, human: str, human_plan: Sequence[Operator],
             robot_plan: Sequence[Operator | None], robot_start: int = 0) -> Execution:
     """Run both plans from the world's initial state (``World.reset``); the record.
@@ -58,12 +96,8 @@ def execute(world: World, human: str, human_plan: Sequence[Operator],
     if robot is None:
         raise ValueError('the world has no robot')
     world.reset()
-    steps = max(len(human_plan), robot_start + len(robot_plan))
-    conflicts: list[Conflict] = []
-    gone: list[Outcome] = []
-    failures: list[Outcome] = []
-    seen = world.state  # every fluent that held at some step so far
-    for t in range(1, steps + 1):
+    recorder = Recorder(world, robot)
+    for t in range(1, max(len(human_plan), robot_start + len(robot_plan)) + 1):
         actions: dict[str, tuple[str, tuple[str, ...]]] = {}
         if t <= len(human_plan):
             actions[human] = (human_plan[t - 1].schema, human_plan[t - 1].args)
@@ -71,16 +105,8 @@ def execute(world: World, human: str, human_plan: Sequence[Operator],
         robot_op = robot_plan[i] if 0 <= i < len(robot_plan) else None
         if robot_op is not None:
             actions[robot] = (robot_op.schema, robot_op.args)
-        record = world.step(actions)
-        conflicts += [c for c in record.conflicts if robot in c.agents and len(c.agents) > 1]
-        out = record.outcome(robot)
-        if not out.succeeded and robot_op is not None:
-            failures.append(out)
-            if _found_gone(world, out, seen):
-                gone.append(out)
-        seen |= world.state
-    return Execution(steps, tuple(conflicts), tuple(gone), tuple(failures),
-                     world.reached(robot), world.reached(human))
+        recorder.add(world.step(actions))
+    return recorder.execution(human)
 
 
 def _found_gone(world: World, out: Outcome, seen: int) -> bool:

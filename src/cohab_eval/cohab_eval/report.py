@@ -4,11 +4,13 @@ A result row has the columns :data:`~cohab_eval.configs.ROW_FIELDS` (one instanc
 configuration), a timing row :data:`~cohab_eval.configs.TIMING_FIELDS`. Rows may come straight
 from ``csv.DictReader`` (every value a string, ``''`` undefined) or typed (None undefined);
 every function here types them first. Each report covers every protocol present (``live``,
-``paper``).
+``paper``, ``closed``; a closed-loop row's C is the cost of what the robot did, its U and S
+its first plan's, its solve time the episode's, see :mod:`cohab_eval.closed`).
 
 A row is solved when its status is ``OPTIMAL``, ``FEASIBLE`` or ``optimal-plan``; unsolved rows
 are counted and left out of every mean of C, U, S, F and solve time. F is the share of the
-solved rows that met an actual conflict during execution, in % (section 4.2).
+solved rows that met an actual conflict during execution, in % (section 4.2); robot goal the
+share of the solved rows whose robot reached its goal, in % (not in the paper).
 """
 
 from __future__ import annotations
@@ -62,6 +64,10 @@ _DIGITS = {'C': 2, 'U': 3, 'S': 3, 'F': 1}
 _LABELS = {'C': 'C (plan cost)', 'U': 'U (expected conflict per step)',
            'S': 'S (demand success per step)'}
 _PSI = r'$|\Psi_\alpha|$'
+CLOSED_NOTE = ('Closed loop (the robot re-plans from its real state at every step): C is the '
+               'cost of the actions the robot did, U and S are those of its first plan (the '
+               "live protocol's), status is the first solve's, solve times are each episode's "
+               'total; no Optimal column (cohab_eval.closed).')
 _FIG_CONFIG = r'$k_1/k_3 = 0.5$, $T = 16$'
 
 
@@ -192,6 +198,7 @@ def _ordered(present: Iterable[str], preferred: Sequence[str]) -> list[str]:
 def _config_summary(rows: Sequence[Row]) -> dict[str, Any]:
     solved = [r for r in rows if _solved(r)]
     flags = _defined(r.get('F') for r in solved)
+    goals = _defined(r.get('robot_goal') for r in solved)
     times = _defined(r.get('solve_s') for r in solved)
     return {
         'n': len(rows),
@@ -199,6 +206,7 @@ def _config_summary(rows: Sequence[Row]) -> dict[str, Any]:
         'unsolved': len(rows) - len(solved),
         **{m: _mean(r.get(m) for r in solved) for m in ('C', 'U', 'S')},
         'F': 100.0 * sum(f == 1 for f in flags) / len(flags) if flags else None,
+        'goal': 100.0 * sum(g == 1 for g in goals) / len(goals) if goals else None,
         'solve_mean_s': statistics.fmean(times) if times else None,
         'solve_median_s': statistics.median(times) if times else None,
         'solve_max_s': max(times) if times else None,
@@ -210,10 +218,11 @@ def summary(rows: Iterable[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
     """Per protocol, the counts and per configuration the means of tables 1 and 2.
 
     ``{protocol: {'instances', 'rows', 'unsolved', 'failed_instances', 'recognition_mean_s',
-    'configs': {config: {'n', 'solved', 'unsolved', 'C', 'U', 'S', 'F', 'solve_mean_s',
-    'solve_median_s', 'solve_max_s', 'recognition_mean_s'}}}}``, protocols in PROTOCOLS'
-    order and configurations in CONFIGS' (others sorted after). C, U, S, F and the solve
-    times are over the solved rows where defined (None: no such row), F in %;
+    'configs': {config: {'n', 'solved', 'unsolved', 'C', 'U', 'S', 'F', 'goal',
+    'solve_mean_s', 'solve_median_s', 'solve_max_s', 'recognition_mean_s'}}}}``, protocols
+    in PROTOCOLS' order and configurations in CONFIGS' (others sorted after). C, U, S, F,
+    goal (robot goal reached) and the solve times are over the solved rows where defined
+    (None: no such row), F and goal in %;
     ``failed_instances`` counts the instances with an unsolved row. Recognition precedes the
     solve and does not depend on it: its mean is over every row where it is defined.
     """
@@ -270,6 +279,8 @@ def _quality_tables(head: str, labels: Sequence[str], names: Sequence[str],
         delta.append(_row([metric, *diffs]))
     solved = [f"{configs[n]['solved']}/{configs[n]['n']}" if n in configs else '–' for n in names]
     quality.append(_row(['solved', *solved]))
+    quality.append(_row(['robot goal %', *(_fmt(configs.get(n, {}).get('goal'), 1)
+                                           for n in names)]))
     return [*quality, '',
             'Relative difference to the paper, 100 · (ours − paper) / paper, in % '
             '(–: the paper\'s value is 0 or n/a, or ours is undefined):', '', *delta]
@@ -298,7 +309,8 @@ def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = 
     skipped = list(skipped)
     lines = ['# Evaluation: Chakraborti et al., AAMAS 2016, section 4', '',
              'Cells: ours (paper). C, U, S: means over the solved rows where defined; F: % of '
-             'the solved rows with an actual conflict during execution. Unsolved rows (status '
+             'the solved rows with an actual conflict during execution; robot goal %: of the '
+             'solved rows whose robot reached its goal (not in the paper). Unsolved rows (status '
              'not OPTIMAL, FEASIBLE or optimal-plan) are counted and left out. The paper gives '
              'different numbers for k1/k3 = 0.5, T = 16 in its two tables; ours are the same '
              'rows in both.']
@@ -313,6 +325,7 @@ def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = 
                   f"{p['unsolved']}{f' ({by_config})' if by_config else ''}; instances with "
                   f"an unsolved row: {p['failed_instances']}; skipped instance folders: "
                   f'{len(skipped)}{where}.',
+                  *(['', CLOSED_NOTE] if protocol == 'closed' else []),
                   '', '### Table 1: quality of plans w.r.t. k1/k3 (T = 16)', '',
                   *_quality_tables('k1/k3', [str(_BY_NAME[n].ratio) for n in TABLE1], TABLE1,
                                    PAPER_TABLE1, configs),
@@ -405,7 +418,8 @@ def figures(rows: Iterable[Mapping[str, Any]], timing: Iterable[Mapping[str, Any
     """Figures 4a, 4b, 5 and 6 (a, b) as PNGs in out_dir; a figure without data is skipped.
 
     Figure 4 plots every timing row with a solve time, solved or not (a time-out's time is the
-    limit); figures 5 and 6 the solved rows of the FIGURES configuration. matplotlib's
+    limit); figures 5 and 6 the solved rows of the FIGURES configuration (figure 5, one
+    solve's time, leaves ``closed`` out: its solve time is an episode's). matplotlib's
     object API without pyplot: no display, no global figure registry to close.
     """
     typed = _typed(rows)
@@ -421,7 +435,8 @@ def figures(rows: Iterable[Mapping[str, Any]], timing: Iterable[Mapping[str, Any
             medkits, 'medkits', 'Figure 4b: solve time w.r.t. #medkits ($T = 10$)',
             '#medkits (constrained resources)')),
         ('fig5_psi.png', lambda: _time_figure(
-            chosen, 'psi', f'Figure 5: solve time w.r.t. size of the goal set ({_FIG_CONFIG})',
+            [r for r in chosen if _protocol(r) != 'closed'], 'psi',
+            f'Figure 5: solve time w.r.t. size of the goal set ({_FIG_CONFIG})',
             f'size of the goal set {_PSI}')),
         ('fig6_psi.png', lambda: _quality_figure(
             chosen, 'psi', f'Figure 6a: plan quality w.r.t. {_PSI} ({_FIG_CONFIG})',

@@ -3,9 +3,11 @@
 Per instance folder and protocol: ``protocol.prepare`` (recognition, profiles), then per
 configuration of ``configs.CONFIGS`` the robot's plan (CP-SAT, proven optimal, or the
 A* plan ignoring the human for ``optimal``), its C, U and S (``metrics``) and its execution
-beside the human's real plan in the simulation core (``execute``: F). Then the solve-time
-curves of figure 4: T = 5..60 on a seeded sample of the instances, and 2..8 medkits at
-T = 10 on small sets generated with ``instances.generate_set``. Work is spread over
+beside the human's real plan in the simulation core (``execute``: F); under ``closed``,
+per configuration of ``configs.CLOSED_CONFIGS`` one closed-loop episode (``closed``). Then
+the solve-time curves of figure 4 (open-loop protocols only: a closed loop's first solve is
+live's): T = 10..60 on a seeded sample of the instances, and 2..8 medkits at T = 10 on small
+sets generated with ``instances.generate_set``. Work is spread over
 ``jobs`` processes by instance; each process keeps one ``Planner`` (its state graphs) and
 one world per instance set. A bad instance folder is reported by name and skipped.
 """
@@ -28,6 +30,7 @@ from cohab_planner.solve import Planner
 from cohab_recognition.benchmark import load_instance
 
 from . import instances as instance_sets
+from .closed import closed_rows
 from .configs import CONFIGS, HORIZONS, K2, MEDKITS, PROTOCOLS, Config
 from .execute import execute
 from .metrics import expected
@@ -128,7 +131,9 @@ def _work(task: Task) -> tuple[str, list[dict[str, Any]], str]:
         for protocol in task.protocols:
             case = prepare(instance, robot, protocol)
             if task.kind == 'instance':
-                rows += instance_rows(case, robot, world)
+                rows += (closed_rows(instance, case, robot, world, _planner(),
+                                     time_limit=TIME_LIMIT) if protocol == 'closed'
+                         else instance_rows(case, robot, world))
                 continue
             horizons = HORIZONS if task.kind == 'horizon' else (MEDKIT_T,)
             for T in horizons:
@@ -192,14 +197,16 @@ def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live'
     rng = random.Random(seed)
     curve = sorted(rng.sample(folders, min(CURVE_INSTANCES[full], len(folders))))
     tasks = [Task('instance', f, robot_path, protocols) for f in folders]
-    tasks += [Task('horizon', f, robot_path, protocols) for f in curve]
+    # the closed loop's first solve is live's: the curves time the open-loop protocols only
+    timed = tuple(p for p in protocols if p != 'closed')
+    tasks += [Task('horizon', f, robot_path, timed) for f in curve if timed]
     with tempfile.TemporaryDirectory(prefix='cohab-eval-') as tmp:
-        for medkits in MEDKITS:
+        for medkits in MEDKITS if timed else ():
             made = instance_sets.generate_set(Path(tmp) / f'm{medkits}', seed, medkits,
                                               sizes=(4,), observations=(3,),
                                               per_cell=MEDKIT_INSTANCES[full])
             mk_robot = instance_sets.robot_dir(Path(tmp) / f'm{medkits}')
-            tasks += [Task('medkits', f, mk_robot, protocols, medkits) for f in made]
+            tasks += [Task('medkits', f, mk_robot, timed, medkits) for f in made]
         rows, timing, skipped = _run(tasks, jobs)
     if not rows:
         for line in skipped:
@@ -239,13 +246,18 @@ def _run(tasks: Sequence[Task], jobs: int) -> tuple[list[dict], list[dict], list
 
 def _summary_lines(rows: list[dict], n: int, skipped: int, seconds: float,
                    jobs: int) -> list[str]:
-    solves = sum(1 for r in rows if r['status'] != 'optimal-plan')
-    lines = [f'eval: {n} instances ({skipped} skipped), {solves} solves in {seconds:.1f} s '
-             f'with {jobs} jobs']
+    episodes = sum(1 for r in rows if r['protocol'] == 'closed')
+    solves = sum(1 for r in rows if r['status'] != 'optimal-plan') - episodes
+    work = ([f'{solves} solves'] if solves or not episodes else []) + \
+        ([f'{episodes} closed-loop episodes'] if episodes else [])
+    lines = [f'eval: {n} instances ({skipped} skipped), {" and ".join(work)} in '
+             f'{seconds:.1f} s with {jobs} jobs']
+    width = max(len(p) for p in PROTOCOLS)
     for protocol, data in summary(rows).items():
         for name, c in data['configs'].items():
             def fmt(v: float | None, d: int = 3) -> str:
                 return '-' if v is None else f'{v:.{d}f}'
-            lines.append(f'{protocol:<5} {name:<10} C {fmt(c["C"], 2)}  U {fmt(c["U"])}  '
-                         f'S {fmt(c["S"])}  F {fmt(c["F"], 1)}%  solved {c["solved"]}/{c["n"]}')
+            lines.append(f'{protocol:<{width}} {name:<10} C {fmt(c["C"], 2)}  U {fmt(c["U"])}  '
+                         f'S {fmt(c["S"])}  F {fmt(c["F"], 1)}%  goal {fmt(c["goal"], 1)}%  '
+                         f'solved {c["solved"]}/{c["n"]}')
     return lines

@@ -138,14 +138,21 @@ def _carrier_mask(task: GroundTask, fact: Fact, resource: str, agent: str) -> in
 def _expect(trajectories: Sequence[tuple[list[State], float]], mask: int, length: int,
             usage: bool, convention: str = 'live',
             carried: tuple[int, int] = (0, 0)) -> tuple[float, ...]:
+    """Σ_π G_π(t) l(π); exactly 1 where every plan has it (no rounding of Σ l(π) = 1)."""
     sums = [0.0] * length
+    every = [True] * length
     if mask:
         for states, weight in trajectories:
             for t, v in enumerate(step_values(states, mask, length, usage, convention,
                                               carried)):
                 if v:
                     sums[t] += weight
-    return tuple(min(1.0, max(0.0, v)) for v in sums)
+                else:
+                    every[t] = False
+    else:
+        every = [False] * length
+    return tuple(1.0 if all_plans and trajectories else min(1.0, max(0.0, v))
+                 for v, all_plans in zip(sums, every, strict=True))
 
 
 def merge(sets: Sequence[ProfileSet]) -> ProfileSet:
