@@ -101,6 +101,33 @@ def test_robot_plan_round_trip() -> None:
     assert [s.name for s in back.steps] == ['MOVE_ROBOT_ROOM1_HALL1', 'NOOP']
 
 
+def test_predicted_plans_round_trip() -> None:
+    """PredictedPlans survives serialize_message / deserialize_message."""
+    from cohab_msgs.msg import (
+        AgentAction,
+        Goal,
+        GoalLiteral,
+        GroundAtom,
+        PredictedPlan,
+        PredictedPlans,
+    )
+
+    goal = Goal(name='(conducted_triage commander room1)', probability=0.75, literals=[
+        GoalLiteral(atom=GroundAtom(predicate='conducted_triage',
+                                    arguments=['commander', 'room1']), negated=False)])
+    msg = PredictedPlans(agent='commander', origin_step=2, plans=[
+        PredictedPlan(goal=goal, weight=0.75, length=3, steps=[
+            AgentAction(agent='commander', action='move', arguments=['commander', 'a', 'b'],
+                        step=3),
+            AgentAction(agent='commander', action='move', arguments=['commander', 'b', 'c'],
+                        step=4)])])
+    msg.header.stamp.sec = 7
+    back = deserialize_message(serialize_message(msg), PredictedPlans)
+    assert back == msg
+    assert [s.step for s in back.plans[0].steps] == [3, 4]
+    assert back.plans[0].goal.literals[0].atom.arguments == ['commander', 'room1']
+
+
 def test_service_round_trip() -> None:
     """A PlanRequest response survives serialization."""
     from cohab_msgs.srv import PlanRequest

@@ -27,6 +27,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ResourceHolder.msg"
   "msg/WorldStep.msg"
   "msg/RobotState.msg"
+  "msg/PredictedPlan.msg"
+  "msg/PredictedPlans.msg"
   "srv/PlanRequest.srv"
   "srv/ResetBelief.srv"
   DEPENDENCIES builtin_interfaces std_msgs

@@ -17,6 +17,7 @@ from cohab_msgs.msg import (
     AgentAction,
     GroundAtom,
     PlanStep,
+    PredictedPlans,
     ResourceHolder,
     RobotPlan,
     RobotState,
@@ -30,6 +31,8 @@ COMPROMISE = [
     'move_reverse robot hall4 hall3', 'conduct_triage robot hall3', 'drop_off robot mk2 hall3']
 HALL3 = (4.0, 0.0)  # the bundled usar layout
 ROOM1 = (0.0, 2.0)
+COMMANDER = (10.0, 2.0)  # commander.pddl's start
+MOVES = ('move', 'move_reverse')  # the usar domain's actions that change a location
 ECHO = bool(os.environ.get('COHAB_TEST_ECHO'))
 
 
@@ -136,16 +139,42 @@ def test_markers_follow_the_robot_and_its_plan(viz) -> None:
                      'markers in frame world')
 
 
+def moving_weights(plans: PredictedPlans) -> list[float]:
+    """The weights of the plans that move the human (drawn as paths), heaviest first."""
+    return sorted((p.weight for p in plans.plans if any(s.action in MOVES for s in p.steps)),
+                  reverse=True)
+
+
 def test_markers_of_the_open_loop_graph() -> None:
-    """The graph's nodes and viz_node: goal posteriors and the robot's plan arrive."""
+    """The graph's nodes and viz_node: goal posteriors, predicted plans, the robot's plan."""
     with free_domain() as domain, Probe(domain, 'viz_graph_probe') as probe, \
             NodeGraph(domain, probe) as graph:
         markers = probe.inbox('/cohab/markers', MarkerArray)
+        plans = probe.inbox('/recognition/plans', PredictedPlans)
         graph.start('viz')
         graph.start_all()
-        msg = probe.spin_until(lambda: has(markers, 'goals', 'goal_labels', 'robot_plan'), 60.0,
-                               'markers with goals and the robot plan')
+
+        def complete() -> MarkerArray | None:
+            """Markers with goals, the robot's plan and the latest predicted plans drawn."""
+            msg = has(markers, 'goals', 'goal_labels', 'robot_plan', 'predicted_plans')
+            if msg is None or plans.last is None:
+                return None
+            alphas = sorted((m.color.a for m in by_ns(msg)['predicted_plans']), reverse=True)
+            return msg if alphas == pytest.approx(moving_weights(plans.last)) else None
+
+        msg = probe.spin_until(complete, 60.0, 'markers with goals, predicted plans and the '
+                               'robot plan')
+        latest = plans.last
+    assert latest.agent == 'commander' and latest.plans
+    weights = [p.weight for p in latest.plans]
+    assert weights == sorted(weights, reverse=True) and sum(weights) <= 1.0 + 1e-9
+    assert all(s.step == latest.origin_step + i
+               for p in latest.plans for i, s in enumerate(p.steps, start=1))
     ns = by_ns(msg)
+    predicted = ns['predicted_plans']
+    assert len(predicted) == len(moving_weights(latest)) >= 1
+    assert all(m.type == Marker.LINE_STRIP and len(m.points) >= 2 for m in predicted)
+    assert all(math.dist((m.points[0].x, m.points[0].y), COMMANDER) < 0.5 for m in predicted)
     assert {m.header.frame_id for m in msg.markers} == {'map'}
     assert len(ns['goals']) == len(ns['goal_labels']) >= 2
     assert sum(m.color.a for m in ns['goals']) == pytest.approx(1.0)  # one posterior
@@ -153,4 +182,4 @@ def test_markers_of_the_open_loop_graph() -> None:
     path = ns['robot_plan'][0]
     assert math.dist((path.points[0].x, path.points[0].y), ROOM1) < 0.5  # robot.pddl's start
     commander = ns['agents'][1]
-    assert math.dist((commander.pose.position.x, commander.pose.position.y), (10.0, 2.0)) < 0.5
+    assert math.dist((commander.pose.position.x, commander.pose.position.y), COMMANDER) < 0.5

@@ -5,10 +5,13 @@ human of the scenario: several belief nodes (one per human, each in its own name
 publishing on the shared ``/belief/state``) feed this one node. For each new belief it
 runs that human's RecognitionPipeline on it (posterior from its observations,
 predictions from its believed state, profiles from its step) and publishes
-``recognition/goals`` (GoalDistribution of that human) and ``recognition/profiles``
-(ResourceProfiles: the latest profiles of every human, each tagged with its source agent
-and the scenario's priority and zero-conflict flag). Both outputs are latched, so a
-restarted recognition node picks up the latched beliefs and republishes.
+``recognition/goals`` (GoalDistribution of that human), ``recognition/plans``
+(PredictedPlans of that human: his predicted plans with their weights l(π), heaviest first,
+at most ``max_plans_per_goal`` × |Ψ| of them, each capped at the profiles' length or
+MAX_PLAN_STEPS actions) and ``recognition/profiles`` (ResourceProfiles: the latest profiles
+of every human, each tagged with its source agent and the scenario's priority and
+zero-conflict flag). All outputs are latched, so a restarted recognition node picks up the
+latched beliefs and republishes.
 
 The pipeline runs in a worker thread with one pending slot per human: beliefs that
 arrive while it runs are coalesced, the newest wins.
@@ -34,6 +37,7 @@ from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
 from cohab_ros.msg_convert import (
     belief_from_msg,
     goal_to_msg,
+    predicted_plans_to_msg,
     profiles_to_msg,
 )
 from cohab_ros.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
@@ -47,7 +51,13 @@ from rcl_interfaces.msg import (
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
-from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles, RobotState
+from cohab_msgs.msg import (
+    BeliefState,
+    GoalDistribution,
+    PredictedPlans,
+    ResourceProfiles,
+    RobotState,
+)
 
 from .pipeline import (
     DEFAULT_MAX_PLANS,
@@ -60,6 +70,9 @@ from .pipeline import (
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
 from .profiles import merge
 from .recognizer import METHODS
+
+MAX_PLAN_STEPS = 200
+"""Most actions of a predicted plan on ``recognition/plans`` when there are no profiles."""
 
 
 class RecognitionNode(WorkerLifecycleNode):
@@ -91,7 +104,8 @@ class RecognitionNode(WorkerLifecycleNode):
         self._latest: dict[str, BeliefSnapshot] = {}  # agent -> its latest belief
         self._clock_step = 0  # the shared step clock, from robot/state
         self._rebuild = False  # the parameters changed: new pipelines before the next run
-        self._goals_pub = self._profiles_pub = self._sub = self._clock_sub = None
+        self._goals_pub = self._plans_pub = self._profiles_pub = None
+        self._sub = self._clock_sub = None
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -126,6 +140,8 @@ class RecognitionNode(WorkerLifecycleNode):
         humans = len(scenario.humans)
         self._goals_pub = self.create_lifecycle_publisher(
             GoalDistribution, 'recognition/goals', state_qos(humans))
+        self._plans_pub = self.create_lifecycle_publisher(
+            PredictedPlans, 'recognition/plans', state_qos(humans))
         self._profiles_pub = self.create_lifecycle_publisher(
             ResourceProfiles, 'recognition/profiles', STATE_QOS)
         self._sub = self.create_subscription(BeliefState, 'belief/state', self._on_belief,
@@ -140,8 +156,10 @@ class RecognitionNode(WorkerLifecycleNode):
     def teardown(self) -> None:
         """Stop the worker, destroy publishers and subscription, forget all state."""
         super().teardown()
-        self.destroy_entities(self._goals_pub, self._profiles_pub, self._sub, self._clock_sub)
-        self._goals_pub = self._profiles_pub = self._sub = self._clock_sub = None
+        self.destroy_entities(self._goals_pub, self._plans_pub, self._profiles_pub, self._sub,
+                              self._clock_sub)
+        self._goals_pub = self._plans_pub = self._profiles_pub = None
+        self._sub = self._clock_sub = None
         self._clock_step = 0
         self._scenario = None
         self._pipelines, self._outputs, self._latest = {}, {}, {}
@@ -203,15 +221,25 @@ class RecognitionNode(WorkerLifecycleNode):
             method=str(output.method), beta=float(output.beta),
             goals=[goal_to_msg(p.goal, p.posterior) for p in output.posterior])
         goals.header.stamp = stamp
+        plans = predicted_plans_to_msg(
+            snapshot.agent, output.profiles.origin_step,
+            ((g.goal, g.posterior, p.weight, p.actions)
+             for g in output.predictions for p in g.plans),
+            max_plans=self._pipelines[snapshot.agent].settings.max_plans_per_goal
+            * len(output.predictions),
+            max_steps=min(output.profiles.length or MAX_PLAN_STEPS, MAX_PLAN_STEPS))
+        plans.header.stamp = stamp
         latest = [self._outputs[h.agent].profiles for h in self._scenario.humans
                   if h.agent in self._outputs]
         profiles = profiles_to_msg(merge(latest))
         profiles.header.stamp = stamp
         self._goals_pub.publish(goals)
+        self._plans_pub.publish(plans)
         self._profiles_pub.publish(profiles)
         self.get_logger().info(
             f'{snapshot.agent}: {output.observation_count} observations, '
-            f'{len(profiles.profiles)} profiles, {time.monotonic() - start:.3f} s')
+            f'{len(plans.plans)} predicted plans, {len(profiles.profiles)} profiles, '
+            f'{time.monotonic() - start:.3f} s')
 
 
 def main(args: list[str] | None = None) -> None:

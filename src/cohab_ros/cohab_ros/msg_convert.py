@@ -15,22 +15,26 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 from cohab_core.errors import BeliefModelError, ProfileError
 from cohab_core.execution import Outcome, RobotStatus
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
-from cohab_core.task import Fact, Goal, Literal, goal_name
+from cohab_core.task import Fact, Goal, Literal, Operator, goal_name
 
 from cohab_msgs.msg import (
+    AgentAction,
     BeliefState,
     GoalLiteral,
     GroundAtom,
     HumanAction,
+    PredictedPlans,
     ResourceProfiles,
     RobotState,
 )
 from cohab_msgs.msg import Goal as GoalMsg
+from cohab_msgs.msg import PredictedPlan as PredictedPlanMsg
 from cohab_msgs.msg import ResourceProfile as ProfileMsg
 
 
@@ -209,6 +213,75 @@ def profiles_from_msg(msg: ResourceProfiles) -> ProfileSet:
         return ProfileSet(int(msg.origin_step), profiles)
     except ProfileError as err:
         raise ProfileError(f'ResourceProfiles: {err}') from None
+
+
+# -- predicted plans ---------------------------------------------------------------------
+PlanEntry = tuple[Goal, float, float, Sequence[Operator]]
+"""A predicted plan as the core has it: (goal, its posterior, the plan's weight, actions)."""
+PlanStepTuple = tuple[int, str, tuple[str, ...]]
+"""A step of a predicted plan read from a message: (clock step, action, arguments)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanData:
+    """A PredictedPlan message read back: goal, posterior, weight, steps, whole length."""
+
+    goal: Goal
+    posterior: float
+    weight: float
+    steps: tuple[PlanStepTuple, ...]
+    length: int
+
+
+def predicted_plans_to_msg(agent: str, origin_step: int, plans: Iterable[PlanEntry], *,
+                           max_plans: int, max_steps: int) -> PredictedPlans:
+    """A human's predicted plans -> PredictedPlans (header left for the publisher to stamp).
+
+    Plans of weight 0 are left out; the rest go heaviest first (ties: the given order), at
+    most ``max_plans`` of them, each with its first ``max_steps`` actions (``length`` keeps
+    the whole plan's). Action ``i`` (1-based) is executed at clock step ``origin_step + i``.
+    """
+    if max_plans < 0 or max_steps < 0:
+        raise ValueError(f'max_plans = {max_plans}, max_steps = {max_steps} must be >= 0')
+    kept = sorted((p for p in plans if p[2] > 0.0), key=lambda p: -p[2])[:max_plans]
+    origin = int(origin_step)
+    return PredictedPlans(agent=agent, origin_step=origin, plans=[
+        PredictedPlanMsg(
+            goal=goal_to_msg(goal, posterior), weight=float(weight), length=len(actions),
+            steps=[AgentAction(agent=agent, action=op.schema, arguments=list(op.args),
+                               step=origin + i)
+                   for i, op in enumerate(actions[:max_steps], start=1)])
+        for goal, posterior, weight, actions in kept])
+
+
+def predicted_plans_from_msg(msg: PredictedPlans) -> tuple[str, int, tuple[PlanData, ...]]:
+    """PredictedPlans -> (agent, origin step, plans); names lower-cased, bad fields errors."""
+    agent = msg.agent.strip().lower()
+    if not _is_name(agent):
+        raise BeliefModelError(f'PredictedPlans.agent: {msg.agent!r} is not an agent name')
+    origin = int(msg.origin_step)
+    plans = []
+    for i, plan in enumerate(msg.plans):
+        where = f'PredictedPlans.plans[{i}]'
+        goal, posterior = goal_from_msg(plan.goal, f'{where}.goal')
+        weight = plan.weight
+        if math.isnan(weight) or not 0.0 <= weight <= 1.0:
+            raise BeliefModelError(f'{where}.weight: {weight!r} is not in [0, 1]')
+        steps = []
+        for j, step in enumerate(plan.steps):
+            at = f'{where}.steps[{j}]'
+            action = step.action.strip().lower()
+            if not _is_name(action):
+                raise BeliefModelError(f'{at}.action: {step.action!r} is not an action name')
+            if step.step != origin + j + 1:
+                raise BeliefModelError(f'{at}.step: {step.step}, expected {origin + j + 1} '
+                                       f'(origin_step {origin} + {j + 1})')
+            steps.append((int(step.step), action,
+                          _object_names(step.arguments, f'{at}.arguments')))
+        if plan.length < len(steps):
+            raise BeliefModelError(f'{where}.length: {plan.length} < {len(steps)} steps')
+        plans.append(PlanData(goal, posterior, float(weight), tuple(steps), int(plan.length)))
+    return agent, origin, tuple(plans)
 
 
 # -- robot execution ----------------------------------------------------------------------

@@ -7,7 +7,7 @@ from cohab_core.errors import BeliefModelError, ProfileError
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.scenario import resolve
-from cohab_core.task import Fact, Literal
+from cohab_core.task import Fact, Literal, Operator
 from cohab_ros.msg_convert import (
     belief_from_msg,
     belief_to_msg,
@@ -17,11 +17,13 @@ from cohab_ros.msg_convert import (
     goal_to_msg,
     observation_from_msg,
     observation_to_msg,
+    predicted_plans_from_msg,
+    predicted_plans_to_msg,
     profiles_from_msg,
     profiles_to_msg,
 )
 
-from cohab_msgs.msg import GroundAtom, HumanAction
+from cohab_msgs.msg import GroundAtom, HumanAction, PredictedPlans
 
 USAR = resolve('usar').parent
 
@@ -111,3 +113,69 @@ def test_bad_profiles_are_rejected(field: str, value: object, error: str) -> Non
     setattr(msg.profiles[0], field, value)
     with pytest.raises(ProfileError, match=error):
         profiles_from_msg(msg)
+
+
+def op(label: str) -> Operator:
+    schema, *args = label.split()
+    return Operator.make(schema, args, 1, (), (), (), ())
+
+
+MOVES = tuple(op(f'move commander hall{i} hall{i + 1}') for i in range(1, 5))
+TRIAGE = (Literal(Fact('conducted_triage', ('commander', 'room1')), True),)
+MEDKIT = (Literal(Fact('has_medkit', ('commander',)), False),
+          Literal(Fact('at', ('commander', 'hall4')), True))
+
+
+def plan_entries() -> list:
+    return [(TRIAGE, 0.6, 0.3, MOVES[:2]), (TRIAGE, 0.6, 0.3, MOVES[1:3]),
+            (MEDKIT, 0.4, 0.4, MOVES), (MEDKIT, 0.4, 0.0, MOVES[:1])]
+
+
+def test_predicted_plans_round_trip() -> None:
+    """Heaviest first, weight-0 plans left out, clock steps from the origin."""
+    msg = predicted_plans_to_msg('commander', 5, plan_entries(), max_plans=10, max_steps=10)
+    assert isinstance(msg, PredictedPlans)
+    assert (msg.agent, msg.origin_step, len(msg.plans)) == ('commander', 5, 3)
+    assert [p.weight for p in msg.plans] == [0.4, 0.3, 0.3]
+    assert [s.step for s in msg.plans[0].steps] == [6, 7, 8, 9]
+    assert msg.plans[0].steps[0].agent == 'commander'
+    assert msg.plans[0].goal.probability == 0.4
+    agent, origin, plans = predicted_plans_from_msg(msg)
+    assert (agent, origin) == ('commander', 5)
+    assert [(p.goal, p.posterior, p.weight, p.length) for p in plans] == [
+        (MEDKIT, 0.4, 0.4, 4), (TRIAGE, 0.6, 0.3, 2), (TRIAGE, 0.6, 0.3, 2)]
+    assert plans[1].steps == ((6, 'move', ('commander', 'hall1', 'hall2')),
+                              (7, 'move', ('commander', 'hall2', 'hall3')))
+    assert plans[2].steps[0] == (6, 'move', ('commander', 'hall2', 'hall3'))
+
+
+def test_predicted_plans_are_capped() -> None:
+    """At most max_plans plans (the heaviest), max_steps actions each; length is the whole."""
+    msg = predicted_plans_to_msg('commander', 0, plan_entries(), max_plans=2, max_steps=3)
+    assert [p.weight for p in msg.plans] == [0.4, 0.3]
+    assert [(len(p.steps), p.length) for p in msg.plans] == [(3, 4), (2, 2)]
+    _, _, plans = predicted_plans_from_msg(msg)
+    assert [s[0] for s in plans[0].steps] == [1, 2, 3]
+    assert predicted_plans_to_msg('commander', 0, [], max_plans=2, max_steps=3).plans == []
+    with pytest.raises(ValueError):
+        predicted_plans_to_msg('commander', 0, [], max_plans=-1, max_steps=3)
+
+
+@pytest.mark.parametrize(('change', 'error'), [
+    (lambda m: setattr(m, 'agent', ' '), r"PredictedPlans.agent: ' '"),
+    (lambda m: setattr(m.plans[0], 'weight', math.nan), r'plans\[0\].weight: nan'),
+    (lambda m: setattr(m.plans[1], 'weight', 1.5), r'plans\[1\].weight: 1.5'),
+    (lambda m: setattr(m.plans[0].steps[1], 'step', 9), r'plans\[0\].steps\[1\].step: 9, '
+                                                        r'expected 7'),
+    (lambda m: setattr(m.plans[0].steps[0], 'action', 'fly away'),
+     r"plans\[0\].steps\[0\].action: 'fly away'"),
+    (lambda m: setattr(m.plans[0].steps[0], 'arguments', ['a', '']),
+     r'plans\[0\].steps\[0\].arguments\[1\]'),
+    (lambda m: setattr(m.plans[0], 'length', 1), r'plans\[0\].length: 1 < 4 steps'),
+    (lambda m: m.plans[0].goal.literals.clear(), r'plans\[0\].goal.literals: empty goal'),
+])
+def test_bad_predicted_plans_are_rejected(change, error: str) -> None:
+    msg = predicted_plans_to_msg('commander', 5, plan_entries(), max_plans=10, max_steps=10)
+    change(msg)
+    with pytest.raises(BeliefModelError, match=error):
+        predicted_plans_from_msg(msg)

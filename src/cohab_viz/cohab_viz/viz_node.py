@@ -6,9 +6,9 @@ Subscribes what the graph publishes about the world and the agents (all latched)
 - ``robot/state`` (RobotState): the robot's state and clock step;
 - ``robot/plan`` (RobotPlan): the robot's plan, drawn as a path with step numbers;
 - ``recognition/goals`` (GoalDistribution, one per human): the goal posteriors, drawn as
-  tiles at the goals' locations. No topic carries the humans' predicted plans
-  (``recognition/profiles`` has only their profiles, ResourceProfiles), so this node draws
-  none; ``markers.Scene.predicted`` takes them from a caller that has them;
+  tiles at the goals' locations;
+- ``recognition/plans`` (PredictedPlans, one per human): each human's predicted plans,
+  drawn as paths from where he is believed to be, alpha = the plan's weight;
 - ``world/steps`` (WorldStep, in simulation): the resource holders.
 
 On configure it reads the scenario (parameter ``scenario``; its map, layout and agents,
@@ -24,7 +24,12 @@ from collections.abc import Sequence
 
 from cohab_core.scenario import load_scenario
 from cohab_ros.lifecycle import run_node
-from cohab_ros.msg_convert import fact_from_msg, goal_from_msg, robot_state_from_msg
+from cohab_ros.msg_convert import (
+    fact_from_msg,
+    goal_from_msg,
+    predicted_plans_from_msg,
+    robot_state_from_msg,
+)
 from cohab_ros.node_setup import ScenarioLifecycleNode
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import STATE_QOS, state_qos
@@ -34,13 +39,21 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from cohab_msgs.msg import BeliefState, GoalDistribution, RobotPlan, RobotState, WorldStep
+from cohab_msgs.msg import (
+    BeliefState,
+    GoalDistribution,
+    PredictedPlans,
+    RobotPlan,
+    RobotState,
+    WorldStep,
+)
 
 from .markers import (
     GoalView,
     Kind,
     MarkerSpec,
     PlanView,
+    PredictedPlan,
     Scene,
     Step,
     VizModel,
@@ -100,6 +113,15 @@ def goals_from_msg(msg: GoalDistribution) -> tuple[str, tuple[GoalView, ...]]:
     return agent, tuple(views)
 
 
+def predicted_from_msg(msg: PredictedPlans) -> tuple[str, tuple[PredictedPlan, ...]]:
+    """PredictedPlans -> (agent, its predicted plans); steps indexed 1.. from the origin."""
+    agent, origin, plans = predicted_plans_from_msg(msg)
+    return agent, tuple(
+        PredictedPlan(agent, plan.weight, tuple(Step(step - origin, action, args)
+                                                for step, action, args in plan.steps))
+        for plan in plans)
+
+
 def belief_facts_from_msg(msg: BeliefState) -> tuple[str, tuple]:
     """BeliefState -> (agent, believed state); only the state is read."""
     return msg.agent.strip().lower(), tuple(
@@ -124,6 +146,7 @@ class VizNode(ScenarioLifecycleNode):
         self._holders: dict[str, str] = {}
         self._plan: PlanView | None = None
         self._goals: dict[str, tuple[GoalView, ...]] = {}
+        self._predicted: dict[str, tuple[PredictedPlan, ...]] = {}
         self._published: tuple[MarkerSpec, ...] | None = None
         self._pub = None
         self._subs: list = []
@@ -158,6 +181,8 @@ class VizNode(ScenarioLifecycleNode):
             self.create_subscription(RobotPlan, 'robot/plan', self._on_plan, STATE_QOS),
             self.create_subscription(GoalDistribution, 'recognition/goals', self._on_goals,
                                      state_qos(humans)),
+            self.create_subscription(PredictedPlans, 'recognition/plans', self._on_plans,
+                                     state_qos(humans)),
             self.create_subscription(WorldStep, 'world/steps', self._on_step, STATE_QOS),
         ]
         return (f'scenario {model.name!r}: {len(model.graph.locations)} locations, '
@@ -176,7 +201,7 @@ class VizNode(ScenarioLifecycleNode):
         self._pub, self._subs = None, []
         self._model = None
         self._robot_state = self._robot_step = self._plan = self._published = None
-        self._beliefs, self._holders, self._goals = {}, {}, {}
+        self._beliefs, self._holders, self._goals, self._predicted = {}, {}, {}, {}
 
     # -- input ----------------------------------------------------------------------------
     def _on_belief(self, msg: BeliefState) -> None:
@@ -210,6 +235,18 @@ class VizNode(ScenarioLifecycleNode):
         self._goals[agent] = views
         self._publish()
 
+    def _on_plans(self, msg: PredictedPlans) -> None:
+        decoded = self.decode(predicted_from_msg, msg, 'recognition/plans')
+        if decoded is None or self._model is None:
+            return
+        agent, plans = decoded
+        if agent not in self._model.humans:
+            self.get_logger().warning(f'recognition/plans: agent {agent!r} is not a human of '
+                                      'the scenario; ignored', throttle_duration_sec=5.0)
+            return
+        self._predicted[agent] = plans
+        self._publish()
+
     def _on_step(self, msg: WorldStep) -> None:
         self._holders = {h.resource.strip().lower(): h.holder.strip().lower()
                          for h in msg.holders}
@@ -219,8 +256,9 @@ class VizNode(ScenarioLifecycleNode):
     def scene(self) -> Scene:
         """What the node knows now."""
         goals = tuple(v for agent in sorted(self._goals) for v in self._goals[agent])
+        predicted = tuple(p for agent in sorted(self._predicted) for p in self._predicted[agent])
         return Scene(self._robot_state, self._robot_step, dict(self._beliefs),
-                     dict(self._holders), self._plan, (), goals)
+                     dict(self._holders), self._plan, predicted, goals)
 
     def _publish(self) -> None:
         if self._model is None or self._pub is None or not self._active:
