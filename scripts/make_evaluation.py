@@ -1,6 +1,6 @@
 """Regenerate the evaluation report of docs/evaluation.md (tables and figures).
 
-Generates the paper's 360 instances (seed 0) in a temporary folder, runs both protocols with
+Generates the paper's 360 instances (seed 0) in a temporary folder, runs the three protocols with
 ``--jobs 2`` and copies ``tables.md`` and the PNG figures into ``docs/evaluation/``
 (results.csv and timing.csv stay out of the repository: ``--keep DIR`` keeps the whole
 results folder there).
@@ -35,7 +35,7 @@ def main() -> int:
         start = time.perf_counter()
         if eval_main(['generate', str(instances), '--seed', str(args.seed)]) != 0:
             return 1
-        if eval_main(['run', str(instances), '--out', str(results), '--protocol', 'both',
+        if eval_main(['run', str(instances), '--out', str(results), '--protocol', 'all',
                       '--jobs', str(args.jobs), '--seed', str(args.seed)]) != 0:
             return 1
         seconds = time.perf_counter() - start
