@@ -17,7 +17,7 @@ from cohab_core.errors import BeliefModelError
 from cohab_core.scenario import load_scenario
 from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import belief_to_msg, observation_from_msg
-from cohab_ros.node_setup import ScenarioLifecycleNode
+from cohab_ros.node_setup import ScenarioLifecycleNode, Throttle, clipped
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import STATE_QOS, event_qos
 from rclpy.parameter import Parameter
@@ -26,6 +26,9 @@ from cohab_msgs.msg import BeliefState, HumanAction
 from cohab_msgs.srv import ResetBelief
 
 from .belief import HumanBelief, load_beliefs
+
+STRANGER_LOG_PERIOD = 5.0
+"""Seconds between two log lines about the same unknown agent on the observation topic."""
 
 OBSERVATION_QOS = event_qos(100)
 """Events, deep enough that a replay at 10x the recorded rate loses nothing."""
@@ -40,6 +43,8 @@ class BeliefNode(ScenarioLifecycleNode):
                          **kwargs)
         self.add_on_set_parameters_callback(self._check_params)
         self._belief: HumanBelief | None = None
+        self._humans: frozenset[str] = frozenset()
+        self._strangers = Throttle(STRANGER_LOG_PERIOD)
         self._pub = None
         self._sub = None
         self._srv = None
@@ -62,6 +67,7 @@ class BeliefNode(ScenarioLifecycleNode):
             agent = scenario.humans[0].agent
         scenario.human(agent)
         self._belief = beliefs[agent]
+        self._humans = frozenset(h.agent for h in scenario.humans)
         self._pub = self.create_lifecycle_publisher(BeliefState, 'belief/state', STATE_QOS)
         self._sub = self.create_subscription(HumanAction, 'human/observations',
                                              self._on_observation, OBSERVATION_QOS)
@@ -79,6 +85,7 @@ class BeliefNode(ScenarioLifecycleNode):
         self.destroy_entities(self._pub, self._sub, self._srv)
         self._pub = self._sub = self._srv = None
         self._belief = None
+        self._humans = frozenset()
 
     # -- callbacks ----------------------------------------------------------------------
     def _on_observation(self, msg: HumanAction) -> None:
@@ -87,11 +94,20 @@ class BeliefNode(ScenarioLifecycleNode):
         if belief is None:
             return
         if not self._active:
-            self.get_logger().warning(f'{topic}: inactive, observation {msg.action!r} '
-                                      f'step {msg.step} dropped', throttle_duration_sec=5.0)
+            self.get_logger().warning(f'{topic}: inactive, observation '
+                                      f'{clipped(msg.action)!r} step {msg.step} dropped',
+                                      throttle_duration_sec=5.0)
             return
-        if msg.agent.strip().lower() != belief.agent:
-            self.get_logger().debug(f'{topic}: ignored action of agent {msg.agent!r}')
+        agent = msg.agent.strip().lower()
+        if agent != belief.agent:
+            if agent in self._humans:  # another human's belief node takes it
+                self.get_logger().debug(f'{topic}: ignored action of agent {agent!r}')
+            elif self._strangers.due(agent):
+                self.get_logger().warning(
+                    f'{topic}: HumanAction step {msg.step} dropped: agent '
+                    f'{clipped(msg.agent)!r} is not a human of the scenario '
+                    f'({", ".join(sorted(self._humans))}); logged once per agent per '
+                    f'{STRANGER_LOG_PERIOD:g} s')
             return
         try:
             obs = observation_from_msg(msg)
@@ -100,8 +116,8 @@ class BeliefNode(ScenarioLifecycleNode):
             field = 'action' if msg.action.strip().lower() not in \
                 belief.problem.domain.actions else 'arguments'
             value = msg.action if field == 'action' else list(msg.arguments)
-            self.get_logger().error(f'{topic}: {field} {value!r} of HumanAction step '
-                                    f'{msg.step} rejected: {err}')
+            self.get_logger().error(f'{topic}: {field} {clipped(repr(value))} of HumanAction step '
+                                    f'{msg.step} rejected: {clipped(str(err))}')
             return
         result = belief.observe(obs)
         if result.duplicate:

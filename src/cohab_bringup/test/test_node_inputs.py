@@ -80,7 +80,9 @@ def test_belief_node_survives_bad_actions(graph, capfd) -> None:
     send('fly', 'commander')
     send('move', 'commander', 'room8', 'atlantis')
     send('move', 'commander')
-    send('move', 'medic', 'room8', 'room5', agent='medic')  # another human: ignored
+    send('move', 'medic', 'room8', 'room5', agent='medic')  # nobody of the scenario: logged
+    send('move', 'commander', 'room8', 'room5', agent='')  # no agent: logged
+    send('x' * 100_000, 'commander')  # a 100 KB action: rejected, its log line clipped
     send('move', 'commander', 'room8', 'room5', step=1)
     assert spin_until(executor, lambda: states[-1].step == 1)
     send('move', 'commander', 'room8', 'room5', step=1)  # re-sent: duplicate, ignored
@@ -94,6 +96,10 @@ def test_belief_node_survives_bad_actions(graph, capfd) -> None:
     assert "/human/observations: action 'fly'" in err
     assert "/human/observations: arguments ['commander', 'room8', 'atlantis']" in err
     assert 'unknown object' in err and 'takes 3 argument(s)' in err
+    assert "agent 'medic' is not a human of the scenario (commander)" in err
+    assert "agent '' is not a human of the scenario" in err
+    assert '(100002 characters)' in err  # the repr of the huge action, clipped
+    assert max(len(line) for line in err.splitlines()) < 2000
     assert node._belief.step == 1
 
 

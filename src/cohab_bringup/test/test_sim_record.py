@@ -38,3 +38,29 @@ def test_record_of_a_sim_run_is_an_observation_bag(tmp_path: Path) -> None:
     for a in actions:  # what the belief node does with the bag in the open-loop graph
         assert belief.observe(Observation(a.agent, a.action, tuple(a.arguments), a.step)).accepted
     assert belief.task.satisfies(belief.task.goal, belief.state)
+
+
+def test_a_recorded_sim_run_holds_the_markers(tmp_path: Path) -> None:
+    """Recording /cohab/markers beside a sim run gives an MCAP Foxglove plays (README "See it")."""
+    from visualization_msgs.msg import MarkerArray
+
+    out = tmp_path / 'sim_markers'
+    with free_domain() as domain:
+        recorder = spawn('record', 'record', str(out), '/cohab/markers', '/world/steps',
+                         domain=domain)
+        try:
+            episode = run('sim', 'usar', '--steps', '8', '--step-period', '0.3',
+                          domain=domain, timeout=150.0)
+            assert episode.returncode == 0, episode.stdout[-3000:]
+            recorder.popen.send_signal(signal.SIGINT)
+            assert recorder.wait(30.0) == 0, recorder.output
+        finally:
+            recorder.stop()
+    arrays = [deserialize_message(m.data, MarkerArray)
+              for _, m in bagio.read_bag(out, topics=['/cohab/markers'])]
+    assert len(arrays) >= 2, recorder.output  # the scene changes as the episode runs
+    last = arrays[-1]
+    assert {m.header.frame_id for m in last.markers} == {'map'}
+    spaces = {m.ns for m in last.markers}
+    assert {'locations', 'connections', 'agents', 'resources', 'robot_plan'} <= spaces, spaces
+    assert any(True for _ in bagio.read_bag(out, topics=['/world/steps']))

@@ -12,6 +12,7 @@ import it.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
@@ -102,8 +103,44 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
         try:
             return convert(msg)
         except CohabError as err:
-            self.get_logger().error(f'{what} rejected: {err}')
+            self.get_logger().error(f'{what} rejected: {clipped(str(err))}')
             return None
+
+
+LOG_VALUE_LIMIT = 200
+"""Characters of one value a log line shows (a 100 KB field is not echoed into the log)."""
+
+
+def clipped(value: object, limit: int = LOG_VALUE_LIMIT) -> str:
+    """``value`` as text (repr unless already a str), cut to ``limit`` characters with a note."""
+    text = value if isinstance(value, str) else repr(value)
+    if len(text) <= limit:
+        return text
+    return f'{text[:limit]}... ({len(text)} characters)'
+
+
+class Throttle:
+    """Per-key log throttling: ``due(key)`` is True at most once per ``period`` seconds a key.
+
+    rclpy's ``throttle_duration_sec`` throttles a call site; this one throttles each value
+    (each unknown agent is reported), remembering at most ``keys`` of them.
+    """
+
+    def __init__(self, period: float, keys: int = 1000) -> None:
+        self.period = period
+        self.keys = keys
+        self._last: dict[str, float] = {}
+
+    def due(self, key: str) -> bool:
+        """Whether ``key`` may be logged now (and if so, note that it was)."""
+        now = time.monotonic()
+        last = self._last.get(key)
+        if last is not None and now - last < self.period:
+            return False
+        if len(self._last) >= self.keys:
+            self._last.clear()
+        self._last[key] = now
+        return True
 
 
 @contextmanager

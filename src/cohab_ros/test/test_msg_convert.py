@@ -179,3 +179,13 @@ def test_bad_predicted_plans_are_rejected(change, error: str) -> None:
     change(msg)
     with pytest.raises(BeliefModelError, match=error):
         predicted_plans_from_msg(msg)
+
+
+def test_logged_values_are_clipped():
+    """A 100 KB field is not echoed into a log line (it was, three times, 300 KB)."""
+    from cohab_ros.node_setup import LOG_VALUE_LIMIT, clipped
+
+    assert clipped('move') == 'move' and clipped(['a', 'b']) == "['a', 'b']"
+    huge = 'x' * 100_000
+    text = clipped(huge)
+    assert len(text) < LOG_VALUE_LIMIT + 40 and text.endswith('... (100000 characters)')
