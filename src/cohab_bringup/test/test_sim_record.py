@@ -61,6 +61,7 @@ def test_a_recorded_sim_run_holds_the_markers(tmp_path: Path) -> None:
     assert len(arrays) >= 2, recorder.output  # the scene changes as the episode runs
     last = arrays[-1]
     assert {m.header.frame_id for m in last.markers} == {'map'}
-    spaces = {m.ns for m in last.markers}
-    assert {'locations', 'connections', 'agents', 'resources', 'robot_plan'} <= spaces, spaces
+    assert {'locations', 'connections', 'agents', 'resources'} <= {m.ns for m in last.markers}
+    seen = {m.ns for array in arrays for m in array.markers}
+    assert {'robot_plan', 'robot_plan_steps', 'predicted_plans'} <= seen, seen
     assert any(True for _ in bagio.read_bag(out, topics=['/world/steps']))
