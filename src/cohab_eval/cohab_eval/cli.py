@@ -53,10 +53,11 @@ def parser() -> argparse.ArgumentParser:
                          description='Run the evaluation on an instance set.')
     run.add_argument('instances', type=Path, metavar='INSTANCES_DIR')
     run.add_argument('--out', type=Path, required=True, metavar='RESULTS_DIR')
-    run.add_argument('--protocol', choices=[*PROTOCOLS, 'both', 'all'], default='both',
-                     help='live, paper (open loop: plan once), closed (re-plan every step, '
-                          f'configs {", ".join(CLOSED_CONFIGS)} only); both = '
-                          f'{" + ".join(OPEN_LOOP)} (default), all = {" + ".join(PROTOCOLS)}')
+    run.add_argument('--protocol', choices=[*PROTOCOLS, 'both', 'all'], default='live',
+                     help='live (default: the graph\'s semantics), paper (the authors\' code; '
+                          'both open loop: plan once), closed (re-plan every step, configs '
+                          f'{", ".join(CLOSED_CONFIGS)} only); both = {" + ".join(OPEN_LOOP)}, '
+                          f'all = {" + ".join(PROTOCOLS)}')
     run.add_argument('--robot', type=Path, metavar='SCENARIO',
                      help="the robot's scenario (default: INSTANCES_DIR/robot, else usar_eval)")
     run.add_argument('--quick', action='store_true', help='a small subset, for a smoke test')

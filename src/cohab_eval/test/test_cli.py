@@ -44,7 +44,7 @@ def test_jobs_are_bounded(tmp_path: Path, value: str) -> None:
 
 def test_jobs_default_to_the_cpus() -> None:
     args = cli.parser().parse_args(['run', 'x', '--out', 'y'])
-    assert 1 <= args.jobs <= 64 and args.protocol == 'both' and args.robot is None
+    assert 1 <= args.jobs <= 64 and args.protocol == 'live' and args.robot is None
 
 
 def test_a_foreign_out_dir_is_one_line_on_stderr(tmp_path: Path,
