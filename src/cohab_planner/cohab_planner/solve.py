@@ -8,7 +8,8 @@ solves once with a fresh one (the ``plan`` CLI). Encodings:
 * ``'stategraph'``: the compact time-expanded state-graph model
   (:mod:`cohab_planner.stategraph`);
 * ``'auto'``: the state graph when the robot's reachable composite states number at
-  most ``state_limit``, else the factored model.
+  most ``state_limit``, else the factored model; also the factored model, in the time left,
+  when the state graph outgrows its bound while it tracks locks and demands.
 
 Every result carries the real-valued objective split into its terms, the negotiation
 requests (section 3.3) and ``origin``, the profiles' origin step it was planned at; a
@@ -18,6 +19,7 @@ NOOPs appended). Goals unreachable within T are an INFEASIBLE result with a reas
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
@@ -28,7 +30,7 @@ from .factored import solve_factored
 from .negotiation import asked_steps, requests
 from .problem import PlanningProblem
 from .result import PlanResult
-from .stategraph import ModelSize, solve_stategraph
+from .stategraph import ModelSize, solve_stategraph, too_large
 from .timegraph import GraphCache, reachable_state_count
 
 ENCODINGS = ('auto', 'factored', 'stategraph')
@@ -61,12 +63,20 @@ class Planner:
         if not isinstance(workers, int) or workers < 1:
             raise PlanningError(f'workers = {workers!r} must be an integer >= 1')
         plan_hint = shift_hint(problem, hint)
-        if encoding == 'auto':
+        auto = encoding == 'auto'
+        if auto:
             small = reachable_state_count(problem, state_limit, self.graphs) is not None
             encoding = 'stategraph' if small else 'factored'
         if encoding == 'stategraph':
+            start = time.perf_counter()
             result = solve_stategraph(problem, time_limit=time_limit, workers=workers,
                                       hint=plan_hint, sizes=sizes, cache=self.graphs)
+            left = time_limit - (time.perf_counter() - start)
+            if auto and too_large(result) and left > 0:
+                # the tracked lock and demand bits outgrew the estimate: the factored model
+                result = solve_factored(problem, time_limit=left, workers=workers,
+                                        hint=plan_hint, reduce_model=reduce_model)
+                result = replace(result, seconds=time.perf_counter() - start)
         else:
             result = solve_factored(problem, time_limit=time_limit, workers=workers,
                                     hint=plan_hint, reduce_model=reduce_model)

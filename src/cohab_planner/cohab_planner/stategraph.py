@@ -40,6 +40,16 @@ from .timegraph import (
 )
 
 ENCODING = 'stategraph'
+
+TOO_MANY_STATES = 'composite states; the state-graph encoding does not apply'
+"""The reason's tail of an UNKNOWN result because the state graph is too large."""
+
+
+def too_large(result: PlanResult) -> bool:
+    """Whether ``result`` is UNKNOWN only because the state graph has too many states."""
+    return result.status == 'UNKNOWN' and result.reason.endswith(TOO_MANY_STATES)
+
+
 SMALL_MODEL = 2_000
 """Models with at most this many edge variables are solved with one CP-SAT worker."""
 
@@ -181,8 +191,7 @@ def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers
         costs = edge_costs(problem, graph, max_states)
         if costs is None:
             return PlanResult('UNKNOWN', seconds=time.perf_counter() - t0,
-                              reason=f'more than {max_states} composite states; the state-'
-                                     f'graph encoding does not apply', **common)
+                              reason=f'more than {max_states} {TOO_MANY_STATES}', **common)
         layers = dp_layers(costs, n_steps)
         reached = int(((layers.f < FINITE).any(axis=0)).sum())
         if layers.opt is None:

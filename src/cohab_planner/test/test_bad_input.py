@@ -116,3 +116,14 @@ def test_solver_options_are_checked(usar):
 def test_profiles_yaml_errors(text, message):
     with pytest.raises(PlanningError, match=message):
         loads(text, 'p.yaml')
+
+
+def test_auto_falls_back_to_the_factored_model_when_the_state_graph_outgrows_its_bound(usar):
+    # negotiation at T = 40: the state graph passes the estimate, then its tracked lock and
+    # demand bits exceed MAX_STATES; 'auto' used to answer UNKNOWN ("... does not apply")
+    scenario, task = usar
+    weights, _ = preset('negotiation')
+    problem = PlanningProblem(task, 40, read_profiles(DATA), scenario.resources, 'robot',
+                              weights, 'negotiation')
+    result = solve(problem, encoding='auto', time_limit=20.0)
+    assert result.solved and result.encoding == 'factored', (result.status, result.reason)
