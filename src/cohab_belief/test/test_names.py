@@ -25,7 +25,7 @@ def _edit(path, old, new):
 
 
 def test_a_human_who_is_not_an_object_of_his_problem(usar_copy):
-    _edit(usar_copy, 'agent: commander', 'agent: medic')  # was rc 0 and a different plan
+    _edit(usar_copy, 'agent: commander', 'agent: medic')  # would plan with a different human
     with pytest.raises(BeliefModelError, match=r"scenario.yaml: humans\[0\].agent: 'medic' is "
                                                r'not an object of .*commander.pddl'):
         load_beliefs(load_scenario(usar_copy))

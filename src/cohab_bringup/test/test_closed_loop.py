@@ -423,10 +423,9 @@ def test_negotiation_accepted_executes_the_cores_negotiated_plan(negotiation_yes
 
 
 # The robot must not act on an agreement it does not have: while the request is unanswered the
-# planner publishes the compromise plan, so a refusal never finds the robot holding mk1. Under CI
-# load this still fails about one pass in four (the negotiated plan reached the executor after the
-# refusal: a request for mk1 was re-sent at step 2 and the robot picked mk1 up at step 4); kept
-# non-strict until the race is found (issue 9 stays open for it).
+# planner publishes the compromise plan, so a refusal never finds the robot holding mk1. Under a
+# loaded machine the negotiated plan can still reach the executor after the refusal (the mk1
+# request is re-sent and the robot picks mk1 up): non-strict until that race is removed.
 @pytest.mark.xfail(strict=False, reason=(
     'race under load: the negotiated plan can reach the executor although the human refused'))
 def test_negotiation_refused_falls_back_to_compromise(negotiation_no) -> None:

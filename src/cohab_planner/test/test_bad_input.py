@@ -44,7 +44,7 @@ def test_horizon_below_one(usar, horizon):
 
 
 def test_horizon_above_the_limit_is_refused_before_any_model(usar):
-    # 1,000,000 used to run past 60 s at 4.6 GB; 4294967295 (a uint32 plan_request) wedged the node
+    # refused before a model is built: 4294967295 is what a uint32 plan_request can carry
     scenario, task = usar
     for horizon in (MAX_HORIZON + 1, 1_000_000, 4_294_967_295):
         with pytest.raises(PlanningError, match='above the limit'):
@@ -54,7 +54,7 @@ def test_horizon_above_the_limit_is_refused_before_any_model(usar):
 def test_bad_weights():
     with pytest.raises(PlanningError, match='k2'):
         Weights(k2=float('nan'))
-    # --k2 1e13 was an IndexError in the state graph, --k1 inf an OverflowError
+    # beyond the bound, coefficients overflow the state graph's int64 costs
     for name, value in (('k2', 1e13), ('k1', float('inf')), ('k3', -1.0), ('k4', True)):
         with pytest.raises(PlanningError, match=rf'weight {name} = .* must be a number in'):
             Weights(**{name: value})
@@ -108,7 +108,7 @@ def test_solver_options_are_checked(usar):
     ('profiles: [{resource: mk1, kind: fluent, fluent: "at mk1", values: [1]}]', 'ground atom'),
     ('profiles: [{resource: mk1, kind: usage, colour: red, values: [1]}]', 'unknown keys'),
     ('origin_step: x\nprofiles: []', 'origin_step'),
-    # a string is not a boolean: "false" used to be read as true
+    # a string is not a boolean: "false" must not be read as true
     ('profiles: [{resource: mk1, kind: usage, zero_conflict: "false", values: [1]}]',
      'zero_conflict must be true or false'),
     ('profiles: [{resource: mk1, kind: usage, priority: high, values: [1]}]', 'priority must be'),
@@ -120,7 +120,7 @@ def test_profiles_yaml_errors(text, message):
 
 def test_auto_falls_back_to_the_factored_model_when_the_state_graph_outgrows_its_bound(usar):
     # negotiation at T = 40: the state graph passes the estimate, then its tracked lock and
-    # demand bits exceed MAX_STATES; 'auto' used to answer UNKNOWN ("... does not apply")
+    # demand bits exceed MAX_STATES; 'auto' then solves the factored model instead
     scenario, task = usar
     weights, _ = preset('negotiation')
     problem = PlanningProblem(task, 40, read_profiles(DATA), scenario.resources, 'robot',

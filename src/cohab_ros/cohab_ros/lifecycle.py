@@ -78,8 +78,8 @@ class GuardedLifecycleNode(LifecycleNode):
         """rclpy's, but an integer override of a double parameter is that number as a double.
 
         ``-p beta:=10`` reaches the node as an INTEGER override; rclpy refuses it for a
-        parameter declared with a float default (InvalidParameterTypeException, and the node
-        died). An integer is a valid double, so it is coerced (rclpy keeps overrides in
+        parameter declared with a float default (InvalidParameterTypeException, which would end
+        the node). An integer is a valid double, so it is coerced (rclpy keeps overrides in
         ``_parameter_overrides``, read here only when present).
         """
         overrides = getattr(self, '_parameter_overrides', None)

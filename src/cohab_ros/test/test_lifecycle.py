@@ -134,7 +134,7 @@ def test_rclpy_still_needs_the_guard(context: rclpy.Context) -> None:
 
 
 def test_an_integer_override_of_a_double_parameter_is_coerced(context):
-    """``-p beta:=10`` used to kill the node (InvalidParameterTypeException at declare)."""
+    """``-p beta:=10`` (an INTEGER override) declares the double parameter as 10.0."""
     from rclpy.parameter import Parameter
 
     node = Recorder(context=context, parameter_overrides=[Parameter('beta', value=10),

@@ -182,7 +182,7 @@ def test_bad_predicted_plans_are_rejected(change, error: str) -> None:
 
 
 def test_logged_values_are_clipped():
-    """A 100 KB field is not echoed into a log line (it was, three times, 300 KB)."""
+    """A 100 KB field is cut to LOG_VALUE_LIMIT characters in a log line."""
     from cohab_ros.node_setup import LOG_VALUE_LIMIT, clipped
 
     assert clipped('move') == 'move' and clipped(['a', 'b']) == "['a', 'b']"
