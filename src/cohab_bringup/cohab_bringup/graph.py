@@ -61,6 +61,12 @@ NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognitio
 PR_SET_PDEATHSIG = 1
 
 
+def write_line(stream: TextIO, text: str) -> None:
+    """Write ``text`` and its newline in one call, then flush."""
+    stream.write(text + '\n')
+    stream.flush()
+
+
 def _die_with_parent() -> None:
     """Child side (before exec): get SIGTERM when the runner dies, however it dies."""
     with contextlib.suppress(OSError, AttributeError):
@@ -279,8 +285,12 @@ class Runner:
         self.stopping = stopping  # names of the signals received (main's handler appends)
 
     def out(self, text: str) -> None:
-        """Print a block to stdout, flushed (scripts wait for lines)."""
-        print(text, flush=True)
+        """Print a block to stdout in one write (scripts wait for lines).
+
+        The children share this stream; one ``write`` of the text and its newline
+        keeps their log lines from landing inside ours (print writes the two apart).
+        """
+        write_line(sys.stdout, text)
 
     def bring_up(self) -> None:
         """Wait for the lifecycle services, configure all, activate all (data-flow order)."""
@@ -365,7 +375,7 @@ class Runner:
 
     def log(self, text: str) -> None:
         """A runner message on stderr."""
-        print(f'{self.prog}: {text}', file=sys.stderr, flush=True)
+        write_line(sys.stderr, f'{self.prog}: {text}')
 
     def close(self) -> None:
         """Destroy the runner's node."""
