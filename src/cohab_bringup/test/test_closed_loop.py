@@ -422,12 +422,9 @@ def test_negotiation_accepted_executes_the_cores_negotiated_plan(negotiation_yes
     assert (sent['agent'], sent['resource'], sent['intervals']) in core, (sent, core)
 
 
-# The robot must not act on an agreement it does not have: while the request is unanswered the
-# planner publishes the compromise plan, so a refusal never finds the robot holding mk1. Under a
-# loaded machine the negotiated plan can still reach the executor after the refusal (the mk1
-# request is re-sent and the robot picks mk1 up): non-strict until that race is removed.
-@pytest.mark.xfail(strict=False, reason=(
-    'race under load: the negotiated plan can reach the executor although the human refused'))
+# The robot acts only on an agreement it has: while the request is unanswered, or after it was
+# refused, the planner publishes the compromise plan, so a refusal never finds the robot
+# holding mk1.
 def test_negotiation_refused_falls_back_to_compromise(negotiation_no) -> None:
     report = negotiation_no
     check_common(report)

@@ -3,9 +3,9 @@
 Subscribes ``recognition/profiles`` (ResourceProfiles, latched); on every update it
 re-solves, hinted by the previous solution, and publishes ``robot/plan`` (RobotPlan,
 latched) and, when negotiating, one ``robot/negotiation`` (NegotiationRequest) per
-resource asked for (again with every re-plan until a human answered it). While a request is
-unanswered the published plan is the compromise one: the robot never acts on an agreement it
-does not have.
+resource asked for (again with every re-plan until a human answered it). Unless a human
+accepted every request of the negotiated plan, the published plan is the compromise one: the
+robot never acts on an agreement it does not have.
 
 Closed loop: ``robot/state`` (RobotState, latched) says where the robot is on the shared step
 clock. Once one has arrived, every solve starts from that state at that step (the plan's
@@ -13,9 +13,9 @@ clock. Once one has arrived, every solve starts from that state at that step (th
 effect (an action failed, the state is not the one the plan predicts) triggers a re-plan
 (``execution.replan_reason``). Without a robot state the plan starts from the robot's
 problem file at the profiles' origin (open loop: a bag replay). ``human/negotiation_response``
-(NegotiationResponse): a refusal makes negotiation fall back to compromise (section 3.3)
-and re-plans; an acceptance keeps the negotiated plan: the human's usage of the resource is
-taken as 0 in the agreed steps (``execution.keep_agreements``).
+(NegotiationResponse): a refusal makes negotiation fall back to compromise (section 3.3);
+an acceptance makes the human's usage of the resource 0 in the agreed steps
+(``execution.keep_agreements``); either answer re-plans.
 
 Serves ``robot/plan_request`` (PlanRequest): a solve on demand
 against the latest profiles, answered but not published. The service lives on a helper
@@ -126,6 +126,20 @@ def request_key(resource: str, agent: str, intervals: Sequence[StepInterval]) ->
     return resource, agent, tuple((i.first, i.last) for i in intervals)
 
 
+def to_ask(requests: Sequence[NegotiationMsg], answered: set[tuple], accepted: set[tuple],
+           refused: set[str]) -> tuple[list[NegotiationMsg], bool]:
+    """The requests to send and whether a human accepted all of them (section 3.3).
+
+    Answered requests are not asked again, nor those for a resource a human refused (the
+    refusal may arrive while the negotiated plan is being solved). The negotiated plan may be
+    acted on only when every request it makes was accepted.
+    """
+    keys = [request_key(r.resource, r.agent, r.intervals) for r in requests]
+    asked = [r for r, key in zip(requests, keys, strict=True)
+             if key not in answered and r.resource not in refused]
+    return asked, all(key in accepted for key in keys)
+
+
 class ServiceThread:
     """A service of ``owner`` served on a helper node by an executor thread of its own.
 
@@ -224,6 +238,7 @@ class PlannerNode(WorkerLifecycleNode):
         self._lost: set = set()  # ξ fluents a failed action found false (execution.py)
         self._refusals: set[str] = set()  # resources whose negotiation a human refused
         self._answered: set[tuple] = set()  # negotiation requests a human answered
+        self._accepted: set[tuple] = set()  # the answered requests a human accepted
         self._granted: dict[tuple[str, str], set[int]] = {}  # (human, λ) -> agreed steps
         self._from_state: dict[int, GroundTask] = {}  # robot task per initial state
         self._from_state_lock = threading.Lock()
@@ -333,7 +348,8 @@ class PlannerNode(WorkerLifecycleNode):
         self._plan_pub = self._nego_pub = self._sub = self._state_sub = self._answer_sub = None
         self._scenario = self._task = self._profiles = self._last = None
         self._robot = self._in_effect = None
-        self._lost, self._refusals, self._answered, self._granted = set(), set(), set(), {}
+        self._lost, self._refusals, self._granted = set(), set(), {}
+        self._answered, self._accepted = set(), set()
         self._from_state = {}
 
     def destroy_node(self) -> None:
@@ -386,17 +402,19 @@ class PlannerNode(WorkerLifecycleNode):
         resource = msg.resource.strip().lower()
         agent = msg.agent.strip().lower()
         steps = ', '.join(f'{i.first}-{i.last}' for i in msg.intervals)
-        self._answered.add(request_key(resource, agent, msg.intervals))
+        key = request_key(resource, agent, msg.intervals)
+        self._answered.add(key)
         if msg.accepted:
+            self._accepted.add(key)
             self._granted.setdefault((agent, resource), set()).update(
                 t for i in msg.intervals for t in range(i.first, i.last + 1))
             self.get_logger().info(f'negotiation: {msg.agent} accepted to leave {resource} '
                                    f'free at steps {steps}')
-            return
-        self.get_logger().info(f'negotiation: {msg.agent} refused {resource} at steps {steps}'
-                               f'{": " + msg.reason if msg.reason else ""}; falling back to '
-                               'compromise')
-        self._refusals.add(resource)
+        else:
+            self.get_logger().info(f'negotiation: {msg.agent} refused {resource} at steps '
+                                   f'{steps}{": " + msg.reason if msg.reason else ""}; falling '
+                                   'back to compromise')
+            self._refusals.add(resource)
         if self._profiles is not None:
             self.worker.put(self._profiles)
 
@@ -440,17 +458,16 @@ class PlannerNode(WorkerLifecycleNode):
             return
         origin = problem.profiles.origin_step
         stamp = self.get_clock().now().to_msg()
-        asked = []
+        asked, agreed = [], True
         if problem.weights.negotiate:
-            for request in result.requests:
-                nego = request_to_msg(request, origin)
-                # answered ones are not asked again
-                if request_key(nego.resource, nego.agent, nego.intervals) not in self._answered:
-                    nego.header.stamp = stamp
-                    asked.append(nego)
-        if asked and result.solved:
-            # The robot does not act on a request nobody has answered yet: until the answer
-            # comes (it re-plans then), the plan in effect is the compromise one (section 3.3).
+            asked, agreed = to_ask([request_to_msg(r, origin) for r in result.requests],
+                                   self._answered, self._accepted, self._refusals)
+            for nego in asked:
+                nego.header.stamp = stamp
+        if not agreed and result.solved:
+            # The robot acts only on requests a human accepted: while one is unanswered (it
+            # re-plans on the answer), or refused while this solve ran, the plan in effect is
+            # the compromise one (section 3.3).
             try:
                 result = self._solve(without_negotiation(problem))
             except PlanningError as err:

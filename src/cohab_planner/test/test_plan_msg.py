@@ -24,3 +24,23 @@ def test_plan_result_to_robot_plan() -> None:
     assert (nego.resource, nego.agent) == ('mk1', 'commander')
     assert [(i.first, i.last) for i in nego.intervals] == [(11, 13)]
     assert nego.sentence == 'Can you please not use mk1 from step 11 to 13?'  # clock steps
+
+
+def test_only_accepted_requests_let_the_negotiated_plan_be_acted_on() -> None:
+    mk1 = planner_node.request_to_msg(
+        NegotiationRequest('mk1', (StepInterval(7, 9),), 'commander'), origin_step=0)
+    mk2 = planner_node.request_to_msg(
+        NegotiationRequest('mk2', (StepInterval(3, 4),), 'commander'), origin_step=0)
+    key1 = planner_node.request_key('mk1', 'commander', mk1.intervals)
+    # unanswered: asked, not agreed
+    assert planner_node.to_ask([mk1], set(), set(), set()) == ([mk1], False)
+    # accepted: not asked again, agreed
+    assert planner_node.to_ask([mk1], {key1}, {key1}, set()) == ([], True)
+    # refused (answered, not accepted), e.g. while the negotiated plan was being solved:
+    # neither asked again nor acted on
+    assert planner_node.to_ask([mk1], {key1}, set(), {'mk1'}) == ([], False)
+    # a resource refused at other steps is not asked for again
+    assert planner_node.to_ask([mk1], set(), set(), {'mk1'}) == ([], False)
+    # one of two accepted: the other is asked, the plan is not yet agreed
+    assert planner_node.to_ask([mk1, mk2], {key1}, {key1}, set()) == ([mk2], False)
+    assert planner_node.to_ask([], set(), set(), set()) == ([], True)
