@@ -19,4 +19,9 @@ setup(
     description='ROS-free model core of cohab: PDDL model, tasks, scenarios, profiles, errors.',
     license='Apache-2.0',
     tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'scenario = cohab_core.scenario_cli:main',
+        ],
+    },
 )

@@ -10,7 +10,10 @@ universal effects. What it cannot is refused where it is written, with its file:
 conditional effects (``:conditional-effects``, ``(when ...)``) and universal preconditions
 (``:universal-preconditions``, ``(forall ...)`` in a precondition), which FD turns into
 derived predicates, and the requirements that include them (``:quantified-preconditions``,
-``:adl``).
+``:adl``). The quirks classic planners accept are read with a warning each, or refused in
+strict mode (``quirks``): a type against its dash, an action defined twice identically, an
+object or constant declared twice, a requirement used but not declared; FD is handed the
+normalised tree (dashes split, copies dropped, requirements added).
 """
 
 from __future__ import annotations
@@ -18,10 +21,11 @@ from __future__ import annotations
 import contextlib
 import io
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .errors import BeliefModelError
+from .quirks import PddlWarning, Quirks, default_strict
 from .sexpr import SExpr, SList, Token, line_of, parse, parse_file
 from .task import Fact, Goal, GroundTask, Literal, Operator
 
@@ -53,7 +57,11 @@ class ActionSchema:
 
 @dataclass(frozen=True)
 class Domain:
-    """A checked PDDL domain D = <T, V, S, A> (types, constants, predicates, actions)."""
+    """A checked PDDL domain D = <T, V, S, A> (types, constants, predicates, actions).
+
+    ``requirements`` holds the declared ones and those assumed; ``sexpr`` is the
+    normalised tree FD grounds; ``strict`` is inherited by the problems read against it.
+    """
 
     name: str
     path: str
@@ -63,16 +71,22 @@ class Domain:
     predicates: dict[str, tuple[str, ...]]
     actions: dict[str, ActionSchema]
     sexpr: SList
+    warnings: tuple[PddlWarning, ...] = ()
+    strict: bool = False
 
     def is_subtype(self, sub: str, sup: str) -> bool:
         """Whether type ``sub`` is ``sup`` or below it."""
-        seen = set()
-        while sub not in seen:
-            if sub == sup:
-                return True
-            seen.add(sub)
-            sub = self.types.get(sub, 'object')
-        return sup == 'object'
+        return _is_subtype(self.types, sub, sup)
+
+
+def _is_subtype(types: dict[str, str], sub: str, sup: str) -> bool:
+    seen = set()
+    while sub not in seen:
+        if sub == sup:
+            return True
+        seen.add(sub)
+        sub = types.get(sub, 'object')
+    return sup == 'object'
 
 
 @dataclass(frozen=True)
@@ -87,6 +101,8 @@ class Problem:
     goal: Goal
     metric: bool
     lines: dict[Fact, int]
+    warnings: tuple[PddlWarning, ...] = ()
+    strict: bool = False
 
     def object_type(self, name: str) -> str | None:
         """Type of an object or domain constant, None if unknown."""
@@ -138,9 +154,14 @@ def _sections(root: SList, path: str, kind: str) -> tuple[str, dict[str, SList]]
 
 
 # -- domain -----------------------------------------------------------------------------
-def load_domain(path: str | Path) -> Domain:
-    """Read and check a domain file; every problem found raises BeliefModelError."""
+def load_domain(path: str | Path, strict: bool | None = None) -> Domain:
+    """Read and check a domain file; every problem found raises BeliefModelError.
+
+    Quirks are warnings on the result, or errors if ``strict`` (default: the enclosing
+    ``quirks.reading`` block's, else False).
+    """
     path = str(path)
+    quirks = Quirks(path, default_strict() if strict is None else strict)
     root = parse_file(path)
     name, sections = _sections(root, path, 'domain')
     allowed = {':requirements', ':types', ':constants', ':predicates', ':functions', ':action'}
@@ -154,20 +175,28 @@ def load_domain(path: str | Path) -> Domain:
                        path, req)
         if req not in SUPPORTED_REQUIREMENTS:
             raise _err(f'unsupported requirement {req!s}', path, req)
+    quirks.split_domain_dashes(root)
     types: dict[str, str] = {}
     for tname, parent in _typed_list(sections.get(':types', SList())[1:], path, ':types'):
         types[str(tname)] = parent
+    if types:
+        quirks.require(reqs, ':typing', sections[':types'], '(:types ...)')
     for tname, parent in list(types.items()):
         if parent != 'object' and parent not in types:
             raise _err(f'unknown parent type {parent!r} of type {tname!r}', path,
                        sections[':types'])
     known_types = set(types) | {'object'}
     constants: dict[str, str] = {}
-    for cname, ctype in _typed_list(sections.get(':constants', SList())[1:], path,
-                                    ':constants'):
+    declared = _typed_list(sections.get(':constants', SList())[1:], path, ':constants')
+    lines: dict[str, int] = {}
+    for cname, ctype in declared:
         if ctype not in known_types:
             raise _err(f'unknown type {ctype!r} of constant {cname!s}', path, cname)
-        constants[str(cname)] = ctype
+        _declare(constants, lines, cname, ctype, types, 'constant', quirks)
+    if len(declared) != len(constants):  # FD refuses the repeated names
+        sec = sections[':constants']
+        sec[1:] = [Token(word, sec.line) for cname, ctype in constants.items()
+                   for word in (cname, '-', ctype)]
     predicates: dict[str, tuple[str, ...]] = {}
     for decl in sections.get(':predicates', SList())[1:]:
         if not isinstance(decl, SList) or not decl or isinstance(decl[0], SList):
@@ -178,16 +207,66 @@ def load_domain(path: str | Path) -> Domain:
                 raise _err(f'unknown type {vtype!r} in predicate {decl[0]!s}', path, var)
         predicates[str(decl[0])] = tuple(t for _, t in params)
     domain = Domain(name, path, reqs, types, constants, predicates, {}, root)
+    first: dict[str, SList] = {}
+    copies: list[SList] = []
     for sec in root[2:]:
         if isinstance(sec, SList) and sec and sec[0] == ':action':
-            schema = _check_action(domain, sec, known_types)
-            if schema.name in domain.actions:
-                raise _err(f'duplicate action {schema.name!r}', path, sec)
+            original = first.get(str(sec[1])) if len(sec) > 1 else None
+            if original is not None:
+                if sec != original:
+                    raise _err(f'duplicate action {str(sec[1])!r}: it differs from its '
+                               f'definition at line {original.line}', path, sec)
+                quirks.accept(sec, f'action {str(sec[1])!r} defined again, identical to '
+                              f'its definition at line {original.line}', 'the copy is ignored')
+                copies.append(sec)
+                continue
+            schema = _check_action(domain, sec, known_types, quirks)
+            first[schema.name] = sec
             domain.actions[schema.name] = schema
-    return domain
+    tree = _normalised(root, sections, copies, quirks.assumed)
+    return replace(domain, requirements=reqs | quirks.assumed, sexpr=tree,
+                   warnings=quirks.done(), strict=quirks.strict)
 
 
-def _check_action(domain: Domain, sec: SList, known_types: set[str]) -> ActionSchema:
+def _declare(table: dict[str, str], lines: dict[str, int], name: Token, new: str,
+             types: dict[str, str], kind: str, quirks: Quirks) -> None:
+    """Enter ``name - new``; a name declared again is a quirk if one type covers the other."""
+    key = str(name)
+    old = table.get(key)
+    if old is None:
+        table[key] = new
+        lines[key] = line_of(name, 0) or 0
+        return
+    first = lines[key]
+    if old == new:
+        quirks.accept(name, f'{kind} {key} declared twice (first at line {first})', 'kept once')
+    elif _is_subtype(types, new, old) or _is_subtype(types, old, new):
+        narrow, broad = (new, old) if _is_subtype(types, new, old) else (old, new)
+        quirks.accept(name, f'{kind} {key} declared as {new!r} here and as {old!r} at line '
+                      f'{first}', f'read as {narrow!r}, a kind of {broad!r}')
+        table[key] = narrow
+    else:
+        raise _err(f'{kind} {key} declared twice with different types ({old!r} at line '
+                   f'{first}, {new!r} here)', quirks.path, name)
+
+
+def _normalised(root: SList, sections: dict[str, SList], copies: list[SList],
+                assumed: set[str]) -> SList:
+    """The tree FD grounds: without the copies of actions, with the assumed requirements."""
+    tree = SList(sec for sec in root if all(sec is not c for c in copies))
+    tree.line = root.line
+    if assumed:
+        reqs = sections.get(':requirements')
+        if reqs is None:
+            reqs = SList([Token(':requirements', root.line)])
+            reqs.line = root.line
+            tree.insert(2, reqs)
+        reqs.extend(Token(r, reqs.line) for r in sorted(assumed))
+    return tree
+
+
+def _check_action(domain: Domain, sec: SList, known_types: set[str],
+                  quirks: Quirks) -> ActionSchema:
     path = domain.path
     if len(sec) < 2 or isinstance(sec[1], SList):
         raise _err('action without a name', path, sec)
@@ -212,14 +291,16 @@ def _check_action(domain: Domain, sec: SList, known_types: set[str]) -> ActionSc
             raise _err(f'action {name!r}: unknown type {vtype!r}', path, var)
         scope[str(var)] = vtype
     if ':precondition' in fields:
-        _check_formula(domain, fields[':precondition'], scope, f'precondition of {name!r}')
+        _check_formula(domain, fields[':precondition'], scope, f'precondition of {name!r}',
+                       quirks)
     if ':effect' in fields:
-        _check_formula(domain, fields[':effect'], scope, f'effect of {name!r}', effect=True)
+        _check_formula(domain, fields[':effect'], scope, f'effect of {name!r}', quirks,
+                       effect=True)
     return ActionSchema(name, tuple((str(v), t) for v, t in params), line_of(sec, 0) or 0)
 
 
 def _check_formula(domain: Domain, node: SExpr, scope: dict[str, str], where: str,
-                   effect: bool = False) -> None:
+                   quirks: Quirks, effect: bool = False) -> None:
     path = domain.path
     if not isinstance(node, SList):
         raise _err(f'{where}: expected a list, found {node!s}', path, node)
@@ -234,9 +315,12 @@ def _check_formula(domain: Domain, node: SExpr, scope: dict[str, str], where: st
     if head in ('exists', 'forall'):
         if len(node) != 3 or not isinstance(node[1], SList):
             raise _err(f'{where}: malformed ({head!s} (vars) body)', path, node)
+        if not effect:
+            quirks.require(domain.requirements, ':existential-preconditions', node,
+                           f'{where}: (exists ...)')
         inner = dict(scope)
         inner.update({str(v): t for v, t in _typed_list(node[1], path, where)})
-        _check_formula(domain, node[2], inner, where, effect)
+        _check_formula(domain, node[2], inner, where, quirks, effect)
         return
     if head == 'when':
         raise _err(f'{where}: conditional effects (when ...) are not supported: the ground '
@@ -244,17 +328,21 @@ def _check_formula(domain: Domain, node: SExpr, scope: dict[str, str], where: st
     if head in _CONNECTIVES:
         if head == 'not' and len(node) != 2:
             raise _err(f'{where}: (not ...) takes exactly one formula', path, node)
+        if head == 'not' and not effect and not _is_equality(node[1]):
+            quirks.require(domain.requirements, ':negative-preconditions', node,
+                           f'{where}: (not ...)')
+        if head in ('or', 'imply') and not effect:
+            quirks.require(domain.requirements, ':disjunctive-preconditions', node,
+                           f'{where}: ({head!s} ...)')
         for sub in node[1:]:
-            _check_formula(domain, sub, scope, where, effect)
+            _check_formula(domain, sub, scope, where, quirks, effect)
         return
     if head in ('increase', 'decrease', 'assign', 'scale-up', 'scale-down'):
-        if ':action-costs' not in domain.requirements:
-            raise _err(f'{where}: ({head!s} ...) needs :action-costs', path, node)
+        quirks.require(domain.requirements, ':action-costs', node, f'{where}: ({head!s} ...)')
         return
     if head == '=':
-        if ':equality' not in domain.requirements and len(node) == 3 \
-                and not isinstance(node[1], SList):
-            raise _err(f'{where}: (= ...) needs :equality', path, node)
+        if _is_equality(node):
+            quirks.require(domain.requirements, ':equality', node, f'{where}: (= ...)')
         _check_terms(domain, node, node[1:], scope, where)
         return
     if head not in domain.predicates:
@@ -264,6 +352,12 @@ def _check_formula(domain: Domain, node: SExpr, scope: dict[str, str], where: st
         raise _err(f'{where}: predicate {head!s} takes {arity} argument(s), '
                    f'given {len(node) - 1}', path, node)
     _check_terms(domain, node, node[1:], scope, where)
+
+
+def _is_equality(node: SExpr) -> bool:
+    """``(= a b)`` between terms (not a numeric comparison)."""
+    return isinstance(node, SList) and len(node) == 3 and node[0] == '=' \
+        and not isinstance(node[1], SList)
 
 
 def _check_terms(domain: Domain, node: SList, terms: Sequence[SExpr], scope: dict[str, str],
@@ -279,13 +373,17 @@ def _check_terms(domain: Domain, node: SList, terms: Sequence[SExpr], scope: dic
 
 
 # -- problem ----------------------------------------------------------------------------
-def load_problem(path: str | Path, domain: Domain, text: str | None = None) -> Problem:
+def load_problem(path: str | Path, domain: Domain, text: str | None = None,
+                 strict: bool | None = None) -> Problem:
     """Read and check a problem against its domain (objects, types, arities, goal form).
 
     With ``text`` the problem is read from that string; ``path`` then only names it in
-    error messages (e.g. a benchmark template after placeholder substitution).
+    error messages (e.g. a benchmark template after placeholder substitution). Quirks are
+    warnings on the result, or errors if ``strict`` (default: strict if the domain was
+    read strictly or an enclosing ``quirks.reading`` block is).
     """
     path = str(path)
+    quirks = Quirks(path, (domain.strict or default_strict()) if strict is None else strict)
     root = parse_file(path) if text is None else parse(text, path)
     name, sections = _sections(root, path, 'problem')
     allowed = {':domain', ':objects', ':init', ':goal', ':metric', ':requirements'}
@@ -300,12 +398,21 @@ def load_problem(path: str | Path, domain: Domain, text: str | None = None) -> P
                    path, dom)
     known_types = set(domain.types) | {'object'}
     objects: dict[str, str] = {}
-    for oname, otype in _typed_list(sections.get(':objects', SList())[1:], path, ':objects'):
+    lines_of: dict[str, int] = {}
+    declared = sections.get(':objects', SList())
+    quirks.split_dashes(declared, 1)
+    for oname, otype in _typed_list(declared[1:], path, ':objects'):
         if otype not in known_types:
             raise _err(f'unknown type {otype!r} of object {oname!s}', path, oname)
-        if str(oname) in objects and objects[str(oname)] != otype:
-            raise _err(f'object {oname!s} declared twice with different types', path, oname)
-        objects[str(oname)] = otype
+        ctype = domain.constants.get(str(oname))
+        if ctype is None:
+            _declare(objects, lines_of, oname, otype, domain.types, 'object', quirks)
+        elif domain.is_subtype(ctype, otype):
+            quirks.accept(oname, f'object {oname!s} is also a constant of the domain',
+                          f'read as the constant, of type {ctype!r}')
+        else:
+            raise _err(f'object {oname!s} of type {otype!r} is also a constant of the domain, '
+                       f'of type {ctype!r}', path, oname)
     problem = Problem(name, path, domain, objects, (), (), ':metric' in sections, {})
     init: list[Fact] = []
     lines: dict[Fact, int] = {}
@@ -320,7 +427,7 @@ def load_problem(path: str | Path, domain: Domain, text: str | None = None) -> P
         raise _err('missing or malformed (:goal ...)', path, goal_sec or root)
     goal = tuple(_goal_literals(problem, goal_sec[1]))
     return Problem(name, path, domain, objects, tuple(dict.fromkeys(init)), goal,
-                   problem.metric, lines)
+                   problem.metric, lines, quirks.done(), quirks.strict)
 
 
 def _ground_atom(problem: Problem, node: SExpr, where: str) -> Fact:
@@ -406,7 +513,7 @@ def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: 
     problem = _problem_sexpr(domain, name, objects, init, goal, metric)
     sink = io.StringIO()
     try:
-        with contextlib.redirect_stdout(sink):
+        with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
             options.set_options([domain.path, '<problem>'])
             fd_task = parsing_functions.parse_task(domain.sexpr, problem)
             if not goal:  # FD reads (and) as Truth, which normalize turns into an axiom
@@ -464,7 +571,8 @@ def ground_problem(problem: Problem) -> GroundTask:
                   problem.name, problem.metric)
 
 
-def load_task(domain_path: str | Path, problem_path: str | Path) -> GroundTask:
+def load_task(domain_path: str | Path, problem_path: str | Path,
+              strict: bool | None = None) -> GroundTask:
     """Convenience: read, check and ground a domain/problem pair."""
-    domain = load_domain(domain_path)
+    domain = load_domain(domain_path, strict)
     return ground_problem(load_problem(problem_path, domain))

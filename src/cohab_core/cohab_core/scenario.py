@@ -21,8 +21,11 @@
       in_use: ["(has ?agent {resource})"]  # the atoms that mean "λ is in use by ?agent"
     parameters: {beta: 1.0, horizon: 12, behaviour: compromise}
     layout: {room1: [0, 2], hall1: [0, 0]}  # optional: 2-D positions of locations (m)
+    strict: false                        # optional: PDDL quirks are errors, not warnings
 
-Paths are relative to the scenario file. A scenario is named by a path (file or folder
+Paths are relative to the scenario file. Loading a scenario reads its PDDL files once to
+collect their quirks (``Scenario.warnings``; see ``quirks``); in strict mode the first quirk
+or error of those files is raised there. A scenario is named by a path (file or folder
 holding ``scenario.yaml``) or by a bundled name such as ``usar`` (looked up in
 ``$COHAB_SCENARIO_PATH`` and in the share folders of packages registering the ament
 resource ``cohab_scenarios``).
@@ -39,6 +42,8 @@ from typing import Any
 import yaml
 
 from .errors import BeliefModelError
+from .pddl import load_domain, load_problem
+from .quirks import PddlWarning, default_strict
 from .task import Fact, Goal, Literal, matches, parse_pattern
 from .textfile import read_text
 
@@ -116,6 +121,10 @@ class Scenario:
     Names are lower-cased; whether they are locations is checked by whoever draws the map
     (``cohab_viz.layout``), which places the locations missing here itself.
     """
+    strict: bool = False
+    """PDDL quirks of the scenario's files are errors (``strict: true`` or asked by the caller)."""
+    warnings: tuple[PddlWarning, ...] = ()
+    """The quirks of the scenario's PDDL files, accepted (``file:line: warning: ...``)."""
 
     @property
     def folder(self) -> Path:
@@ -170,8 +179,12 @@ def resolve(name_or_path: str | Path) -> Path:
                            f' (bundled: {known})')
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Read and check a scenario file; errors name the file and the offending key."""
+def load_scenario(name_or_path: str | Path, strict: bool | None = None) -> Scenario:
+    """Read and check a scenario file; errors name the file and the offending key.
+
+    Strict mode applies if ``strict``, the file's ``strict: true`` or an enclosing
+    ``quirks.reading`` block asks for it.
+    """
     path = resolve(name_or_path)
     try:
         data = yaml.safe_load(read_text(path))
@@ -203,8 +216,34 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     params = data.get('parameters', {}) or {}
     if not isinstance(params, dict):
         raise reader.error('parameters', 'expected a mapping')
+    strict_key = data.get('strict', False)
+    if not isinstance(strict_key, bool):
+        raise reader.error('strict', f'expected true or false, got {strict_key!r}')
+    strict = bool(strict) or strict_key or default_strict()
+    agents = humans if robot is None else (*humans, robot)
     return Scenario(str(data.get('name', path.parent.name)), path, humans, robot, resources,
-                    dict(params), reader.layout(data.get('layout')))
+                    dict(params), reader.layout(data.get('layout')), strict,
+                    _pddl_warnings(agents, strict))
+
+
+def _pddl_warnings(agents: tuple[AgentSpec, ...], strict: bool) -> tuple[PddlWarning, ...]:
+    """The quirks of the agents' domains and problems; strict mode raises the first one.
+
+    Outside strict mode an error is left to whoever loads the file for use.
+    """
+    found: dict[PddlWarning, None] = {}
+    domains = {}
+    for spec in agents:
+        try:
+            if spec.domain not in domains:
+                domains[spec.domain] = load_domain(spec.domain, strict)
+            domain = domains[spec.domain]
+            found.update(dict.fromkeys(domain.warnings))
+            found.update(dict.fromkeys(load_problem(spec.problem, domain, strict=strict).warnings))
+        except BeliefModelError:
+            if strict:
+                raise
+    return tuple(found)
 
 
 class _Reader:

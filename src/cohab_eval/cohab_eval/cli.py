@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from cohab_core.errors import CohabError, EvaluationError
+from cohab_core.quirks import reading
 
 from .configs import CLOSED_CONFIGS, OPEN_LOOP, PROTOCOLS
 from .instances import MAX_MEDKITS, ROBOT, generate_set, robot_dir
@@ -65,6 +66,7 @@ def parser() -> argparse.ArgumentParser:
                                                                         MAX_JOBS),
                      metavar='N', help=f'worker processes, 1..{MAX_JOBS} (default: CPUs)')
     run.add_argument('--seed', type=int, default=0, metavar='S')
+    run.add_argument('--strict', action='store_true', help='PDDL quirks are errors, not warnings')
     return p
 
 
@@ -92,8 +94,9 @@ def _run(args: argparse.Namespace) -> int:
 
     protocols = {'both': OPEN_LOOP, 'all': PROTOCOLS}.get(args.protocol, (args.protocol,))
     robot = args.robot if args.robot is not None else robot_dir(args.instances)
-    return int(run_eval(instances=args.instances, out=args.out, protocols=tuple(protocols),
-                        robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed))
+    with reading(args.strict, report=lambda w: print(w, file=sys.stderr)):
+        return int(run_eval(instances=args.instances, out=args.out, protocols=tuple(protocols),
+                            robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed))
 
 
 def _fail(message: str) -> int:

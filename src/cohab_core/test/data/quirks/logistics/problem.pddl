@@ -1,0 +1,5 @@
+(define (problem logistics-1)
+  (:domain logistics)
+  (:objects t1 - truck depot shop - location p1 - package)
+  (:init (at t1 depot) (at p1 depot) (road depot shop) (road shop depot) (road shop shop))
+  (:goal (at p1 shop)))
