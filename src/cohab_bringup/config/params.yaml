@@ -21,7 +21,8 @@
 
 /**/planner_node:
   ros__parameters:
-    horizon: 12                # T, 1..200; 0 = the behaviour preset's (12, opportunism 20)
+    horizon: 0                 # T, 1..200; 0 = the scenario's parameters.horizon, else the
+                               # behaviour preset's (12, opportunism 20)
     behaviour: compromise      # compromise | opportunism | negotiation | custom (section 3)
     k1: -1.0                   # weights k1..k4 and epsilon; -1 = the behaviour preset's value
     k2: -1.0

@@ -49,7 +49,7 @@ def test_params_file_is_a_ros_params_file() -> None:
     for node in NODES:
         assert isinstance(data[f'/**/{node}']['ros__parameters'], dict)
     planner = data['/**/planner_node']['ros__parameters']
-    assert 1 <= planner['horizon'] <= 200
+    assert 0 <= planner['horizon'] <= 200  # 0: the scenario's parameters.horizon
     assert planner['behaviour'] in ('compromise', 'opportunism', 'negotiation', 'custom')
 
 

@@ -21,7 +21,7 @@ from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 
-from .problem import MAX_HORIZON, PRESETS, WEIGHTS, PlanningProblem, preset
+from .problem import PRESETS, WEIGHTS, PlanningProblem, preset, scenario_horizon
 from .profiles_io import read_profiles
 from .result import PlanResult
 from .solve import ENCODINGS, solve
@@ -46,6 +46,7 @@ def parser() -> argparse.ArgumentParser:
     for name in WEIGHTS:
         p.add_argument(f'--{name}', type=float, help=f'override the preset weight {name}')
     p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--strict', action='store_true', help='PDDL quirks are errors, not warnings')
     return p
 
 
@@ -64,7 +65,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def build_problem(args: argparse.Namespace) -> PlanningProblem:
     """Build the planning problem for parsed arguments."""
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, strict=args.strict)
+    for warning in scenario.warnings:
+        print(warning, file=sys.stderr)
     if scenario.robot is None:
         raise PlanningError(f'{scenario.path}: the scenario has no robot')
     behaviour = args.behaviour or str(scenario.parameters.get('behaviour', 'compromise'))
@@ -82,18 +85,6 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
     profiles = read_profiles(args.profiles) if args.profiles else recognised(scenario)
     return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
                            weights, behaviour)
-
-
-def scenario_horizon(scenario: Scenario) -> int | None:
-    """The scenario's ``horizon`` parameter, checked (1..MAX_HORIZON; errors name the file)."""
-    horizon = scenario.parameters.get('horizon')
-    if horizon is None:
-        return None
-    if (not isinstance(horizon, int) or isinstance(horizon, bool)
-            or not 1 <= horizon <= MAX_HORIZON):
-        raise PlanningError(f'parameters.horizon: expected an integer in 1..{MAX_HORIZON}, got '
-                            f'{horizon!r}', str(scenario.path))
-    return horizon
 
 
 def recognised(scenario: Scenario) -> ProfileSet:

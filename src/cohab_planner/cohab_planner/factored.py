@@ -63,6 +63,10 @@ Model reduction (:func:`reduce`), exact for the lexicographic optimum:
   no demand reward worth its cost and strictly lowers the tie-break, so no
   lexicographically optimal plan contains a dropped action. y_{f,t} is dropped for
   t > max{t : f ∈ Need_t} (nothing reads it).
+
+The solve's :class:`~cohab_planner.deadline.Deadline` is checked at every step of every
+constraint group (and of the reduction); once it has passed the solve is UNKNOWN and CP-SAT
+is not started. CP-SAT gets the time that is left.
 """
 
 from __future__ import annotations
@@ -75,6 +79,8 @@ from cohab_core.errors import PlanningError
 from cohab_core.task import indices
 from ortools.sat.python import cp_model
 
+from .cpsat import new_solver
+from .deadline import Deadline, OutOfTimeError, stopping_at
 from .negotiation import requests
 from .problem import SCALE, PlanningProblem, tiebreak_weight
 from .result import PlanResult
@@ -137,22 +143,25 @@ def full(problem: PlanningProblem) -> Reduction:
                      reduced=False)
 
 
-def reduce(problem: PlanningProblem, coef: Coefficients | None = None) -> Reduction:
+def reduce(problem: PlanningProblem, coef: Coefficients | None = None,
+           deadline: Deadline | None = None) -> Reduction:
     """Forward reachability and backward relevance per step (see the module docstring)."""
     coef = coef or coefficients(problem)
+    deadline = deadline or Deadline()
     xi_mask = problem.xi_mask
     pres = [op.pre_mask & ~xi_mask for op in problem.operators]  # non-ξ preconditions
-    actions, reachable = _forward(problem, pres)
-    actions, last = _backward(problem, actions, coef, pres)
+    actions, reachable = _forward(problem, pres, deadline)
+    actions, last = _backward(problem, actions, coef, pres, deadline)
     return Reduction(actions, reachable, last)
 
 
-def _forward(problem: PlanningProblem,
-             pres: list[int]) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
+def _forward(problem: PlanningProblem, pres: list[int],
+             deadline: Deadline) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
     """A_t and R_t of the relaxed planning graph; step 1 is exact from I_R."""
     state0 = problem.task.init & ~problem.xi_mask  # (2): y_{f,0} = 0 for f ∈ ξ
     reached, reach, acts = state0, [state0], []
     for t in range(1, problem.horizon + 1):
+        deadline.check('reduction')
         kept = []
         for k, op in enumerate(problem.operators):
             if reached & pres[k] != pres[k] or not problem.allowed(k, t):
@@ -168,8 +177,8 @@ def _forward(problem: PlanningProblem,
 
 
 def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
-              coef: Coefficients,
-              pres: list[int]) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
+              coef: Coefficients, pres: list[int],
+              deadline: Deadline) -> tuple[tuple[frozenset[int], ...], tuple[int, ...]]:
     """Drop operators irrelevant at their step; return kept sets and last-read steps."""
     ops, horizon = problem.operators, problem.horizon
     pos_goal, neg_goal = _goal_masks(problem)
@@ -189,6 +198,7 @@ def _backward(problem: PlanningProblem, actions: tuple[frozenset[int], ...],
             last[i] = horizon
     kept_by_step: list[frozenset[int]] = [frozenset()] * horizon
     for t in range(horizon, 0, -1):
+        deadline.check('reduction')
         kept = []
         for k in actions[t - 1]:
             op = ops[k]
@@ -219,6 +229,8 @@ class FactoredModel:
     model: cp_model.CpModel
     coef: Coefficients
     reduction: Reduction
+    deadline: Deadline = field(default_factory=Deadline)
+    """Checked at every step of every constraint group."""
     x: dict[tuple[int, int], Var] = field(default_factory=dict)
     """(operator, t) -> x_{a,t}."""
     noop: dict[int, Var] = field(default_factory=dict)
@@ -257,17 +269,21 @@ class FactoredModel:
         return self.g.get((lam, t), 0)
 
 
-def build(problem: PlanningProblem, *, reduce_model: bool = True,
-          scale: int = SCALE) -> FactoredModel:
-    """Build the CP-SAT model of (1)-(17) for ``problem``, one constraint group at a time."""
+def build(problem: PlanningProblem, *, reduce_model: bool = True, scale: int = SCALE,
+          deadline: Deadline | None = None) -> FactoredModel:
+    """Build the CP-SAT model of (1)-(17) for ``problem``, one constraint group at a time.
+
+    Raises OutOfTimeError when ``deadline`` passes during the build.
+    """
+    deadline = deadline or Deadline()
     coef = coefficients(problem, scale)
-    red = reduce(problem, coef) if reduce_model else full(problem)
-    fm = FactoredModel(problem, cp_model.CpModel(), coef, red)
+    red = reduce(problem, coef, deadline) if reduce_model else full(problem)
+    fm = FactoredModel(problem, cp_model.CpModel(), coef, red, deadline)
     masks = problem.task.goal_masks()
     if masks is None:
         fm.infeasible = 'the goal contradicts the static facts'
         return fm
-    groups = exactly_one_groups(problem)
+    groups = exactly_one_groups(problem, deadline)
     _add_actions(fm)
     _add_states(fm, groups)
     _add_preconditions(fm)
@@ -289,6 +305,7 @@ def _add_actions(fm: FactoredModel) -> None:
     """(13) x_{a,t} for the kept operators and x_{NOOP,t}; (8) exactly one action per step."""
     m = fm.model
     for t in range(1, fm.problem.horizon + 1):
+        fm.deadline.check('factored steps', t - 1)
         fm.noop[t] = m.new_bool_var(f'noop_{t}')
         for k in sorted(fm.reduction.actions[t - 1]):
             fm.x[k, t] = m.new_bool_var(f'x_{k}_{t}')
@@ -310,11 +327,14 @@ def _add_states(fm: FactoredModel, groups: list[tuple[int, ...]]) -> None:
         for i in op.delete:
             deleters[i].append(k)
     for t in range(1, problem.horizon + 1):
+        fm.deadline.check('states')
         for f in range(n_facts):
             if red.reachable[t] >> f & 1 and t <= red.last_needed[f]:
                 fm.y[f, t] = m.new_bool_var(f'y_{f}_{t}')
     flow = {f for group in groups for f in group}
-    for (f, t), y in fm.y.items():
+    for n, ((f, t), y) in enumerate(fm.y.items()):
+        if n % 1024 == 0:
+            fm.deadline.check('states')
         prev = fm.y_value(f, t - 1)
         adds = [fm.x[k, t] for k in adders[f] if (k, t) in fm.x]
         dels = [fm.x[k, t] for k in deleters[f] if (k, t) in fm.x]
@@ -338,6 +358,7 @@ def _add_preconditions(fm: FactoredModel) -> None:
     """
     problem, m, ops = fm.problem, fm.model, fm.problem.operators
     for t in range(1, problem.horizon + 1):
+        fm.deadline.check('preconditions')
         needs: dict[int, list[Var]] = {}
         bans: dict[int, list[Var]] = {}
         for k in sorted(fm.reduction.actions[t - 1]):
@@ -379,6 +400,7 @@ def _add_demands(fm: FactoredModel) -> None:
     problem, m, horizon = fm.problem, fm.model, fm.problem.horizon
     eps = problem.weights.epsilon
     for t in range(1, horizon + 1):
+        fm.deadline.check('demands')
         demanders: dict[int, list[Var]] = {}
         for k in sorted(fm.reduction.actions[t - 1]):
             for f in problem.demands(k):
@@ -402,6 +424,7 @@ def _add_usage(fm: FactoredModel) -> str:
     for lam in problem.resources.objects:
         if lam not in problem.usage_atom:
             continue
+        fm.deadline.check('usage')
         if 0 in problem.forbidden[lam] and fm.g_value(lam, 0):
             return f'the robot holds {lam} at step 0, which a zero-conflict profile forbids'
         locks_all = []
@@ -432,6 +455,7 @@ def _add_invariants(fm: FactoredModel, groups: list[tuple[int, ...]]) -> None:
     Valid for every plan (e.g. the robot is in one location); it tightens the LP.
     """
     for group in groups:
+        fm.deadline.check('invariants')
         for t in range(1, fm.problem.horizon + 1):
             ys = [fm.y_value(f, t) for f in group
                   if (f, t) in fm.y or not fm.reduction.reachable[t] >> f & 1]
@@ -448,6 +472,7 @@ def _add_dominance(fm: FactoredModel) -> None:
     problem, red = fm.problem, fm.reduction
     neutral = {k for k in range(len(problem.operators)) if _neutral(problem, k)}
     for t in range(1, problem.horizon):
+        fm.deadline.check('dominance')
         moves = [fm.x[k, t + 1] for k in sorted(red.actions[t]) if k in neutral]
         if moves:
             fm.model.add_at_most_one([fm.noop[t], *moves])
@@ -456,6 +481,7 @@ def _add_dominance(fm: FactoredModel) -> None:
 def _add_negotiation(fm: FactoredModel) -> None:
     """(16), (17): H^λ(t) = G^λ(t) (1 - n_{λ,t}) with n <= g, only where asking is cheaper."""
     coef = fm.coef
+    fm.deadline.check('negotiation')
     for (lam, t), g in fm.g.items():
         if coef.deviation[lam][t] < coef.conflict[lam][t]:
             nv = fm.n[lam, t] = fm.model.new_bool_var(f'n_{lam}_{t}')
@@ -465,6 +491,7 @@ def _add_negotiation(fm: FactoredModel) -> None:
 def _add_objective(fm: FactoredModel) -> None:
     """k1 cost + k2 conflict - k3 demand + k4 deviation (scaled), then the tie-break."""
     coef, terms = fm.coef, fm.primary
+    fm.deadline.check('objective')
     for (k, _t), x in fm.x.items():
         terms.append((x, coef.cost[k]))
     for (lam, t), g in fm.g.items():
@@ -486,7 +513,8 @@ def _neutral(problem: PlanningProblem, k: int) -> bool:
         k in problem.lock[lam] or k in problem.free[lam] for lam in problem.lock)
 
 
-def exactly_one_groups(problem: PlanningProblem) -> list[tuple[int, ...]]:
+def exactly_one_groups(problem: PlanningProblem,
+                       deadline: Deadline | None = None) -> list[tuple[int, ...]]:
     """Fact groups of which exactly one holds in every reachable state.
 
     Candidates are the facts of one predicate that agree on all arguments but one (as in
@@ -503,8 +531,10 @@ def exactly_one_groups(problem: PlanningProblem) -> list[tuple[int, ...]]:
             key = (f.predicate, pos, f.args[:pos] + f.args[pos + 1:])
             candidates.setdefault(key, []).append(i)
     init = problem.task.init
+    deadline = deadline or Deadline()
     groups = []
     for members in candidates.values():
+        deadline.check('invariants')
         if len(members) < 2:
             continue
         mask = sum(1 << i for i in members)
@@ -535,31 +565,41 @@ def _at_most(m: cp_model.CpModel, x: Var | LinearExpr, bound: Var | LinearExpr |
 
 def solve_factored(problem: PlanningProblem, *, time_limit: float = 10.0, workers: int = 2,
                    hint: Sequence[int | None] | None = None, reduce_model: bool = True,
-                   scale: int = SCALE) -> PlanResult:
+                   scale: int = SCALE, deadline: Deadline | None = None) -> PlanResult:
     """Build and solve the factored model; status, plan and real-valued terms.
 
-    ``hint`` is a plan (operator indices, None = NOOP) aligned with this problem's steps.
+    ``hint`` is a plan (operator indices, None = NOOP) aligned with this problem's steps;
+    ``deadline`` (default: ``time_limit`` from now) bounds building and search.
     """
-    start = time.perf_counter()
-    fm = build(problem, reduce_model=reduce_model, scale=scale)
+    deadline = deadline or Deadline.after(time_limit)
+    start = deadline.start
     common = {'horizon': problem.horizon, 'behaviour': problem.behaviour,
               'encoding': 'factored'}
+    try:
+        fm = build(problem, reduce_model=reduce_model, scale=scale, deadline=deadline)
+        if not fm.infeasible and hint is not None:
+            _add_hint(fm, hint)
+        deadline.check('factored model')
+    except OutOfTimeError as stop:
+        return PlanResult('UNKNOWN', seconds=deadline.elapsed(),
+                          reason=f'time limit reached while building the model ({stop.stage}) '
+                                 f'after {deadline.elapsed():.3g} s', **common)
+    time_limit = deadline.at - start
     if fm.infeasible:
         return PlanResult('INFEASIBLE', seconds=time.perf_counter() - start,
                           reason=fm.infeasible, **common)
-    if hint is not None:
-        _add_hint(fm, hint)
-    solver = cp_model.CpSolver()
-    solver.parameters.max_time_in_seconds = float(time_limit)
+    solver = new_solver()
+    solver.parameters.max_time_in_seconds = deadline.search_limit()
     solver.parameters.num_workers = int(workers)
     # Probing in presolve costs more than it saves on these models (measured: T = 20
     # proves in ~0.3 s instead of ~1 s).
     solver.parameters.cp_model_probing_level = 0
-    status = solver.status_name(solver.solve(fm.model))
+    with stopping_at(deadline, solver):
+        status = solver.status_name(solver.solve(fm.model))
     seconds = time.perf_counter() - start
     if status not in ('OPTIMAL', 'FEASIBLE'):
         reason = {'INFEASIBLE': _infeasible_reason(problem),
-                  'UNKNOWN': f'no plan found within the time limit of {time_limit} s',
+                  'UNKNOWN': f'no plan found within the time limit of {time_limit:.3g} s',
                   'MODEL_INVALID': fm.model.validate()}.get(status, status)
         return PlanResult(status, seconds=seconds, reason=reason, **common)
     plan = decode(fm, solver)

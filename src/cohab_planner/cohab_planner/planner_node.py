@@ -78,7 +78,15 @@ from .execution import (
     replan_reason,
 )
 from .negotiation import without_negotiation
-from .problem import BEHAVIOURS, MAX_HORIZON, WEIGHTS, PlanningProblem, Weights, preset
+from .problem import (
+    BEHAVIOURS,
+    MAX_HORIZON,
+    WEIGHTS,
+    PlanningProblem,
+    Weights,
+    preset,
+    scenario_horizon,
+)
 from .result import NegotiationRequest, PlanResult
 from .result import StepInterval as StepIntervalCore
 from .solve import ENCODINGS, Planner
@@ -194,8 +202,8 @@ class PlannerNode(WorkerLifecycleNode):
         self.declare_parameter('scenario', 'usar', scenario_descriptor())
         self.declare_parameter('horizon', 0, ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
-            description="plan length T in steps; 0 = the behaviour preset's (12, or 20 for "
-                        'opportunism)',
+            description="plan length T in steps; 0 = the scenario's parameters.horizon, "
+                        "else the behaviour preset's (12, or 20 for opportunism)",
             integer_range=[IntegerRange(from_value=0, to_value=MAX_HORIZON, step=1)]))
         self.declare_parameter('behaviour', 'compromise', choice_descriptor(
             BEHAVIOURS, 'objective preset of section 3; custom = the k1..k4, epsilon given '
@@ -242,6 +250,7 @@ class PlannerNode(WorkerLifecycleNode):
         self._granted: dict[tuple[str, str], set[int]] = {}  # (human, λ) -> agreed steps
         self._from_state: dict[int, GroundTask] = {}  # robot task per initial state
         self._from_state_lock = threading.Lock()
+        self._scenario_horizon: int | None = None  # the scenario's parameters.horizon
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -299,12 +308,14 @@ class PlannerNode(WorkerLifecycleNode):
     def _setup(self, horizon: int = 0, behaviour: str = '') -> tuple[Weights, int, str]:
         """Weights, horizon and behaviour name from the parameters (and a request's).
 
-        A horizon of 0 and a weight of -1 leave the value to the behaviour (``preset``).
+        A horizon of 0 leaves T to the scenario's ``parameters.horizon``, else to the
+        behaviour; a weight of -1 leaves the value to the behaviour (``preset``).
         """
         behaviour = behaviour or self.get_parameter('behaviour').value
         weights = {k: float(v) if (v := self.get_parameter(k).value) >= 0 else None
                    for k in WEIGHTS}
-        horizon = horizon or self.get_parameter('horizon').value or None
+        horizon = (horizon or self.get_parameter('horizon').value or self._scenario_horizon
+                   or None)
         resolved, horizon = preset(behaviour, horizon, **weights)
         return resolved, horizon, behaviour
 
@@ -317,6 +328,7 @@ class PlannerNode(WorkerLifecycleNode):
             if scenario.robot is None:
                 raise BeliefModelError('no robot agent', str(scenario.path))
             self._task = load_agent_task(scenario, scenario.robot)
+            self._scenario_horizon = scenario_horizon(scenario)
             self._setup()
         except (BeliefModelError, PlanningError) as err:
             self.get_logger().error(f'configure: scenario {name!r}: {err}')
@@ -351,6 +363,10 @@ class PlannerNode(WorkerLifecycleNode):
         self._lost, self._refusals, self._granted = set(), set(), {}
         self._answered, self._accepted = set(), set()
         self._from_state = {}
+
+    def interrupt(self) -> None:
+        """Stop the solves running (worker, plan request) and every later one: the node goes."""
+        self.planner.stop()
 
     def destroy_node(self) -> None:
         """Stop the service thread and its helper node before the node goes."""
@@ -472,6 +488,8 @@ class PlannerNode(WorkerLifecycleNode):
                 result = self._solve(without_negotiation(problem))
             except PlanningError as err:
                 self.get_logger().error(f'fallback plan at step {origin}: {err}')
+                return
+            if not self.worker.active:
                 return
         if result.solved:
             self._in_effect = PlanInEffect(result, problem.task.init)

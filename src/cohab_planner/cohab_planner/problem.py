@@ -41,13 +41,14 @@ Ties are broken towards acting early: among optimal plans the one with the small
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 from cohab_core.errors import PlanningError
-from cohab_core.profile import ProfileSet, priority_mean
-from cohab_core.scenario import ResourceSpec
-from cohab_core.task import GroundTask, Operator, bits, matches
+from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, priority_mean
+from cohab_core.scenario import ResourceSpec, Scenario
+from cohab_core.task import Fact, GroundTask, Operator, bits, matches
 
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
@@ -175,44 +176,29 @@ class PlanningProblem:
                                     f'resource (Λ = {sorted(declared)})')
         if self.profiles.profiles and self.profiles.length < 1:
             raise PlanningError('profiles have no values')
-        xi: dict[int, str] = {}
-        for i, fact in enumerate(self.task.facts):
-            owner = self.resources.influenced(fact)
-            if owner is not None:
-                xi[i] = owner
-        set_(self, 'xi', xi)
-        usage_atom: dict[str, int] = {}
-        for lam in self.resources.objects:
-            pats = self.resources.usage_patterns(lam, self.robot)
-            hits = [i for i, f in enumerate(self.task.facts) if any(matches(p, f) for p in pats)]
-            if len(hits) > 1:
-                raise PlanningError(f'resource {lam!r}: several robot in-use atoms '
-                                    f'{[str(self.task.facts[i]) for i in hits]}')
-            if hits:
-                usage_atom[lam] = hits[0]
-        set_(self, 'usage_atom', usage_atom)
-        ops = self.task.operators
-        set_(self, 'lock', {lam: frozenset(k for k, op in enumerate(ops) if i in op.add)
-                            for lam, i in usage_atom.items()})
-        set_(self, 'free', {lam: frozenset(k for k, op in enumerate(ops) if i in op.delete)
-                            for lam, i in usage_atom.items()})
-        for op in ops:
-            bad = [self.task.facts[i] for i in op.pre_neg if i in xi]
-            if bad:
-                raise PlanningError(f'{op.label}: negative precondition on resource fluent '
-                                    f'{bad[0]} is not supported')
+        tables = _task_tables(self.task, self.resources, self.robot)
+        for name in ('xi', 'usage_atom', 'lock', 'free'):
+            set_(self, name, getattr(tables, name))
         T = self.horizon
+        usages: dict[str, list[ResourceProfile]] = {}
+        fluents: dict[Fact, list[ResourceProfile]] = {}
+        for p in self.profiles.profiles:
+            if p.kind is ProfileKind.USAGE:
+                usages.setdefault(p.resource, []).append(p)
+            elif p.fluent is not None:
+                fluents.setdefault(p.fluent, []).append(p)
         usage, forbidden = {}, {}
         for lam in self.resources.objects:
-            sources = self.profiles.usage(lam)
+            sources = usages.get(lam, [])
             usage[lam] = priority_mean(sources, T + 1)
             forbidden[lam] = frozenset(
                 t for t in range(T + 1)
                 if any(p.zero_conflict and p.at(t) >= self.weights.epsilon for p in sources))
         set_(self, 'usage', usage)
         set_(self, 'forbidden', forbidden)
-        set_(self, 'fluent', {i: priority_mean(self.profiles.fluent(self.task.facts[i]), T + 1)
-                              for i in xi})
+        never = (0.0,) * (T + 1)
+        set_(self, 'fluent', {i: priority_mean(fluents[self.task.facts[i]], T + 1)
+                              if self.task.facts[i] in fluents else never for i in self.xi})
 
     # -- helpers shared by the encodings and the oracle -----------------------------------
     @property
@@ -275,3 +261,74 @@ class PlanningProblem:
             out.append(tuple(lam for lam, on in g.items() if on))
         return out
 
+
+
+@dataclass(frozen=True)
+class _TaskTables:
+    """The profile-independent tables of a problem: ξ, u_λ, Ω^+_λ, Ω^-_λ."""
+
+    xi: dict[int, str]
+    usage_atom: dict[str, int]
+    lock: dict[str, frozenset[int]]
+    free: dict[str, frozenset[int]]
+
+
+_TABLES: dict[tuple, tuple[weakref.ref, _TaskTables]] = {}
+TABLES_KEPT = 16
+"""Tasks whose tables are kept (a re-plan on new profiles reuses its task's)."""
+
+
+def _task_tables(task: GroundTask, resources: ResourceSpec, robot: str) -> _TaskTables:
+    """ξ, u_λ and Ω^±_λ of a task (checked; memoised per task object, resources and robot)."""
+    key = (id(task), resources, robot)
+    hit = _TABLES.get(key)
+    if hit is not None and hit[0]() is task:
+        return hit[1]
+    by_predicate: dict[str, list[int]] = {}
+    for i, fact in enumerate(task.facts):
+        by_predicate.setdefault(fact.predicate, []).append(i)
+    influences = {lam: resources.fluent_patterns(lam) for lam in resources.objects}
+    xi: dict[int, str] = {}
+    for lam, patterns in influences.items():  # the first resource whose Γ matches owns it
+        for pattern in patterns:
+            for i in by_predicate.get(pattern.predicate, ()):
+                if i not in xi and matches(pattern, task.facts[i]):
+                    xi[i] = lam
+    xi = {i: xi[i] for i in sorted(xi)}
+    usage_atom: dict[str, int] = {}
+    for lam in resources.objects:
+        pats = resources.usage_patterns(lam, robot)
+        hits = sorted({i for p in pats for i in by_predicate.get(p.predicate, ())
+                       if matches(p, task.facts[i])})
+        if len(hits) > 1:
+            raise PlanningError(f'resource {lam!r}: several robot in-use atoms '
+                                f'{[str(task.facts[i]) for i in hits]}')
+        if hits:
+            usage_atom[lam] = hits[0]
+    ops = task.operators
+    lock = {lam: frozenset(k for k, op in enumerate(ops) if i in op.add)
+            for lam, i in usage_atom.items()}
+    free = {lam: frozenset(k for k, op in enumerate(ops) if i in op.delete)
+            for lam, i in usage_atom.items()}
+    for op in ops:
+        bad = [task.facts[i] for i in op.pre_neg if i in xi]
+        if bad:
+            raise PlanningError(f'{op.label}: negative precondition on resource fluent '
+                                f'{bad[0]} is not supported')
+    tables = _TaskTables(xi, usage_atom, lock, free)
+    if len(_TABLES) >= TABLES_KEPT:
+        _TABLES.pop(next(iter(_TABLES)))
+    _TABLES[key] = (weakref.ref(task), tables)
+    return tables
+
+
+def scenario_horizon(scenario: Scenario) -> int | None:
+    """The scenario's ``horizon`` parameter, checked (1..MAX_HORIZON; errors name the file)."""
+    horizon = scenario.parameters.get('horizon')
+    if horizon is None:
+        return None
+    if (not isinstance(horizon, int) or isinstance(horizon, bool)
+            or not 1 <= horizon <= MAX_HORIZON):
+        raise PlanningError(f'parameters.horizon: expected an integer in 1..{MAX_HORIZON}, got '
+                            f'{horizon!r}', str(scenario.path))
+    return horizon

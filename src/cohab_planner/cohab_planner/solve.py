@@ -7,9 +7,15 @@ solves once with a fresh one (the ``plan`` CLI). Encodings:
 * ``'factored'``: the paper's IP of section 2.4 (:mod:`cohab_planner.factored`);
 * ``'stategraph'``: the compact time-expanded state-graph model
   (:mod:`cohab_planner.stategraph`);
-* ``'auto'``: the state graph when the robot's reachable composite states number at
-  most ``state_limit``, else the factored model; also the factored model, in the time left,
-  when the state graph outgrows its bound while it tracks locks and demands.
+* ``'auto'``: the one predicted fastest from the models' sizes (:mod:`cohab_planner.estimate`:
+  the state graph while its explored edges stay below the break-even point with the
+  factored model); also the factored model, in the time left, when the state graph
+  outgrows its bounds while it tracks locks and demands.
+
+The time limit covers the whole solve, model building included: every builder checks one
+deadline. A solve that runs out of time without a plan returns the hint's plan, shifted to
+the new origin, as FEASIBLE when it is still a plan of the problem (the best one known),
+else UNKNOWN with the reason.
 
 Every result carries the real-valued objective split into its terms, the negotiation
 requests (section 3.3) and ``origin``, the profiles' origin step it was planned at; a
@@ -19,23 +25,24 @@ NOOPs appended). Goals unreachable within T are an INFEASIBLE result with a reas
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
 from cohab_core.errors import PlanningError
 
+from .cpsat import SolverGroup, solving_in_group
+from .deadline import Deadline, OutOfTimeError
+from .estimate import Choice, choose, edge_budget
 from .factored import solve_factored
 from .negotiation import asked_steps, requests
+from .oracle import plan_violations
 from .problem import PlanningProblem
 from .result import PlanResult
-from .stategraph import ModelSize, solve_stategraph, too_large
-from .timegraph import GraphCache, reachable_state_count
+from .stategraph import OUT_OF_TIME, ModelSize, solve_stategraph, too_large
+from .timegraph import MAX_STATES, GraphCache
 
 ENCODINGS = ('auto', 'factored', 'stategraph')
-DEFAULT_STATE_LIMIT = 50_000
-"""'auto' switches to the factored encoding above this many composite states."""
 
 
 class Planner:
@@ -44,16 +51,31 @@ class Planner:
     def __init__(self) -> None:
         self.graphs = GraphCache()
         """The state graphs and tracked resources per task, reused by later solves."""
+        self.solvers = SolverGroup()
+        """The CP-SAT solvers of this planner's solves (``stop`` ends them)."""
+        self.last_choice: Choice | None = None
+        """What ``auto`` predicted at the last solve (None: an encoding was given)."""
+        self.last_work: dict[str, int] = {}
+        """What the last solve built, by stage (``Deadline.work``)."""
 
+    def stop(self) -> None:
+        """End the running solves and every later one, for good; thread-safe.
+
+        Each returns at once: CP-SAT's best plan so far (FEASIBLE) or UNKNOWN (a model
+        being built stops at its next deadline check). For a node shutting down.
+        """
+        self.solvers.stop()
+
+    @solving_in_group
     def solve(self, problem: PlanningProblem, *, encoding: str = 'auto',
               time_limit: float = 10.0, workers: int = 2, hint: PlanResult | None = None,
-              state_limit: int = DEFAULT_STATE_LIMIT, reduce_model: bool = True,
+              max_states: int = MAX_STATES, reduce_model: bool = True,
               sizes: list[ModelSize] | None = None) -> PlanResult:
         """Solve ``problem`` with the chosen encoding; never raises for an infeasible goal.
 
         ``hint`` is a previous result (e.g. before a profile update); ``reduce_model`` only
         affects the factored encoding (model reduction of section 2.4, see ``factored``),
-        ``sizes`` only the state graph (it receives the model's size).
+        ``sizes`` and ``max_states`` only the state graph (it receives the model's size).
         """
         if encoding not in ENCODINGS:
             raise PlanningError(f'unknown encoding {encoding!r} '
@@ -62,25 +84,38 @@ class Planner:
             raise PlanningError(f'time limit {time_limit!r} must be > 0 seconds')
         if not isinstance(workers, int) or workers < 1:
             raise PlanningError(f'workers = {workers!r} must be an integer >= 1')
+        deadline = Deadline.after(time_limit)
+        self.solvers.watch(deadline)
+        self.last_work = deadline.work
+        self.last_choice = None
         plan_hint = shift_hint(problem, hint)
         auto = encoding == 'auto'
+        max_edges = None
         if auto:
-            small = reachable_state_count(problem, state_limit, self.graphs) is not None
-            encoding = 'stategraph' if small else 'factored'
+            try:
+                self.last_choice = choose(problem, self.graphs, deadline)
+            except OutOfTimeError as stop:
+                result = PlanResult('UNKNOWN', seconds=deadline.elapsed(),
+                                    horizon=problem.horizon, behaviour=problem.behaviour,
+                                    encoding='auto',
+                                    reason=f'{OUT_OF_TIME} ({stop.stage}) after '
+                                           f'{deadline.elapsed():.3g} s')
+                return _complete(problem, _fallback(problem, result, plan_hint))
+            encoding = self.last_choice.encoding
+            max_edges = edge_budget(problem)  # tracking may grow it: re-explored, unexplored
         if encoding == 'stategraph':
-            start = time.perf_counter()
-            result = solve_stategraph(problem, time_limit=time_limit, workers=workers,
-                                      hint=plan_hint, sizes=sizes, cache=self.graphs)
-            left = time_limit - (time.perf_counter() - start)
-            if auto and too_large(result) and left > 0:
+            result = solve_stategraph(problem, workers=workers, hint=plan_hint, sizes=sizes,
+                                      cache=self.graphs, deadline=deadline,
+                                      max_states=max_states, max_edges=max_edges)
+            if auto and too_large(result) and deadline.left() > 0:
                 # the tracked lock and demand bits outgrew the estimate: the factored model
-                result = solve_factored(problem, time_limit=left, workers=workers,
-                                        hint=plan_hint, reduce_model=reduce_model)
-                result = replace(result, seconds=time.perf_counter() - start)
+                result = solve_factored(problem, workers=workers, hint=plan_hint,
+                                        reduce_model=reduce_model, deadline=deadline)
+                result = replace(result, seconds=deadline.elapsed())
         else:
-            result = solve_factored(problem, time_limit=time_limit, workers=workers,
-                                    hint=plan_hint, reduce_model=reduce_model)
-        return _complete(problem, result)
+            result = solve_factored(problem, workers=workers, hint=plan_hint,
+                                    reduce_model=reduce_model, deadline=deadline)
+        return _complete(problem, _fallback(problem, result, plan_hint))
 
 
 def solve(problem: PlanningProblem, **options: Any) -> PlanResult:
@@ -111,6 +146,19 @@ def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | 
             return None
         out.append(k)
     return out + [None] * (problem.horizon - len(out))
+
+
+def _fallback(problem: PlanningProblem, result: PlanResult,
+              hint: list[int | None] | None) -> PlanResult:
+    """An UNKNOWN result with a hint that is still a plan of ``problem``: that plan, FEASIBLE."""
+    if result.status != 'UNKNOWN' or hint is None or plan_violations(problem, hint):
+        return result
+    terms = problem.objective(hint)
+    ops = problem.operators
+    return replace(result, status='FEASIBLE',
+                   steps=tuple(None if k is None else ops[k] for k in hint),
+                   objective=terms['objective'], terms=terms,
+                   reason=f'{result.reason}; the previous plan, still valid, is kept')
 
 
 def _complete(problem: PlanningProblem, result: PlanResult) -> PlanResult:

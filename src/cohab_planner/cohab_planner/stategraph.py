@@ -11,6 +11,11 @@ its (9) is then a side constraint ``Σ lock edges <= 1`` in CP-SAT, and (5a) is 
 the plan; a violated λ is tracked and the problem solved again. A relaxation whose
 optimum is feasible is optimal, so the result is exact; the tracked set is remembered per
 task in the :class:`~cohab_planner.timegraph.GraphCache` passed in.
+
+The time limit covers building the graph, its costs and the DP as well as CP-SAT: when the
+deadline passes first the result is UNKNOWN (reason: where it stopped); when CP-SAT stops
+without a plan but the DP's optimal plan already satisfies (9) and (5a), that plan is the
+optimum and is returned.
 """
 
 from __future__ import annotations
@@ -22,11 +27,14 @@ from dataclasses import dataclass
 import numpy as np
 from ortools.sat.python import cp_model
 
+from .cpsat import new_solver
+from .deadline import Deadline, OutOfTimeError, stopping_at
 from .negotiation import asked_steps, requests
 from .problem import PlanningProblem
 from .result import PlanResult
 from .timegraph import (
     FINITE,
+    MAX_EDGE_STEPS,
     MAX_STATES,
     Costs,
     Graph,
@@ -43,6 +51,8 @@ ENCODING = 'stategraph'
 
 TOO_MANY_STATES = 'composite states; the state-graph encoding does not apply'
 """The reason's tail of an UNKNOWN result because the state graph is too large."""
+OUT_OF_TIME = 'time limit reached while building the model'
+"""The reason's head of an UNKNOWN result whose deadline passed before CP-SAT ran."""
 
 
 def too_large(result: PlanResult) -> bool:
@@ -110,7 +120,7 @@ def _hint_path(graph: Graph, space: Space,
 
 
 def _cpsat(problem: PlanningProblem, graph: Graph, costs: Costs, kept: np.ndarray,
-           locks_tracked: frozenset[str], time_limit: float, workers: int,
+           locks_tracked: frozenset[str], deadline: Deadline, workers: int,
            hint: Sequence[int | None] | None) -> tuple[str, list[int | None], int]:
     """Solve the flow model over the kept edges; returns (status, plan, #variables)."""
     n_steps = problem.horizon
@@ -119,7 +129,7 @@ def _cpsat(problem: PlanningProblem, graph: Graph, costs: Costs, kept: np.ndarra
     src = sp.src[edges].tolist()
     dst = sp.dst[edges].tolist()
     ops = sp.op[edges].tolist()
-    cost = costs.cost[steps, edges].tolist()
+    cost = costs.edge_cost(steps, edges).tolist()
     steps = (steps + 1).tolist()
     hint_path = _hint_path(graph, sp, hint)
     model = cp_model.CpModel()
@@ -129,7 +139,9 @@ def _cpsat(problem: PlanningProblem, graph: Graph, costs: Costs, kept: np.ndarra
     into: dict[tuple[int, int], list] = {}
     untracked = [j for j, lam in enumerate(graph.lams) if lam not in locks_tracked]
     lock_edges: dict[int, list] = {}
-    for x, t, i, j, k in zip(xs, steps, src, dst, ops, strict=True):
+    for n, (x, t, i, j, k) in enumerate(zip(xs, steps, src, dst, ops, strict=True)):
+        if n % 4096 == 0:
+            deadline.check('flow model', n)
         per_step[t].append(x)
         if t > 1:
             out_of.setdefault((t - 1, i), []).append(x)
@@ -151,11 +163,13 @@ def _cpsat(problem: PlanningProblem, graph: Graph, costs: Costs, kept: np.ndarra
         if len(group) > 1:
             model.add_at_most_one(group)  # (9) for untracked λ
     model.minimize(cp_model.LinearExpr.weighted_sum(xs, cost))
-    solver = cp_model.CpSolver()
-    solver.parameters.max_time_in_seconds = max(0.01, time_limit)
+    solver = new_solver()
+    deadline.check('flow model', len(xs))
+    solver.parameters.max_time_in_seconds = deadline.search_limit()
     # One worker for small models: a second thread costs more than it saves there.
     solver.parameters.num_workers = max(1, workers if len(xs) > SMALL_MODEL else 1)
-    status = solver.status_name(solver.solve(model))
+    with stopping_at(deadline, solver):
+        status = solver.status_name(solver.solve(model))
     plan: list[int | None] = [None] * n_steps
     if status in ('OPTIMAL', 'FEASIBLE'):
         for x, t, k in zip(xs, steps, ops, strict=True):
@@ -167,16 +181,33 @@ def _cpsat(problem: PlanningProblem, graph: Graph, costs: Costs, kept: np.ndarra
 def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers: int = 2,
                      hint: Sequence[int | None] | None = None, *, prune: bool = True,
                      max_states: int = MAX_STATES, sizes: list[ModelSize] | None = None,
-                     cache: GraphCache | None = None) -> PlanResult:
+                     cache: GraphCache | None = None, deadline: Deadline | None = None,
+                     max_edges: int | None = None) -> PlanResult:
     """Solve ``problem`` with the state-graph CP-SAT encoding (see the module docstring).
 
     ``hint`` is a plan (operator indices, None = NOOP) aligned with this problem's steps;
     ``sizes``, if given, receives one ModelSize; ``prune=False`` skips reduced-cost fixing;
     ``cache`` keeps the graphs and the tracked resources for later solves (None: this
-    solve's own). More than ``max_states`` reachable composite states give status UNKNOWN
-    with a reason (use the factored encoding then).
+    solve's own). More than ``max_states`` reachable composite states or ``max_edges``
+    edges give status UNKNOWN with a reason (use the factored encoding then).
+    ``deadline`` (default: ``time_limit`` from now) bounds building and search.
     """
-    t0 = time.perf_counter()
+    deadline = deadline or Deadline.after(time_limit)
+    try:
+        return _solve(problem, deadline, workers, hint, prune, max_states, max_edges, sizes,
+                      cache)
+    except OutOfTimeError as stop:
+        return PlanResult('UNKNOWN', seconds=deadline.elapsed(), horizon=problem.horizon,
+                          behaviour=problem.behaviour, encoding=ENCODING,
+                          reason=f'{OUT_OF_TIME} ({stop.stage}) after '
+                                 f'{deadline.elapsed():.3g} s')
+
+
+def _solve(problem: PlanningProblem, deadline: Deadline, workers: int,
+           hint: Sequence[int | None] | None, prune: bool, max_states: int,
+           max_edges: int | None, sizes: list[ModelSize] | None,
+           cache: GraphCache | None) -> PlanResult:
+    t0 = deadline.start
     n_steps = problem.horizon
     cache = GraphCache() if cache is None else cache
     locks, demands = cache.tracked(problem)
@@ -187,33 +218,47 @@ def solve_stategraph(problem: PlanningProblem, time_limit: float = 10.0, workers
     rounds = 0
     while True:
         rounds += 1
-        graph = cache.graph(problem, (locks, demands))
-        costs = edge_costs(problem, graph, max_states)
+        graph = cache.graph(problem, (locks, demands), deadline)
+        costs = edge_costs(problem, graph, max_states, deadline, max_edges)
         if costs is None:
             return PlanResult('UNKNOWN', seconds=time.perf_counter() - t0,
-                              reason=f'more than {max_states} {TOO_MANY_STATES}', **common)
-        layers = dp_layers(costs, n_steps)
+                              reason=f'more than {max_states} (or more than '
+                                     f'{max_edges or MAX_EDGE_STEPS // n_steps} edges) '
+                                     f'{TOO_MANY_STATES}', **common)
+        layers = dp_layers(costs, n_steps, deadline)
         reached = int(((layers.f < FINITE).any(axis=0)).sum())
         if layers.opt is None:
             _record(sizes, reached, 0, 0, rounds)
             return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0,
-                              reason=infeasible_reason(problem, graph, costs), **common)
+                              reason=infeasible_reason(problem, graph, costs, deadline),
+                              **common)
         kept = kept_edges(costs, layers, prune)
+        deadline.check('dynamic programming')
+        dp_valid: list[int | None] | None = None
         if prune:
-            bad_l, bad_d = _simulate(problem, dp_plan(costs, kept, n_steps))
+            dp = dp_plan(costs, kept, n_steps)
+            bad_l, bad_d = _simulate(problem, dp)
+            if not bad_l and not bad_d - demands:
+                dp_valid = dp
             bad_l -= locks
             if bad_l or bad_d - demands:
                 locks, demands = locks | bad_l, demands | bad_d
                 continue
         n_edges = int(kept_edges(costs, layers, False).sum()) if sizes is not None else 0
-        remaining = time_limit - (time.perf_counter() - t0)
-        status, plan, count = _cpsat(problem, graph, costs, kept, locks, remaining, workers,
-                                     hint)
+        try:
+            status, plan, count = _cpsat(problem, graph, costs, kept, locks, deadline, workers,
+                                         hint)
+        except OutOfTimeError:
+            if dp_valid is None:
+                raise
+            status, plan, count = 'UNKNOWN', [], 0
+        if status not in ('OPTIMAL', 'FEASIBLE') and dp_valid is not None:
+            status, plan = 'OPTIMAL', dp_valid  # the DP's plan meets (9) and (5a): optimal
         if status not in ('OPTIMAL', 'FEASIBLE'):
             _record(sizes, reached, n_edges, count, rounds)
             return PlanResult(status, seconds=time.perf_counter() - t0,
-                              reason=f'CP-SAT returned {status} within {time_limit} s',
-                              **common)
+                              reason=f'CP-SAT returned {status} within '
+                                     f'{deadline.at - deadline.start:.3g} s', **common)
         _, bad_d = _simulate(problem, plan)
         bad_d -= demands
         if bad_d:  # (5a) is exact only for tracked λ: track and solve again
