@@ -10,6 +10,12 @@ through configure and activate via their lifecycle services, prints ``graph acti
 or ``--timeout`` deactivates and shuts them down, then ends their processes (SIGINT,
 SIGTERM, SIGKILL, in that order, as needed). The children die with the runner even if it is killed.
 
+A node process that dies ends the run (status 1), unless ``--respawn``: then it is started
+again with the same command, brought back to active (``graph: NODE exited with status S:
+respawning``, then ``graph: NODE respawned (pid P), active``), and the graph converges to
+the plan it had, from the latched topics. A node that dies ``RESPAWN_LIMIT`` times within
+``RESPAWN_WINDOW`` seconds, or does not come back to active, ends the run (status 1).
+
 Several humans (section 2.3): one belief_node per human of the scenario (``--agents a,b``
 chooses some), each as ``/<agent>/belief_node`` with ``agent: <agent>`` and
 ``-r belief/state:=/belief/state -r human/observations:=/human/observations``, all
@@ -24,8 +30,9 @@ graph, unless ``--no-viz``: the scene as a latched MarkerArray on ``/cohab/marke
 or Foxglove (``run_command`` adds it, ``VIZ``).
 
 Exit status: 0 after a clean stop (signal, --exit-after-plans reached, --timeout without
---exit-after-plans), 1 if a node failed, died or too few plans arrived, 2 on bad usage
-(including a scenario that cannot be read and ``--agents`` naming no human of it).
+--exit-after-plans), 1 if a node failed, died (without --respawn) or too few plans arrived,
+2 on bad usage (including a scenario that cannot be read and ``--agents`` naming no human of
+it).
 
 The machinery is shared with ``sim`` (``cohab_bringup.sim``, a closed-loop episode): a
 ``NodeSpec`` list, ``run_graph(args, specs, RunnerClass)`` (spawn, bring up, ``Runner.run``,
@@ -59,6 +66,13 @@ from .humans import belief_nodes, parse_agents, scenario_humans
 NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognition'),
          ('planner_node', 'cohab_planner'))
 PR_SET_PDEATHSIG = 1
+RESPAWN_LIMIT = 5
+RESPAWN_WINDOW = 60.0
+"""``--respawn`` gives up on a node that died RESPAWN_LIMIT times within RESPAWN_WINDOW s."""
+try:
+    _PRCTL = ctypes.CDLL('libc.so.6', use_errno=True).prctl
+except (OSError, AttributeError):
+    _PRCTL = None
 
 
 def write_line(stream: TextIO, text: str) -> None:
@@ -68,9 +82,13 @@ def write_line(stream: TextIO, text: str) -> None:
 
 
 def _die_with_parent() -> None:
-    """Child side (before exec): get SIGTERM when the runner dies, however it dies."""
-    with contextlib.suppress(OSError, AttributeError):
-        ctypes.CDLL('libc.so.6', use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    """Child side (before exec): get SIGTERM when the runner dies, however it dies.
+
+    ``prctl`` is looked up in the runner beforehand: a respawn forks a process with threads,
+    where the child must not load anything before exec.
+    """
+    if _PRCTL is not None:
+        _PRCTL(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def default_params_file() -> Path | None:
@@ -94,14 +112,26 @@ def executable(package: str, name: str) -> Path:
 
 @dataclass
 class Child:
-    """One node process."""
+    """One node process, started (and restarted, once exited) by ``start``."""
 
     name: str
-    process: subprocess.Popen
+    command: tuple[str, ...]
+    log: TextIO | None = None
+    """Where its output goes (None: this terminal)."""
+    process: subprocess.Popen | None = None
+
+    def start(self) -> Child:
+        """Start the process (own session, dying with the runner), return self; also a restart."""
+        self.process = subprocess.Popen(
+            self.command, stdin=subprocess.DEVNULL, stdout=self.log,
+            stderr=subprocess.STDOUT if self.log else None,
+            start_new_session=True,  # Ctrl-C reaches only the runner, which shuts them down
+            preexec_fn=_die_with_parent)
+        return self
 
     def alive(self) -> bool:
         """Whether the process still runs."""
-        return self.process.poll() is None
+        return self.process is not None and self.process.poll() is None
 
 
 @dataclass(frozen=True)
@@ -188,12 +218,8 @@ def spawn(args: argparse.Namespace, specs: list[NodeSpec], overrides: Path,
         ros_args += ['--log-level', args.log_level]
     children = []
     for spec in specs:
-        cmd = [str(executable(spec.package, spec.executable)), *ros_args, *spec.ros_args]
-        process = subprocess.Popen(
-            cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT if log else None,
-            start_new_session=True,  # Ctrl-C reaches only the runner, which shuts them down
-            preexec_fn=_die_with_parent)
-        children.append(Child(spec.name, process))
+        cmd = (str(executable(spec.package, spec.executable)), *ros_args, *spec.ros_args)
+        children.append(Child(spec.name, cmd, log).start())
     return children
 
 
@@ -283,6 +309,7 @@ class Runner:
         self.plans = 0
         self.stop_reason = ''
         self.stopping = stopping  # names of the signals received (main's handler appends)
+        self.respawned: dict[str, list[float]] = {}  # node -> times it was respawned
 
     def out(self, text: str) -> None:
         """Print a block to stdout in one write (scripts wait for lines).
@@ -357,11 +384,58 @@ class Runner:
                 self.log(f'{self.stop_reason}: shutting down')
                 return 0
             dead = [c for c in self.children if not c.alive()]
-            if dead:
+            if dead and not getattr(self.args, 'respawn', False):
                 self.log(f'{dead[0].name} exited with status {dead[0].process.returncode}')
+                return 1
+            if not all(self.respawn(child) for child in dead):
                 return 1
             if deadline is not None and time.monotonic() > deadline:
                 return self.timed_out()
+
+    def respawn(self, child: Child) -> bool:
+        """Start a dead node again and bring it to active; False (logged) if that failed.
+
+        The dead process's lifecycle services stay in the ROS graph until its DDS lease
+        expires, so ``wait`` may return at once: the new process counts as up when its
+        ``get_state`` answers (a dead one cannot). ``LifecycleClient.change`` re-sends a
+        request that reached only the dead one.
+        """
+        from .lifecycle_client import LifecycleError
+
+        status = child.process.returncode
+        now = time.monotonic()
+        recent = [t for t in self.respawned.get(child.name, []) if now - t < RESPAWN_WINDOW]
+        if len(recent) >= RESPAWN_LIMIT:
+            self.log(f'{child.name} exited with status {status}: respawned {len(recent)} '
+                     f'times within {RESPAWN_WINDOW:g} s already, giving up')
+            return False
+        self.respawned[child.name] = [*recent, now]
+        self.log(f'{child.name} exited with status {status}: respawning')
+        child.start()
+        client = self.clients[child.name]
+
+        def alive() -> bool:
+            return child.alive() and not self.stopping
+
+        try:
+            client.wait(self.args.wait, alive)
+            deadline = time.monotonic() + self.args.wait
+            while True:
+                try:
+                    client.state(timeout=0.5)
+                    break
+                except LifecycleError:
+                    if not alive() or time.monotonic() > deadline:
+                        raise
+            client.configure(self.args.wait)
+            client.activate(self.args.wait)
+        except LifecycleError as err:
+            if self.stopping:
+                return True  # the run ends anyway (status 0)
+            self.log(f'{child.name}: respawned but not active: {err}')
+            return False
+        self.log(f'{child.name} respawned (pid {child.process.pid}), active')
+        return True
 
     def bring_down(self) -> None:
         """Deactivate and shut down every live node; failures are reported, not raised."""
@@ -433,6 +507,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         help='print goal posteriors, profiles and robot plans')
     parser.add_argument('--exit-after-plans', type=int, default=0, metavar='N',
                         help='stop after N robot plans were received')
+    parser.add_argument('--respawn', action='store_true',
+                        help='restart a node whose process died and bring it back to active '
+                        f'(at most {RESPAWN_LIMIT} times a node within {RESPAWN_WINDOW:g} s)')
     add_graph_arguments(parser, 'stop after S seconds (status 1 if --exit-after-plans is unmet)')
     args = parser.parse_args(argv)
     check_graph_arguments(parser, args)

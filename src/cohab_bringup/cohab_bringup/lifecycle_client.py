@@ -2,6 +2,10 @@
 
 The client never spins on its own: every call runs the given executor until the answer
 arrives or the timeout passes, so it must be used from the thread that owns the executor.
+Its service clients keep every response (``LIFECYCLE_SERVICE_QOS``, KEEP_ALL): a client's
+response reader receives the answers to every client of the service, and with the default
+depth of 10 its own answer was overwritten when many clients asked at once. A request that
+gets no answer in time is an error (``LifecycleError``), never dropped silently.
 """
 
 from __future__ import annotations
@@ -9,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+from cohab_ros.lifecycle_interface import LIFECYCLE_SERVICE_QOS
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.executors import Executor
@@ -54,8 +59,10 @@ class LifecycleClient:
     def __init__(self, node: Node, executor: Executor, target: str) -> None:
         self.target = target.rstrip('/') or '/'
         self._executor = executor
-        self._change = node.create_client(ChangeState, f'{self.target}/change_state')
-        self._get = node.create_client(GetState, f'{self.target}/get_state')
+        self._change = node.create_client(ChangeState, f'{self.target}/change_state',
+                                          qos_profile=LIFECYCLE_SERVICE_QOS)
+        self._get = node.create_client(GetState, f'{self.target}/get_state',
+                                       qos_profile=LIFECYCLE_SERVICE_QOS)
 
     def wait(self, timeout: float = 10.0, alive: Callable[[], bool] = lambda: True) -> None:
         """Wait until both services are up; LifecycleError after ``timeout`` seconds.

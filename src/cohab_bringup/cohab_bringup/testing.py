@@ -172,6 +172,21 @@ class Proc:
         self._reader.join(timeout=2.0)
         return code
 
+    def cpu_seconds(self) -> float:
+        """CPU time the process has used so far (user + system, its threads included)."""
+        fields = Path(f'/proc/{self.popen.pid}/stat').read_text().rsplit(')', 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+    def children(self) -> dict[int, str]:
+        """The process's children now: pid -> command line (arguments joined by spaces)."""
+        found = {}
+        for stat in Path('/proc').glob('[0-9]*/stat'):
+            with contextlib.suppress(OSError, IndexError, ValueError):
+                if int(stat.read_text().rsplit(')', 1)[1].split()[1]) == self.popen.pid:
+                    argv = (stat.parent / 'cmdline').read_bytes().split(b'\0')
+                    found[int(stat.parent.name)] = b' '.join(argv).decode(errors='replace')
+        return found
+
     def signal_group(self, signum: int) -> None:
         """Send a signal to the whole process group (ignored if it is gone)."""
         with contextlib.suppress(ProcessLookupError, PermissionError):

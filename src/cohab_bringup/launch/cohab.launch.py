@@ -13,6 +13,16 @@ configures each one and activates it as soon as its configure transition has rea
                                    (default: every human of the scenario)
     autostart:=true                configure + activate via lifecycle events
     viz:=true                      also viz_node (MarkerArray on cohab/markers, frame map)
+    respawn:=false                 restart a node whose process died (launch's respawn)
+    respawn_delay:=25.0            seconds before the restart
+
+With ``respawn:=true`` every node is a ``respawn=True`` process and (autostart) is
+configured on every start of its process, not only the first, so a restarted node comes
+back to active and the graph converges to its plan from the latched topics. The delay
+outlasts the DDS lease (20 s) of the dead process: until it expires, the dead node's
+lifecycle services stay in the graph, and launch_ros' configure request, sent as soon as a
+``change_state`` service is there, could reach only the dead one and never be answered.
+``./cohab graph --respawn`` re-sends its requests instead and needs no delay.
 
 Several humans (section 2.3): each human's belief_node runs in ``<namespace>/<agent>``
 with ``agent:=<agent>`` and its ``belief/state`` and ``human/observations`` remapped to
@@ -64,16 +74,27 @@ def belief_specs(scenario: str, agents: str, namespace: str) -> list[BeliefNodeS
     return belief_nodes(humans, chosen, namespace)
 
 
-def lifecycle_actions(node: LifecycleNode, autostart: IfCondition) -> list:
-    """The node, then configure on start and activate once it is ``inactive``."""
-    configure = EmitEvent(event=ChangeState(
-        lifecycle_node_matcher=matches_action(node),
-        transition_id=Transition.TRANSITION_CONFIGURE), condition=autostart)
+def lifecycle_actions(node: LifecycleNode, autostart: IfCondition,
+                      respawn: bool = False) -> list:
+    """The node, then configure on start and activate once it is ``inactive``.
+
+    With ``respawn`` the configure is emitted on every start of the node's process.
+    """
+    def change(transition_id: int, **kwargs: object) -> EmitEvent:
+        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(node),
+                                           transition_id=transition_id), **kwargs)
+
     activate = RegisterEventHandler(OnStateTransition(
         target_lifecycle_node=node, start_state='configuring', goal_state='inactive',
-        entities=[EmitEvent(event=ChangeState(
-            lifecycle_node_matcher=matches_action(node),
-            transition_id=Transition.TRANSITION_ACTIVATE))]), condition=autostart)
+        entities=[change(Transition.TRANSITION_ACTIVATE)]), condition=autostart)
+    if respawn:
+        # imported here: only a launch with respawn:=true has a process start to wait for
+        from launch.event_handlers import OnProcessStart
+        configure = RegisterEventHandler(OnProcessStart(
+            target_action=node, on_start=[change(Transition.TRANSITION_CONFIGURE)]),
+            condition=autostart)
+    else:
+        configure = change(Transition.TRANSITION_CONFIGURE, condition=autostart)
     return [node, activate, configure]
 
 
@@ -85,6 +106,16 @@ def graph_nodes(context: LaunchContext) -> list:
     params_file = LaunchConfiguration('params_file')
     autostart = IfCondition(LaunchConfiguration('autostart'))
     viz = LaunchConfiguration('viz').perform(context).strip().lower() in TRUE
+    respawn = LaunchConfiguration('respawn').perform(context).strip().lower() in TRUE
+    supervision = {}
+    if respawn:
+        delay = LaunchConfiguration('respawn_delay').perform(context)
+        try:
+            supervision = {'respawn': True, 'respawn_delay': float(delay)}
+        except ValueError:
+            raise ValueError(f'respawn_delay:={delay!r}: expected seconds') from None
+        if not 0.0 <= supervision['respawn_delay'] <= 3600.0:
+            raise ValueError(f'respawn_delay:={delay}: expected 0..3600 seconds')
     actions = []
     for name, package in NODES:
         if name == 'viz_node' and not viz:
@@ -94,14 +125,16 @@ def graph_nodes(context: LaunchContext) -> list:
                                    namespace=spec.namespace, output='screen',
                                    remappings=list(spec.remappings),
                                    parameters=[params_file,
-                                               {'scenario': scenario, **spec.parameters}])
+                                               {'scenario': scenario, **spec.parameters}],
+                                   **supervision)
                      for spec in belief_specs(scenario, agents, namespace)]
         else:
             nodes = [LifecycleNode(package=package, executable=name, name=name,
                                    namespace=normalise_namespace(namespace), output='screen',
-                                   parameters=[params_file, {'scenario': scenario}])]
+                                   parameters=[params_file, {'scenario': scenario}],
+                                   **supervision)]
         for node in nodes:
-            actions += lifecycle_actions(node, autostart)
+            actions += lifecycle_actions(node, autostart, respawn)
     return actions
 
 
@@ -125,5 +158,11 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('viz', default_value='true',
                               description='also run viz_node: the scene as a MarkerArray on '
                               'cohab/markers (frame map) for RViz2 or Foxglove'),
+        DeclareLaunchArgument('respawn', default_value='false',
+                              description='restart a node whose process died and bring it '
+                              'back to active'),
+        DeclareLaunchArgument('respawn_delay', default_value='25.0',
+                              description='seconds before a restart (longer than the DDS '
+                              'lease of the dead process, 20 s)'),
         OpaqueFunction(function=graph_nodes),
     ])

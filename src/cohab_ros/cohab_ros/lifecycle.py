@@ -4,11 +4,13 @@ Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core module
 import it; every cohab node builds on it.
 
 - ``GuardedLifecycleNode``: a LifecycleNode that answers a transition request that is
-  invalid in its current state with failure (logged) instead of dying on it; cleanup and
-  shutdown both end in ``teardown``; parameter sets are checked one parameter at a time.
+  invalid in its current state with failure (logged) instead of dying on it, and whose
+  lifecycle services queue every request (``lifecycle_interface``); cleanup and shutdown
+  both end in ``teardown``; parameter sets are checked one parameter at a time.
 - ``WorkerLifecycleNode`` and ``CoalescingWorker``: the input of a node handled by one
   worker thread with one pending slot per key (newest wins), taken only while active.
-- ``run_node``: the ``main()`` of every node (STYLE.md, Node shape).
+- ``run_node``: the ``main()`` of every node (STYLE.md, Node shape); SIGINT and SIGTERM
+  end it cleanly, exit status 0, whatever it is doing (``cohab_ros.shutdown``).
 
 Their parameter helpers are in ``params``, their QoS profiles in ``qos``.
 """
@@ -20,7 +22,7 @@ from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
 import rclpy
-from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -29,7 +31,11 @@ from rclpy.lifecycle.publisher import LifecyclePublisher
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.service import Service
+from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
+
+from .lifecycle_interface import LifecycleInterface
+from .shutdown import SignalWatch
 
 # -- the node classes ---------------------------------------------------------------------
 _SHUTDOWNS = (Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
@@ -54,24 +60,23 @@ class GuardedLifecycleNode(LifecycleNode):
     service callback the error reaches the executor and the node's process dies
     (ros2/rclpy#1209; later rclpy checks first, ros2/rclpy#1319). The guard needs no
     private rclpy name: the public ``trigger_*`` methods check the transition against the
-    state machine's available transitions before calling rclpy's, and the callback of the
-    node's ``change_state`` service (a public ``Service.callback``, found in
-    ``self.services``) is replaced by ``_on_change_state``, which resolves the request to a
+    state machine's available transitions before calling rclpy's, and the node's
+    ``change_state`` service (its own, ``LifecycleInterface``) is served by
+    ``_on_change_state``, which resolves the request to a
     transition, checks it the same way and calls the matching ``trigger_*``. An invalid
     request is logged and answered ``success=False`` (``FAILURE``), the state stays.
 
     Cleanup and shutdown both end in ``teardown``, which destroys what configure made
-    (``destroy_entities`` helps). ``_check_params`` is an on-set-parameters callback
-    refusing a set with the reason ``_bad_param`` gives for its first bad parameter; a
-    node registers it after declaring its parameters (callbacks also run on declare).
+    (``destroy_entities`` helps); shutdown and ``finish`` (the process ends) first call
+    ``interrupt``, which ends long work at hand. ``_check_params`` is an on-set-parameters
+    callback refusing a set with the reason ``_bad_param`` gives for its first bad
+    parameter; a node registers it after declaring its parameters (callbacks also run on
+    declare).
     """
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
-        super().__init__(node_name, **kwargs)
-        change_state = f'{self.get_fully_qualified_name()}/change_state'
-        for service in self.services:
-            if service.srv_type is ChangeState and service.service_name == change_state:
-                service.callback = self._on_change_state
+        super().__init__(node_name, enable_communication_interface=False, **kwargs)
+        self.lifecycle_interface = LifecycleInterface(self, self._on_change_state)
 
     def declare_parameter(self, name: str, value: Any = None, descriptor: Any = None,
                           ignore_override: bool = False) -> Parameter:
@@ -119,6 +124,16 @@ class GuardedLifecycleNode(LifecycleNode):
         if self._refused(*_SHUTDOWNS):
             return TransitionCallbackReturn.FAILURE
         return super().trigger_shutdown()
+
+    def finish(self) -> None:
+        """Before the process ends: deactivate if active (publishers off), ``interrupt``."""
+        if (self.context.ok()
+                and self._state_machine.current_state[0] == State.PRIMARY_STATE_ACTIVE):
+            self.trigger_deactivate()
+        self.interrupt()
+
+    def interrupt(self) -> None:
+        """End long work at hand early, for good: the node is going (default: nothing)."""
 
     def _refused(self, *transition_ids: int) -> bool:
         """Whether none of the transitions is valid now; a refusal is logged."""
@@ -169,7 +184,8 @@ class GuardedLifecycleNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Destroy everything (from any primary state)."""
+        """End the work at hand (``interrupt``), destroy everything (any primary state)."""
+        self.interrupt()
         self.teardown()
         return TransitionCallbackReturn.SUCCESS
 
@@ -316,24 +332,34 @@ class CoalescingWorker:
 
 # -- main -----------------------------------------------------------------------------------
 def run_node(node_cls: Callable[[], Node], args: list[str] | None = None) -> None:
-    """Init rclpy, spin one node until Ctrl-C or shutdown, clean up.
+    """Init rclpy, spin one node until SIGINT, SIGTERM or shutdown, clean up.
 
     A single-threaded executor: long work runs in the node's CoalescingWorker thread, and
-    Jazzy's MultiThreadedExecutor busy-loops with the GIL held (ros2/rclpy#1547).
+    Jazzy's MultiThreadedExecutor busy-loops with the GIL held (ros2/rclpy#1547). The
+    signals are taken by a ``SignalWatch`` (rclpy installs no handler): the first one is
+    logged (``SIGINT: shutting down``); a lifecycle node then ``finish``-es (deactivates,
+    interrupts its work) before it is destroyed and rclpy shut down; the function returns.
     """
-    rclpy.init(args=args)
+    watch = SignalWatch()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = node_cls()
     spinner = SingleThreadedExecutor()
     spinner.add_node(node)
+    watch.attach(node)
     try:
-        spinner.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not watch.received:
+            spinner.spin_once()
+        node.get_logger().info(f'{watch.received}: shutting down')
+    except ExternalShutdownException:
         pass
     finally:
+        watch.close()
+        if isinstance(node, GuardedLifecycleNode):
+            node.finish()
         spinner.shutdown()
         node.destroy_node()
         try:
             rclpy.try_shutdown()
-        except RuntimeError as err:  # rclpy's RCLError: a signal handler shut it down meanwhile
+        except RuntimeError as err:  # rclpy's RCLError: the context was shut down meanwhile
             if 'already called' not in str(err):
                 raise

@@ -1,0 +1,156 @@
+"""Every node process ends cleanly on SIGINT and on SIGTERM: exit 0 and a ``shutting down`` line.
+
+Each node runs alone in a free ROS domain and is brought to active over its lifecycle
+services (a Probe) before it gets the signal; waiting for its exit is a hang guard, not a
+speed measurement. The planner also gets it after a solve (OR-tools used to leave SIGINT at
+its default action: exit -2) and in the middle of one: T = 200 negotiation with a 600 s time
+limit, from profiles (the worker thread) or from a PlanRequest (the plan-request thread),
+once the process has used more CPU time than building that model takes, so CP-SAT is
+searching. ``Planner.stop``, which the node's shutdown calls, is checked in-process too.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from cohab_bringup.testing import Probe, Proc, free_domain, params_yaml, spawn
+from cohab_core.names import load_agent_task
+from cohab_core.scenario import load_scenario
+from cohab_planner.cli import recognised
+from cohab_planner.problem import PlanningProblem, preset
+from cohab_planner.solve import Planner
+from cohab_ros.msg_convert import profiles_to_msg
+from cohab_ros.qos import STATE_QOS
+
+from cohab_msgs.msg import ResourceProfiles
+from cohab_msgs.srv import PlanRequest
+
+EXIT_GUARD = 30.0
+"""Seconds a node may take to exit after the signal before the test calls it hung."""
+SEARCHING_CPU = 8.0
+"""CPU seconds past which the long solve is searching (building the model takes less)."""
+LONG_SOLVE = {'behaviour': 'negotiation', 'horizon': 200, 'encoding': 'factored',
+              'time_limit': 600.0}
+SIGNALS = [signal.SIGINT, signal.SIGTERM]
+IDLE_NODES = ['belief_node', 'recognition_node', 'viz_node', 'world_node', 'robot_executor',
+              'human_sim']
+
+
+@pytest.fixture
+def ros(tmp_path: Path) -> Iterator[tuple[int, Probe, Path]]:
+    """A free ROS domain, a probe in it and a folder for the parameters file."""
+    with free_domain() as domain, Probe(domain) as probe:
+        yield domain, probe, tmp_path
+
+
+def start_active(ros: tuple[int, Probe, Path], exe: str, **params: object) -> Proc:
+    """Start node ``exe`` alone (scenario usar and ``params``) and bring it to active."""
+    domain, probe, tmp = ros
+    params_file = tmp / 'params.yaml'
+    params_file.write_text(params_yaml({f'/{exe}': {'scenario': 'usar', **params}}))
+    client = probe.lifecycle(exe)
+    proc = spawn(exe, exe, '--ros-args', '--params-file', str(params_file), domain=domain)
+    try:
+        client.wait(30.0, alive=lambda: proc.alive)
+        client.configure(30.0)
+        client.activate(30.0)
+    except Exception:
+        proc.stop()
+        raise
+    return proc
+
+
+def assert_exits_cleanly(proc: Proc, signum: signal.Signals) -> None:
+    """Send ``signum`` to the node process alone: exit 0, the line saying why, no traceback."""
+    start = len(proc.lines)
+    with proc:
+        proc.popen.send_signal(signum)
+        code = proc.wait(EXIT_GUARD)
+        assert code == 0, f'{proc.name} exited {code}; output:\n{proc.tail()}'
+        proc.wait_for_line(rf'\[{proc.name}\]: {signum.name}: shutting down$', 5.0, start)
+        assert 'Traceback' not in proc.output
+
+
+def publish_profiles(probe: Probe) -> None:
+    """The usar humans' profiles (recognition with the believed goals), latched."""
+    pub = probe.node.create_publisher(ResourceProfiles, '/recognition/profiles', STATE_QOS)
+    pub.publish(profiles_to_msg(recognised(load_scenario('usar'))))
+
+
+def wait_searching(probe: Probe, proc: Proc) -> None:
+    """Spin until the node has used SEARCHING_CPU more CPU seconds (it is solving)."""
+    base = proc.cpu_seconds()
+    probe.spin_until(lambda: not proc.alive or proc.cpu_seconds() - base >= SEARCHING_CPU,
+                     180.0, 'the planner solving')
+    assert proc.alive, proc.tail()
+
+
+@pytest.mark.parametrize('signum', SIGNALS, ids=lambda s: s.name)
+@pytest.mark.parametrize('exe', IDLE_NODES)
+def test_node_exits_cleanly_on_a_signal(ros, exe: str, signum: signal.Signals) -> None:
+    assert_exits_cleanly(start_active(ros, exe), signum)
+
+
+@pytest.mark.parametrize('signum', SIGNALS, ids=lambda s: s.name)
+def test_planner_exits_cleanly_after_a_solve(ros, signum: signal.Signals) -> None:
+    _, probe, _ = ros
+    proc = start_active(ros, 'planner_node', horizon=12)
+    publish_profiles(probe)
+    proc.wait_for_line(r'\[planner_node\]: plan at step 0: OPTIMAL', 60.0)
+    assert_exits_cleanly(proc, signum)
+
+
+@pytest.mark.parametrize(('source', 'signum'), [('profiles', signal.SIGINT),
+                                                ('profiles', signal.SIGTERM),
+                                                ('plan_request', signal.SIGINT)],
+                         ids=['profiles-SIGINT', 'profiles-SIGTERM', 'plan_request-SIGINT'])
+def test_planner_exits_cleanly_mid_solve(ros, source: str, signum: signal.Signals) -> None:
+    _, probe, _ = ros
+    if source == 'profiles':
+        proc = start_active(ros, 'planner_node', **LONG_SOLVE)
+        publish_profiles(probe)
+    else:
+        proc = start_active(ros, 'planner_node', **{**LONG_SOLVE, 'horizon': 12,
+                                                    'behaviour': 'compromise'})
+        publish_profiles(probe)
+        proc.wait_for_line(r'\[planner_node\]: plan at step 0: OPTIMAL', 60.0)
+        client = probe.node.create_client(PlanRequest, '/robot/plan_request')
+        probe.spin_until(client.service_is_ready, 30.0, 'robot/plan_request')
+        answer = client.call_async(PlanRequest.Request(horizon=200, behaviour='negotiation'))
+    wait_searching(probe, proc)
+    plans = len([line for line in proc.lines if 'plan at step' in line])
+    if source == 'plan_request':
+        assert not answer.done()
+    assert_exits_cleanly(proc, signum)
+    # the solve was stopped, not finished: nothing planned after the signal
+    assert len([line for line in proc.lines if 'plan at step' in line]) == plans
+
+
+def test_planner_stop_ends_the_running_solve_and_every_later_one() -> None:
+    scenario = load_scenario('usar')
+    weights, horizon = preset('negotiation', 200)
+    problem = PlanningProblem(load_agent_task(scenario, scenario.robot), horizon,
+                              recognised(scenario), scenario.resources, scenario.robot.agent,
+                              weights, 'negotiation')
+    planner = Planner()
+    results = []
+    solving = threading.Thread(target=lambda: results.append(
+        planner.solve(problem, encoding='factored', time_limit=600.0)))
+    solving.start()
+    try:
+        for _ in range(1200):  # a hang guard of 120 s
+            if planner.solvers.searching or not solving.is_alive():
+                break
+            solving.join(0.1)
+        assert planner.solvers.searching == 1
+    finally:
+        planner.stop()
+        solving.join(EXIT_GUARD)
+    assert not solving.is_alive()
+    assert results[0].status in ('FEASIBLE', 'UNKNOWN')
+    later = planner.solve(problem, encoding='factored', time_limit=600.0)
+    assert later.status == 'UNKNOWN' and 'time limit reached' in later.reason
