@@ -40,10 +40,11 @@ from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
 from cohab_core.execution import RobotStatus
 from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
-from cohab_core.scenario import Scenario, load_scenario
+from cohab_core.scenario import Scenario
 from cohab_core.task import GroundTask
 from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
 from cohab_ros.msg_convert import profiles_from_msg, robot_state_from_msg
+from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from rcl_interfaces.msg import (
@@ -324,7 +325,7 @@ class PlannerNode(WorkerLifecycleNode):
         """Load the scenario and the robot's task; create publishers, subscription, service."""
         name = self.get_parameter('scenario').value
         try:
-            scenario = load_scenario(name)
+            scenario = scenario_logged(self, name)
             if scenario.robot is None:
                 raise BeliefModelError('no robot agent', str(scenario.path))
             self._task = load_agent_task(scenario, scenario.robot)

@@ -7,6 +7,7 @@ import it.
   loads on configure (a CohabError is a logged FAILURE, STYLE.md, Lifecycle nodes), keeps
   an ``_active`` flag across activate/deactivate/teardown, and decodes messages with
   ``decode`` (a malformed one is logged and dropped).
+- ``scenario_logged``: load a scenario, logging its PDDL quirk warnings once.
 - ``own_context``: an rclpy context of its own, initialised and shut down around a block.
 """
 
@@ -19,6 +20,7 @@ from typing import Any, TypeVar
 
 import rclpy
 from cohab_core.errors import CohabError
+from cohab_core.scenario import Scenario, load_scenario
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 
@@ -26,6 +28,14 @@ from .lifecycle import GuardedLifecycleNode
 from .params import UNCONFIGURED, scenario_descriptor
 
 T = TypeVar('T')
+
+
+def scenario_logged(node: Any, name: str) -> Scenario:
+    """The scenario ``name``, each PDDL quirk it was read with logged as a warning."""
+    scenario = load_scenario(name)
+    for warning in scenario.warnings:
+        node.get_logger().warning(clipped(str(warning)))
+    return scenario
 
 
 class ScenarioLifecycleNode(GuardedLifecycleNode):

@@ -24,9 +24,9 @@ fixed while configured.
 from __future__ import annotations
 
 from cohab_core.errors import CohabError, SimulationError
-from cohab_core.scenario import load_scenario
 from cohab_core.validate import NOOP
 from cohab_ros.lifecycle import run_node
+from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import UNCONFIGURED, scenario_problem
 from cohab_ros.qos import EVENT_QOS
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
@@ -88,7 +88,7 @@ class HumanSim(AgentNode):
     # -- lifecycle --------------------------------------------------------------------------
     def _build(self) -> tuple[World, HumanModel]:
         """The replica of the world at step 0 and the human (CohabError on bad parameters)."""
-        scenario = load_scenario(self.get_parameter('scenario').value)
+        scenario = scenario_logged(self, self.get_parameter('scenario').value)
         agent = self.get_parameter('agent').value.strip().lower() or scenario.humans[0].agent
         world = World(scenario)
         goal = self.get_parameter('real_goal').value.strip() or None

@@ -23,9 +23,9 @@ Parameters: ``scenario`` (to know the robot's name) and ``agent`` ('' = the scen
 from __future__ import annotations
 
 from cohab_core.errors import SimulationError
-from cohab_core.scenario import load_scenario
 from cohab_core.validate import NOOP
 from cohab_ros.lifecycle import run_node
+from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import scenario_problem
 from cohab_ros.qos import STATE_QOS
 from rclpy.parameter import Parameter
@@ -75,7 +75,7 @@ class RobotExecutor(AgentNode):
     def configure(self, name: str) -> str:
         """Find the robot's name; create the publisher and subscriptions."""
         agent = self.agent_param()
-        scenario = load_scenario(name)
+        scenario = scenario_logged(self, name)
         if not agent:
             if scenario.robot is None:
                 raise SimulationError('the scenario has no robot')

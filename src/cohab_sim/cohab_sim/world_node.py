@@ -41,10 +41,9 @@ from __future__ import annotations
 import time
 
 from cohab_core.errors import SimulationError
-from cohab_core.scenario import load_scenario
 from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import fact_to_msg
-from cohab_ros.node_setup import ScenarioLifecycleNode
+from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import UNCONFIGURED, scenario_problem
 from cohab_ros.qos import STATE_QOS, event_qos
 from rcl_interfaces.msg import (
@@ -160,7 +159,8 @@ class WorldNode(ScenarioLifecycleNode):
     def configure(self, name: str) -> str:
         """Load the scenario, build the world and its faults; create publishers."""
         faults = [parse_fault(t) for t in string_array(self, 'faults')]
-        world = World(load_scenario(name), faults=faults, seed=self.get_parameter('seed').value)
+        world = World(scenario_logged(self, name), faults=faults,
+                      seed=self.get_parameter('seed').value)
         if world.robot is None:
             raise SimulationError('the scenario has no robot')
         self._world = world

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from cohab_core.scenario import load_scenario
 from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import (
     fact_from_msg,
@@ -30,7 +29,7 @@ from cohab_ros.msg_convert import (
     predicted_plans_from_msg,
     robot_state_from_msg,
 )
-from cohab_ros.node_setup import ScenarioLifecycleNode
+from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import STATE_QOS, state_qos
 from geometry_msgs.msg import Point
@@ -169,7 +168,7 @@ class VizNode(ScenarioLifecycleNode):
     # -- lifecycle ----------------------------------------------------------------------
     def configure(self, name: str) -> str:
         """Load the scenario's map and agents; create the publisher and subscriptions."""
-        model = load_model(load_scenario(name))
+        model = load_model(scenario_logged(self, name))
         self._model = model
         humans = max(10, len(model.humans))
         self._pub = self.create_lifecycle_publisher(MarkerArray, TOPIC, STATE_QOS)
