@@ -13,7 +13,11 @@
   <exec_depend>cohab_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>cohab_scenarios</test_depend>
+  <test_depend>ament_index_python</test_depend>
+  <test_depend>domain_coordinator</test_depend>
+  <test_depend>lifecycle_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

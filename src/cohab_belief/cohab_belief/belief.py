@@ -2,12 +2,27 @@
 
 For each human α the robot instantiates π_α = <O_α, I_α, G_α>: I_α = {φ | bel(α, φ)},
 G_α = {φ | goal(α, φ)}, and O_α the objects mentioned in I_α ∪ G_α (typed as declared).
-Observed actions advance the believed state with δ; an action not applicable in the
-believed state is recorded as rejected and the state is left as it was.
+Observed actions advance the believed state with δ in the order of their clock steps.
+
+The step rule (README, "Observations on the clock"; docs/closed_loop.md, "The step clock"):
+an observation's ``step`` is the clock step the human acted in. Steps without an observation
+are steps he waited (or failed): gaps are allowed, apply nothing and are never waited for.
+The believed state is δ applied to the observations in step order, one not applicable where
+it falls skipped: it stays pending while an observation of an earlier step may still arrive
+and make it apply (else it is rejected at once). Within the REORDER_WINDOW steps before the
+newest accepted one the arrival order does not matter: an observation of an earlier step is
+put in its place and the later ones are applied again after it. Past the window a step is
+closed: a new observation for it is rejected as late, a pending one left there is rejected.
+A step already holding an observation takes no other: the same action again is a duplicate
+(ignored), another one a conflict (rejected; a pending one gives way to one that applies). A
+step more than MAX_STEP_GAP after the belief's is rejected. Step 0 means unstamped: the step
+after the newest one, applied or rejected at once.
 """
 
 from __future__ import annotations
 
+import bisect
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -21,6 +36,20 @@ from cohab_core.validate import unmet_preconditions
 
 from .hypotheses import extend_goal, load_hypotheses, priors
 
+REORDER_WINDOW = 100
+"""Steps before the newest accepted one in which an observation may still arrive in any order."""
+
+MAX_STEP_GAP = 1_000_000
+"""Steps an observation may lie after the belief's step: the longest episode of the step clock."""
+
+REJECTIONS_KEPT = 1000
+"""Rejected observations a belief remembers in ``rejected`` (the newest)."""
+
+ACCEPTED, PENDING, DUPLICATE = 'accepted', 'pending', 'duplicate'
+NOT_APPLICABLE, CONFLICT, LATE, AHEAD = 'not applicable', 'conflict', 'late', 'ahead'
+OUTCOMES = (ACCEPTED, PENDING, DUPLICATE, NOT_APPLICABLE, CONFLICT, LATE, AHEAD)
+"""What ``HumanBelief.observe`` can do with an observation (``ObservationResult.outcome``)."""
+
 
 @dataclass(frozen=True, slots=True)
 class Rejection:
@@ -32,16 +61,49 @@ class Rejection:
 
 @dataclass(frozen=True, slots=True)
 class ObservationResult:
-    """What ``HumanBelief.observe`` did with one observation."""
+    """What ``HumanBelief.observe`` did with one observation, and to the others in the window.
 
-    accepted: bool
-    duplicate: bool = False
+    ``outcome`` is one of OUTCOMES: applied in its place (``accepted``); not applicable but
+    kept in the window, where an observation of an earlier step may still make it apply
+    (``pending``); or not applied: ``duplicate``, ``not applicable``, ``conflict``, ``late``,
+    ``ahead`` (its step is more than MAX_STEP_GAP after the belief's).
+    ``step`` is the clock step it was taken at. Put before later observations, it may apply
+    pending ones (``applied``) or leave applied ones not applicable, pending again
+    (``withdrawn``); pending ones leave the window unapplied (``dropped``, rejected) when it
+    moves past them or when an observation of their step that applies replaces them.
+    """
+
+    outcome: str
     reason: str = ''
+    step: int = 0
+    applied: tuple[Observation, ...] = ()
+    withdrawn: tuple[Observation, ...] = ()
+    dropped: tuple[Rejection, ...] = ()
+
+    @property
+    def accepted(self) -> bool:
+        """Whether the observation is applied."""
+        return self.outcome == ACCEPTED
+
+    @property
+    def duplicate(self) -> bool:
+        """Whether it re-sent an observation already held for its step."""
+        return self.outcome == DUPLICATE
+
+    @property
+    def pending(self) -> bool:
+        """Whether it waits in the window for an earlier step."""
+        return self.outcome == PENDING
 
 
 @dataclass
 class HumanBelief:
-    """The robot's model of one human α: task, believed state, Ψ_α, observations."""
+    """The robot's model of one human α: task, believed state, Ψ_α, observations.
+
+    ``observations`` are the accepted ones in increasing step order and ``state`` is δ
+    applied to them from the initial state; ``pending`` are the observations of the window
+    not applicable where they fall (the step rule: module docstring).
+    """
 
     agent: str
     problem: Problem
@@ -52,11 +114,22 @@ class HumanBelief:
     zero_conflict: bool = False
     state: State = 0
     observations: list[Observation] = field(default_factory=list)
-    rejected: list[Rejection] = field(default_factory=list)
+    rejected: deque[Rejection] = field(default_factory=lambda: deque(maxlen=REJECTIONS_KEPT))
+    # The window: steps up to _closed are final (_closed_count accepted observations, leading
+    # to _closed_state); _open holds the observations of later steps, _steps their steps in
+    # order, _after the state after each accepted one, _pending the steps of the others.
+    _closed: int = field(default=0, repr=False)
+    _closed_count: int = field(default=0, repr=False)
+    _closed_state: State = field(default=0, repr=False)
+    _open: dict[int, Observation] = field(default_factory=dict, repr=False)
+    _steps: list[int] = field(default_factory=list, repr=False)
+    _after: dict[int, State] = field(default_factory=dict, repr=False)
+    _pending: set[int] = field(default_factory=set, repr=False)
 
     def __post_init__(self) -> None:
         if not self.state:
             self.state = self.task.init
+        self._closed_state = self.state
 
     @property
     def believed_goal(self) -> Goal:
@@ -68,9 +141,14 @@ class HumanBelief:
         """Clock step of the believed state: that of the last accepted observation (0: none).
 
         The origin step of predictions. Observations are stamped with the shared step clock
-        (README, "The step clock"); without stamps it is the number of accepted observations.
+        (module docstring); without stamps it is the number of accepted observations.
         """
         return self.observations[-1].step if self.observations else 0
+
+    @property
+    def pending(self) -> list[Observation]:
+        """Observations of the window not applicable where they fall, in step order."""
+        return [self._open[t] for t in self._steps if t in self._pending]
 
     def believed_facts(self) -> list[Fact]:
         """The believed current state as fluent facts (statics left out)."""
@@ -86,46 +164,168 @@ class HumanBelief:
         where = f'observation {obs.label} of {obs.agent!r}'
         if obs.agent != self.agent:
             raise BeliefModelError(f'{where}: belief is about {self.agent!r}')
+        if obs.step < 0:
+            raise BeliefModelError(f'{where}: step {obs.step} < 0')
         try:
             check_action(self.problem, obs)
         except BeliefModelError as err:
             raise BeliefModelError(f'{where}: {err.reason}') from None
 
     def observe(self, obs: Observation) -> ObservationResult:
-        """Advance the believed state by an observed action (δ of section 2.1).
+        """Put an observed action in its place on the step clock (δ of section 2.1).
 
-        Malformed observations raise BeliefModelError and change nothing. A re-sent
-        observation (same step and action as one already accepted) is a duplicate and
-        ignored. An action not applicable in the believed state is recorded in
-        ``rejected`` and not applied. An accepted observation keeps its clock step when it is
-        later than the believed state's; an unstamped one (step 0), or one stamped no later,
-        is taken as the next step.
+        Malformed observations (``check``) raise BeliefModelError and change nothing; the
+        module docstring has the step rule, ObservationResult says what happened.
         """
         self.check(obs)
-        previous = next((o for o in self.observations if o.step == obs.step), None)
-        if obs.step > 0 and previous is not None and \
-                (previous.action, previous.args) == (obs.action, obs.args):
-            return ObservationResult(False, True, f'duplicate of step {obs.step}')
-        op = self.task.operator(obs.action, obs.args)
-        if op is None:
-            reason = f'{obs.label} can never apply from the believed initial state'
+        if obs.step == 0:
+            return self._observe_next(obs)
+        step = obs.step
+        if step > self.step + MAX_STEP_GAP:
+            return self._reject(obs, AHEAD, f'more than {MAX_STEP_GAP} steps after the '
+                                            f"belief's step {self.step} (the longest episode of "
+                                            'the step clock)')
+        held = self._held(step)
+        if held is not None and (held.action, held.args) == (obs.action, obs.args):
+            return ObservationResult(DUPLICATE, f'duplicate of step {step}', step)
+        replaced = None
+        if held is not None:
+            if step not in self._pending or not self._applicable(obs, self._before(step)):
+                return self._reject(obs, CONFLICT, f'step {step} already holds {held.label}')
+            replaced = Rejection(held, f'step {step}: replaced by {obs.label}, which applies')
+            self.rejected.append(replaced)
+        elif step <= self._closed:
+            return self._reject(obs, LATE, f'step {step} arrived after the window closed it '
+                                           f'({REORDER_WINDOW} steps before step {self.step})')
+        elif step > self.step + REORDER_WINDOW and not self._applicable(obs, self.state):
+            return self._reject(obs, NOT_APPLICABLE, self._why_not(obs, self.state))
+        last = not self._steps or step >= self._steps[-1]  # nothing after it to re-apply
+        was_pending = set() if last else set(self._pending) - {step}
+        was_accepted = set() if last else set(self._after)
+        if held is None:
+            bisect.insort(self._steps, step)
+        self._open[step] = obs
+        self._refold(step, self.state if last else None)
+        if step in self._pending and not self._may_change(step):
+            result = self._reject(obs, NOT_APPLICABLE, self._why_not(obs, self._before(step)))
+            self._drop(step)
+        elif step in self._pending:
+            result = ObservationResult(PENDING, f'{self._why_not(obs, self._before(step))}; '
+                                                f'kept in case an earlier step arrives', step)
         else:
-            missing = unmet_preconditions(self.task, op, self.state)
-            reason = ('not applicable in the believed state: unmet ' +
-                      ', '.join(str(m) for m in missing)) if missing else ''
-        if reason:
-            self.rejected.append(Rejection(obs, reason))
-            return ObservationResult(False, False, reason)
-        self.state = op.apply(self.state)
-        step = obs.step if obs.step > self.step else self.step + 1
-        self.observations.append(Observation(obs.agent, obs.action, obs.args, step))
-        return ObservationResult(True)
+            result = ObservationResult(ACCEPTED, '', step)
+        applied = tuple(self._open[t] for t in sorted(was_pending - self._pending))
+        withdrawn = tuple(self._open[t] for t in sorted(was_accepted & self._pending))
+        dropped = (replaced,) if replaced else ()
+        return ObservationResult(result.outcome, result.reason, step, applied, withdrawn,
+                                 dropped + self._close())
 
     def reset(self) -> None:
         """Forget all observations: back to the believed initial state."""
-        self.state = self.task.init
+        self.state = self._closed_state = self.task.init
         self.observations.clear()
         self.rejected.clear()
+        self._closed = self._closed_count = 0
+        self._open.clear()
+        self._steps.clear()
+        self._after.clear()
+        self._pending.clear()
+
+    # -- the window ---------------------------------------------------------------------------
+    def _observe_next(self, obs: Observation) -> ObservationResult:
+        """An unstamped observation: the step after the newest one, applied or rejected now."""
+        step = max(self._closed, self._steps[-1] if self._steps else 0) + 1
+        stamped = Observation(obs.agent, obs.action, obs.args, step)
+        if not self._applicable(stamped, self.state):
+            return self._reject(stamped, NOT_APPLICABLE, self._why_not(stamped, self.state))
+        self._steps.append(step)
+        self._open[step] = stamped
+        self._refold(step, self.state)
+        return ObservationResult(ACCEPTED, '', step, dropped=self._close())
+
+    def _held(self, step: int) -> Observation | None:
+        """The observation held for a step (accepted or pending), if any."""
+        if step in self._open:
+            return self._open[step]
+        if step > self._closed:
+            return None
+        accepted = self.observations
+        i = bisect.bisect_left(accepted, step, 0, self._closed_count, key=lambda o: o.step)
+        return accepted[i] if i < self._closed_count and accepted[i].step == step else None
+
+    def _before(self, step: int) -> State:
+        """The believed state before ``step``: after the last accepted observation before it."""
+        for t in reversed(self._steps[:bisect.bisect_left(self._steps, step)]):
+            if t in self._after:
+                return self._after[t]
+        return self._closed_state
+
+    def _refold(self, start: int, before: State | None = None) -> None:
+        """Apply the window's observations in step order again, from step ``start`` on.
+
+        ``before`` is the believed state before ``start`` when the caller knows it.
+        """
+        state = self._before(start) if before is None else before
+        later = self._steps[bisect.bisect_left(self._steps, start):]
+        for t in later:
+            obs = self._open[t]
+            if self._applicable(obs, state):
+                state = self.task.operator(obs.action, obs.args).apply(state)
+                self._after[t] = state
+                self._pending.discard(t)
+            else:
+                self._after.pop(t, None)
+                self._pending.add(t)
+        self.state = state
+        if later == [start] and start in self._after:
+            self.observations.append(self._open[start])
+        elif later != [start]:
+            self.observations[self._closed_count:] = [
+                self._open[t] for t in self._steps if t in self._after]
+
+    def _may_change(self, step: int) -> bool:
+        """Whether an observation may still arrive for a step of the window before ``step``."""
+        return any(t not in self._open for t in range(self._closed + 1, step))
+
+    def _drop(self, step: int) -> None:
+        """Take a pending observation out of the window."""
+        del self._open[step]
+        self._steps.remove(step)
+        self._pending.discard(step)
+
+    def _close(self) -> tuple[Rejection, ...]:
+        """Close the steps more than REORDER_WINDOW before the believed state's step."""
+        limit = self.step - REORDER_WINDOW
+        expired = []
+        while self._steps and self._steps[0] <= limit:
+            t = self._steps.pop(0)
+            obs = self._open.pop(t)
+            if t in self._pending:
+                self._pending.discard(t)
+                rejection = Rejection(obs, f'{self._why_not(obs, self._before(t))}; no earlier '
+                                           f'step made it apply within {REORDER_WINDOW} steps')
+                self.rejected.append(rejection)
+                expired.append(rejection)
+            else:
+                self._closed_state = self._after.pop(t)
+                self._closed_count += 1
+        self._closed = max(self._closed, limit)
+        return tuple(expired)
+
+    def _applicable(self, obs: Observation, state: State) -> bool:
+        op = self.task.operator(obs.action, obs.args)
+        return op is not None and op.applicable(state)
+
+    def _why_not(self, obs: Observation, state: State) -> str:
+        op = self.task.operator(obs.action, obs.args)
+        if op is None:
+            return f'{obs.label} can never apply from the believed initial state'
+        return 'not applicable in the believed state: unmet ' + ', '.join(
+            str(m) for m in unmet_preconditions(self.task, op, state))
+
+    def _reject(self, obs: Observation, outcome: str, reason: str) -> ObservationResult:
+        self.rejected.append(Rejection(obs, reason))
+        return ObservationResult(outcome, reason, obs.step)
 
 
 def mentioned_objects(problem: Problem, facts: Sequence[Fact], goal: Goal) -> dict[str, str]:

@@ -1,9 +1,28 @@
 """belief_node: the robot's belief about one human (section 2.1) as a lifecycle node.
 
 Subscribes ``human/observations`` (HumanAction), keeps the HumanBelief of its agent and
-publishes ``belief/state`` (BeliefState, latched) after activation, after every accepted
-observation and after a reset; a rejected observation is logged and changes nothing.
+publishes ``belief/state`` (BeliefState, latched) after activation, after observations
+changed it and after a reset; an observation not applied is logged and changes nothing.
 Serves ``~/reset`` (ResetBelief).
+
+No observation is lost at any rate: the subscription is reliable keep_all
+(``OBSERVATION_QOS``), and the executor only checks each message (agent, names, domain: a
+malformed one is logged with its field and dropped) and queues it in a bounded intake
+(``intake``); a worker thread applies everything queued at once, in arrival order, and
+publishes one BeliefState for the batch (one per observation when they come one at a time).
+The subscription callback also takes the messages already waiting in the reader, up to
+DRAIN_LIMIT (rclpy's executor takes one per wait, a few hundred a second here). A full intake
+makes the executor wait, which pushes back on the publisher through DDS; an observation the
+intake still could not take is counted and logged as dropped.
+
+Steps (README, "Observations on the clock"): ``HumanAction.step`` is the clock step the human
+acted in, and the belief applies observations in step order (``belief`` module docstring):
+gaps are steps he waited and are never waited for; within the last REORDER_WINDOW steps an
+observation of an earlier step is put in its place; a step already held takes a duplicate
+(ignored) or a conflict (rejected), a closed step a late one (rejected); a step more than
+MAX_STEP_GAP after the belief's is rejected, naming the field. Every observation not applied
+is logged with the topic, and every SUMMARY_PERIOD seconds in which some arrived one line
+counts them all.
 
 Topic names are relative: in the root namespace they are ``/human/observations`` and
 ``/belief/state``. Several humans = several belief nodes, one per namespace, each with
@@ -13,25 +32,43 @@ remapped, feeding one recognition node; actions of other agents are ignored.
 
 from __future__ import annotations
 
+import threading
+
 from cohab_core.errors import BeliefModelError
+from cohab_core.human import BeliefSnapshot, Observation
 from cohab_core.scenario import load_scenario
 from cohab_ros.lifecycle import run_node
-from cohab_ros.msg_convert import belief_to_msg, observation_from_msg
+from cohab_ros.msg_convert import belief_to_msg, observation_from_msg, observation_to_msg
 from cohab_ros.node_setup import ScenarioLifecycleNode, Throttle, clipped
 from cohab_ros.params import RECONFIGURE, scenario_problem
-from cohab_ros.qos import STATE_QOS, event_qos
+from cohab_ros.qos import OBSERVATION_QOS, STATE_QOS
 from rclpy.parameter import Parameter
+from rclpy.subscription import Subscription
 
 from cohab_msgs.msg import BeliefState, HumanAction
 from cohab_msgs.srv import ResetBelief
 
-from .belief import HumanBelief, load_beliefs
+from . import belief as progression
+from .belief import HumanBelief, ObservationResult, load_beliefs
+from .intake import Intake
+
+__all__ = ['OBSERVATION_QOS', 'BeliefNode', 'main']
 
 STRANGER_LOG_PERIOD = 5.0
 """Seconds between two log lines about the same unknown agent on the observation topic."""
 
-OBSERVATION_QOS = event_qos(100)
-"""Events, deep enough that a replay at 10x the recorded rate loses nothing."""
+DRAIN_LIMIT = 1000
+"""Messages one subscription callback takes from the reader after its own."""
+
+SUMMARY_PERIOD = 10.0
+"""Seconds between two log lines counting the observations received."""
+
+REJECTED = ('malformed', 'stranger', progression.NOT_APPLICABLE, progression.CONFLICT,
+            progression.LATE, progression.AHEAD, 'expired', 'dropped')
+"""The counts of observations not applied, in the summary line's order."""
+
+COUNTED = ('received', 'other human', *progression.OUTCOMES, *REJECTED)
+"""Every count the node keeps (all present from configure on: two threads update them)."""
 
 
 class BeliefNode(ScenarioLifecycleNode):
@@ -45,9 +82,16 @@ class BeliefNode(ScenarioLifecycleNode):
         self._belief: HumanBelief | None = None
         self._humans: frozenset[str] = frozenset()
         self._strangers = Throttle(STRANGER_LOG_PERIOD)
+        self._lock = threading.Lock()  # the belief and its publication, worker vs executor
+        self._counts: dict[str, int] = dict.fromkeys(COUNTED, 0)
+        self._summarised: dict[str, int] = dict(self._counts)
+        self._intake: Intake[Observation] | None = None
+        self._sent: list[Observation] = []  # the belief's observations as last published...
+        self._sent_msgs: list[HumanAction] = []  # ...and as messages, reused while unchanged
         self._pub = None
         self._sub = None
         self._srv = None
+        self._timer = None
 
     # -- parameters ---------------------------------------------------------------------
     def _bad_param(self, p: Parameter) -> str:
@@ -59,7 +103,7 @@ class BeliefNode(ScenarioLifecycleNode):
 
     # -- lifecycle ----------------------------------------------------------------------
     def configure(self, name: str) -> str:
-        """Load the scenario and the belief of the agent; create publisher and service."""
+        """Load the scenario and the belief of the agent; create the entities and the intake."""
         agent = self.agent_param()
         scenario = load_scenario(name)
         beliefs = load_beliefs(scenario)
@@ -68,66 +112,173 @@ class BeliefNode(ScenarioLifecycleNode):
         scenario.human(agent)
         self._belief = beliefs[agent]
         self._humans = frozenset(h.agent for h in scenario.humans)
+        self._counts = dict.fromkeys(COUNTED, 0)
+        self._summarised = dict(self._counts)
+        self._intake = Intake('belief_intake', self._apply, self._flush,
+                              self.get_logger().error)
+        self._intake.start()
         self._pub = self.create_lifecycle_publisher(BeliefState, 'belief/state', STATE_QOS)
         self._sub = self.create_subscription(HumanAction, 'human/observations',
                                              self._on_observation, OBSERVATION_QOS)
         self._srv = self.create_service(ResetBelief, '~/reset', self._on_reset)
+        self._timer = self.create_timer(SUMMARY_PERIOD, self._summary)
         return (f'scenario {scenario.name!r}, agent {agent!r}, '
                 f'{len(self._belief.hypotheses)} goal hypotheses')
 
     def on_active(self) -> None:
         """Publish the current belief."""
-        self._publish()
+        with self._lock:
+            self._publish()
 
     def teardown(self) -> None:
-        """Forget the belief and destroy the entities made by configure."""
+        """Stop the intake, forget the belief, destroy the entities made by configure."""
         super().teardown()
+        self._stop_intake()
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
         self.destroy_entities(self._pub, self._sub, self._srv)
-        self._pub = self._sub = self._srv = None
+        self._pub = self._sub = self._srv = self._timer = None
+        self._sent, self._sent_msgs = [], []
         self._belief = None
         self._humans = frozenset()
 
+    def destroy_node(self) -> None:
+        """Stop the intake's worker before the node goes."""
+        self._stop_intake()
+        super().destroy_node()
+
+    def _stop_intake(self) -> None:
+        if self._intake is not None:
+            left = self._intake.stop()
+            if left:
+                self.get_logger().warning(f'{left} observations not yet applied dropped')
+            self._intake = None
+
     # -- callbacks ----------------------------------------------------------------------
+    @property
+    def _topic(self) -> str:
+        return self._sub.topic_name if self._sub else 'human/observations'
+
     def _on_observation(self, msg: HumanAction) -> None:
-        topic = self._sub.topic_name if self._sub else 'human/observations'
-        belief = self._belief
-        if belief is None:
+        """Take a message and those waiting behind it in the reader (executor thread)."""
+        self._take(msg)
+        sub = self._sub
+        for _ in range(DRAIN_LIMIT if sub is not None else 0):
+            msg = _take_waiting(sub)
+            if msg is None:
+                return
+            self._take(msg)
+
+    def _take(self, msg: HumanAction) -> None:
+        """Check a message and queue its observation for the worker."""
+        topic = self._topic
+        belief, intake = self._belief, self._intake
+        if belief is None or intake is None:
             return
         if not self._active:
             self.get_logger().warning(f'{topic}: inactive, observation '
                                       f'{clipped(msg.action)!r} step {msg.step} dropped',
                                       throttle_duration_sec=5.0)
             return
+        self._counts['received'] += 1
         agent = msg.agent.strip().lower()
         if agent != belief.agent:
             if agent in self._humans:  # another human's belief node takes it
+                self._counts['other human'] += 1
                 self.get_logger().debug(f'{topic}: ignored action of agent {agent!r}')
-            elif self._strangers.due(agent):
+                return
+            self._counts['stranger'] += 1
+            if self._strangers.due(agent):
                 self.get_logger().warning(
                     f'{topic}: HumanAction step {msg.step} dropped: agent '
                     f'{clipped(msg.agent)!r} is not a human of the scenario '
                     f'({", ".join(sorted(self._humans))}); logged once per agent per '
-                    f'{STRANGER_LOG_PERIOD:g} s')
+                    f'{STRANGER_LOG_PERIOD:g} s, counted in the summary')
             return
         try:
             obs = observation_from_msg(msg)
             belief.check(obs)
         except BeliefModelError as err:
+            self._counts['malformed'] += 1
             field = 'action' if msg.action.strip().lower() not in \
                 belief.problem.domain.actions else 'arguments'
             value = msg.action if field == 'action' else list(msg.arguments)
             self.get_logger().error(f'{topic}: {field} {clipped(repr(value))} of HumanAction step '
                                     f'{msg.step} rejected: {clipped(str(err))}')
             return
-        result = belief.observe(obs)
-        if result.duplicate:
-            self.get_logger().debug(f'{topic}: {obs.label} {result.reason}')
+        if not intake.put(obs, waiting=lambda: self.context.ok()):
+            self._counts['dropped'] += 1
+            self.get_logger().error(
+                f'{topic}: intake full ({intake.capacity} observations), {obs.label} step '
+                f'{obs.step} dropped; {intake.dropped} dropped so far',
+                throttle_duration_sec=1.0)
+
+    def _apply(self, batch: list[Observation]) -> bool:
+        """Apply a batch of observations (worker thread); whether the belief changed."""
+        with self._lock:
+            belief = self._belief
+            if belief is None:
+                return False
+            accepted: list[Observation] = []
+            changed = False
+            for obs in batch:
+                result = belief.observe(obs)
+                self._report(obs, result)
+                if result.accepted:
+                    accepted.append(Observation(obs.agent, obs.action, obs.args, result.step))
+                changed = changed or result.accepted or bool(result.applied or result.withdrawn)
+            log = self.get_logger()
+            if len(accepted) == 1:
+                log.info(f'{self._topic}: accepted {accepted[0].label} as step {accepted[0].step}')
+            elif accepted:
+                log.info(f'{self._topic}: accepted {len(accepted)} observations, steps '
+                         f'{accepted[0].step}..{accepted[-1].step}; belief at step {belief.step}')
+            return changed
+
+    def _flush(self) -> None:
+        """Publish the belief after batches changed it (worker thread)."""
+        with self._lock:
+            self._publish()
+
+    def _report(self, obs: Observation, result: ObservationResult) -> None:
+        """Count and log what the belief did with one observation (and to the others)."""
+        topic, log = self._topic, self.get_logger()
+        self._counts[result.outcome] += 1
+        label = f'step {result.step} {obs.label}'
+        if result.outcome == progression.AHEAD:
+            log.error(f'{topic}: step {obs.step} of HumanAction {obs.label} rejected: '
+                      f'{result.reason}')
+        elif result.outcome == progression.NOT_APPLICABLE:
+            log.warning(f'{topic}: {obs.label} not applied: {result.reason}')
+        elif result.outcome == progression.PENDING:
+            log.warning(f'{topic}: {label} not applied yet: {result.reason}')
+        elif result.outcome == progression.DUPLICATE:
+            log.info(f'{topic}: {label}: {result.reason}, ignored')
+        elif not result.accepted:
+            log.warning(f'{topic}: {label} rejected: {result.outcome}: {result.reason}')
+        for other in result.applied:
+            log.info(f'{topic}: step {other.step} {other.label} applied: {label} came before it')
+        for other in result.withdrawn:
+            log.warning(f'{topic}: step {other.step} {other.label} withdrawn, pending: not '
+                        f'applicable after {label}')
+        for rejection in result.dropped:
+            self._counts['expired'] += 1
+            log.warning(f'{topic}: step {rejection.observation.step} '
+                        f'{rejection.observation.label} rejected: {rejection.reason}')
+
+    def _summary(self) -> None:
+        """Log the counts if observations arrived since the last summary (timer)."""
+        counts = dict(self._counts)
+        belief = self._belief
+        if belief is None or counts == self._summarised:
             return
-        if not result.accepted:
-            self.get_logger().warning(f'{topic}: {obs.label} not applied: {result.reason}')
-            return
-        self.get_logger().info(f'{topic}: accepted {obs.label} as step {belief.step}')
-        self._publish()
+        self._summarised = counts
+        rejected = ', '.join(f'{counts[k]} {k}' for k in REJECTED)
+        self.get_logger().info(
+            f'{self._topic}: {counts["received"]} received, {len(belief.observations)} accepted '
+            f'in the belief (step {belief.step}), {len(belief.pending)} pending, '
+            f'{counts[progression.DUPLICATE]} duplicates, {counts["other human"]} of other '
+            f'humans; not applied: {sum(counts[k] for k in REJECTED)} ({rejected})')
 
     def _on_reset(self, request: ResetBelief.Request,
                   response: ResetBelief.Response) -> ResetBelief.Response:
@@ -139,21 +290,50 @@ class BeliefNode(ScenarioLifecycleNode):
             response.success = False
             response.message = f'this node holds the belief about {belief.agent!r}, not {agent!r}'
         else:
-            dropped = belief.step
-            belief.reset()
-            self._publish()
+            queued = self._intake.clear() if self._intake else 0
+            with self._lock:
+                forgotten = len(belief.observations) + len(belief.pending) + queued
+                belief.reset()
+                self._publish()
             response.success = True
-            response.message = f'belief about {belief.agent!r} reset ({dropped} observations ' \
+            response.message = f'belief about {belief.agent!r} reset ({forgotten} observations ' \
                                'forgotten)'
             self.get_logger().info(response.message)
         return response
 
     def _publish(self) -> None:
-        if self._belief is None or self._pub is None or not self._active:
+        """Publish the belief (the caller holds ``_lock``).
+
+        The HumanAction messages of the observations published before are reused: their
+        conversion is most of the cost of a BeliefState holding thousands of them.
+        """
+        belief = self._belief
+        if belief is None or self._pub is None or not self._active:
             return
-        msg = belief_to_msg(self._belief.snapshot())
+        observations = belief.observations
+        kept = next((i for i, (a, b) in enumerate(zip(self._sent, observations, strict=False))
+                     if a is not b), min(len(self._sent), len(observations)))
+        self._sent_msgs[kept:] = [observation_to_msg(o) for o in observations[kept:]]
+        self._sent = list(observations)
+        snapshot = belief.snapshot()
+        msg = belief_to_msg(BeliefSnapshot(snapshot.agent, snapshot.state, snapshot.hypotheses,
+                                           (), snapshot.step))
+        msg.observations = list(self._sent_msgs)
         msg.header.stamp = self.get_clock().now().to_msg()
         self._pub.publish(msg)
+
+
+def _take_waiting(sub: Subscription) -> HumanAction | None:
+    """The next message waiting in a subscription's reader, if any (None once destroyed).
+
+    What rclpy's executor and ``rclpy.wait_for_message`` call to take one message.
+    """
+    try:
+        with sub.handle:
+            taken = sub.handle.take_message(sub.msg_type, sub.raw)
+    except RuntimeError:  # rclpy's InvalidHandle (destroyed) or RCLError
+        return None
+    return taken[0] if taken is not None else None
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,6 +1,7 @@
 """``belief SCENARIO``: print the robot's belief about each human (section 2.1, 2.2.1).
 
-Usage: ``belief SCENARIO [--agent NAME] [--observe ACTION ...] [--obs-file FILE] [--json]``.
+Usage: ``belief SCENARIO [--agent NAME] [--observe ACTION ...] [--obs-file FILE] [--json]
+[--strict]``.
 SCENARIO is a scenario file, a folder holding ``scenario.yaml``, or a bundled name
 (``usar``). Observations, e.g. ``--observe '(move commander room8 room5)'``, advance the
 believed state first; inapplicable ones are listed as rejected.
@@ -30,6 +31,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="observed action, e.g. '(move commander room8 room5)'; repeatable")
     p.add_argument('--obs-file', type=Path, help='obs.dat-style file, one action a line')
     p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--strict', action='store_true', help='PDDL quirks are errors, not warnings')
     return p
 
 
@@ -76,7 +78,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``belief`` executable."""
     args = _parser().parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario, strict=args.strict)
+        for warning in scenario.warnings:
+            print(warning, file=sys.stderr)
         beliefs = load_beliefs(scenario)
         if args.agent:
             scenario.human(args.agent)

@@ -8,7 +8,7 @@ import it. State topics (belief, goals, profiles, plan) are reliable and transie
 
 from __future__ import annotations
 
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 
 def state_qos(depth: int = 1) -> QoSProfile:
@@ -28,3 +28,15 @@ STATE_QOS = state_qos()
 
 EVENT_QOS = event_qos()
 """An event stream of moderate rate."""
+
+OBSERVATION_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
+"""The observation stream (``human/observations``): reliable, volatile, keep_all.
+
+Subscribed so by the belief node, whose reader then keeps every sample it has not taken
+(up to the DDS resource limits, then the publisher resends): a keep_last reader of depth d
+overwrote what a burst of more than d samples brought in before the node took them. Any
+reliable publisher matches it; one that must lose nothing at any rate uses it too (a keep_last
+writer of depth d drops its unacknowledged samples past d; a keep_all one blocks instead).
+"""
