@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -122,17 +123,30 @@ def load(bag: str, topics: list[str]) -> tuple[list[Timed], dict[str, list]]:
     return messages, offers
 
 
+MAX_HISTORY = 100_000
+"""The deepest publisher history a replay keeps (messages of one topic)."""
+
+
 class Replayer:
     """Publishes timed messages through one rclpy node."""
 
-    def __init__(self, node, offers: dict[str, list], remap: dict[str, str]) -> None:
+    def __init__(self, node, offers: dict[str, list], remap: dict[str, str],
+                 counts: dict[str, int] | None = None) -> None:
+        """Publishers for the recorded topics, with the recorded QoS.
+
+        ``counts``: messages per topic; a publisher's history holds them all (at most
+        MAX_HISTORY), so a fast replay loses none that a slow reader has not acknowledged.
+        """
         from rclpy.serialization import deserialize_message
 
         self._node = node
         self._deserialize = deserialize_message
         self._cls = message_class(HUMAN_ACTION)
-        self._pubs = {topic: node.create_publisher(self._cls, remap.get(topic, topic),
-                                                   qos_to_rclpy(offered, min_depth=100))
+        counts = counts or {}
+        self._pubs = {topic: node.create_publisher(
+                          self._cls, remap.get(topic, topic),
+                          qos_to_rclpy(offered, min_depth=min(MAX_HISTORY,
+                                                              max(100, counts.get(topic, 0)))))
                       for topic, offered in offers.items()}
         self.stop = threading.Event()
         self.published = 0
@@ -200,7 +214,8 @@ def main(argv: list[str] | None = None) -> int:
     node = rclpy.create_node('replay')
     code = 0
     try:
-        player = Replayer(node, offers, args.remap)
+        counts = Counter(m.topic for m in messages)
+        player = Replayer(node, offers, args.remap, counts)
     except BagError as err:
         print(f'replay: {err}', file=sys.stderr)
         node.destroy_node()

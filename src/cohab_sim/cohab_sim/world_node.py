@@ -65,7 +65,8 @@ ACTION_QOS = event_qos(100)
 """Every agent's action for a step, and some ahead: deep enough for many agents."""
 
 OBSERVATION_QOS = event_qos(100)
-"""As the belief node subscribes ``human/observations``."""
+"""The humans' actions: one per human and step at most, far below the depth (the belief node
+subscribes keep_all)."""
 
 STEP_QOS = STATE_QOS
 """The latest step, latched: the clock a late agent starts from."""
