@@ -12,6 +12,7 @@
   <exec_depend>python3-pytest</exec_depend>
   <!-- pip: fast-downward-translate (no rosdep key); python3-pytest for cohab_core.testing -->
 
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>cohab_scenarios</test_depend>
 
   <export>

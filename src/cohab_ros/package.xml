@@ -14,6 +14,8 @@
   <exec_depend>cohab_core</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>std_msgs</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>cohab_scenarios</test_depend>
 
   <export>

@@ -26,7 +26,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from cohab_core.errors import BeliefModelError
+from cohab_core.errors import BeliefModelError, clipped
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation, check_action
 from cohab_core.names import check_agent_problem
 from cohab_core.pddl import Domain, Problem, ground, load_domain, load_problem
@@ -161,7 +161,7 @@ class HumanBelief:
 
     def check(self, obs: Observation) -> None:
         """Raise BeliefModelError if the observation is malformed for this human's domain."""
-        where = f'observation {obs.label} of {obs.agent!r}'
+        where = f'observation {clipped(obs.label)} of {clipped(repr(obs.agent))}'
         if obs.agent != self.agent:
             raise BeliefModelError(f'{where}: belief is about {self.agent!r}')
         if obs.step < 0:
@@ -169,7 +169,7 @@ class HumanBelief:
         try:
             check_action(self.problem, obs)
         except BeliefModelError as err:
-            raise BeliefModelError(f'{where}: {err.reason}') from None
+            raise BeliefModelError(f'{where}: {clipped(err.reason)}') from None
 
     def observe(self, obs: Observation) -> ObservationResult:
         """Put an observed action in its place on the step clock (δ of section 2.1).

@@ -478,6 +478,10 @@ def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
                         'for RViz2 or Foxglove)')
 
 
+MAX_SECONDS = 1e6
+"""The longest --timeout / --wait (about 11 days)."""
+
+
 def check_graph_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     """Check (parser.error: exit 2) and complete the options of ``add_graph_arguments``."""
     if args.params is None:
@@ -487,10 +491,10 @@ def check_graph_arguments(parser: argparse.ArgumentParser, args: argparse.Namesp
     for assignment in args.param:
         if ':=' not in assignment:
             parser.error(f'--param {assignment!r}: expected NAME:=VALUE')
-    if args.timeout < 0:
-        parser.error('--timeout must be >= 0')
-    if args.wait <= 0:
-        parser.error('--wait must be > 0')
+    if not 0 <= args.timeout <= MAX_SECONDS:  # False for nan too
+        parser.error(f'--timeout {args.timeout:g}: must be in [0, {MAX_SECONDS:g}] s')
+    if not 0 < args.wait <= MAX_SECONDS:
+        parser.error(f'--wait {args.wait:g}: must be in (0, {MAX_SECONDS:g}] s')
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:

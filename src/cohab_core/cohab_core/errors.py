@@ -43,3 +43,15 @@ class SimulationError(CohabError):
 
 class EvaluationError(CohabError):
     """An instance set, instance or robot side the evaluation harness cannot run."""
+
+
+SHOWN_LENGTH = 200
+"""Characters of one value an error or log message shows (a 100 KB field is not echoed)."""
+
+
+def clipped(value: object, limit: int = SHOWN_LENGTH) -> str:
+    """``value`` as text (repr unless already a str), cut to ``limit`` characters with a note."""
+    text = value if isinstance(value, str) else repr(value)
+    if len(text) <= limit:
+        return text
+    return f'{text[:limit]}... ({len(text)} characters)'

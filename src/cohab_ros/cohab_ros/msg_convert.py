@@ -5,9 +5,12 @@ the generated ``cohab_msgs`` Python classes but never rclpy, so it can be tested
 running ROS graph. Conversions used by one node only live in that node's module.
 
 Incoming messages are checked field by field; a bad one raises ``BeliefModelError`` (or
-``ProfileError`` for profiles) whose text names the message field, e.g.
-``ResourceProfiles.profiles[2].probability[5]: nan is not in [0, 1]``. PDDL names are
-case-insensitive: names read from messages are lower-cased.
+``ProfileError`` for profiles) whose text is one line naming the message field, e.g.
+``ResourceProfiles.profiles[2].probability[5]: nan is not in [0, 1]``; a bad value is
+quoted as a ``repr`` cut to ``SHOWN_LENGTH`` characters. PDDL names are case-insensitive:
+names read from messages are lower-cased. Sizes are bounded: a name has at most
+``MAX_NAME_LENGTH`` characters, an action or atom at most ``MAX_ARGUMENTS`` arguments, a
+profile at most ``MAX_PROFILE_STEPS`` values.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from cohab_core.errors import BeliefModelError, ProfileError
+from cohab_core.errors import BeliefModelError, CohabError, ProfileError, clipped
 from cohab_core.execution import Outcome, RobotStatus
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
@@ -37,20 +40,54 @@ from cohab_msgs.msg import Goal as GoalMsg
 from cohab_msgs.msg import PredictedPlan as PredictedPlanMsg
 from cohab_msgs.msg import ResourceProfile as ProfileMsg
 
+MAX_NAME_LENGTH = 256
+"""The longest name (agent, action, object, predicate, resource) a message may carry."""
+MAX_ARGUMENTS = 64
+"""The most arguments of one action or atom in a message."""
+MAX_PROFILE_STEPS = 100_000
+"""The most values of one resource profile in a message."""
+SHOWN_LENGTH = 60
+"""The most characters of a bad value quoted in an error message."""
+
 
 # -- names ------------------------------------------------------------------------------
+def _shown(text: str) -> str:
+    """``repr(text)``, cut to SHOWN_LENGTH characters (with the full length) if longer."""
+    return clipped(repr(text), SHOWN_LENGTH)
+
+
 def _is_name(text: str) -> bool:
     """Whether a lower-cased, stripped text can be a PDDL name (no blanks, no parentheses)."""
-    return bool(text) and not any(c.isspace() or c in '()' for c in text)
+    return bool(text) and len(text) <= MAX_NAME_LENGTH and \
+        not any(c.isspace() or c in '()' for c in text)
+
+
+def _name(text: str, what: str, where: str, error: type[CohabError] = BeliefModelError,
+          blank: str = '') -> str:
+    """A name read from a message field, stripped and lower-cased; a bad one is an error.
+
+    ``blank``, if given, is the message for an empty or blank name.
+    """
+    name = text.strip().lower()
+    if blank and not name:
+        raise error(f'{where}: {blank}')
+    if not _is_name(name):
+        longer = f' (more than {MAX_NAME_LENGTH} characters)' if \
+            len(name) > MAX_NAME_LENGTH else ''
+        raise error(f'{where}: {_shown(text)} is not {what}{longer}')
+    return name
+
+
+def _arguments(texts: Sequence[str], where: str) -> tuple[str, ...]:
+    """The arguments of an action or atom: object names, at most MAX_ARGUMENTS of them."""
+    if len(texts) > MAX_ARGUMENTS:
+        raise BeliefModelError(f'{where}: {len(texts)} arguments, at most {MAX_ARGUMENTS}')
+    return _object_names(texts, where)
 
 
 def _object_names(texts: Sequence[str], where: str) -> tuple[str, ...]:
     """Object names read from a message field, lower-cased; a bad one is an error."""
-    names = tuple(t.strip().lower() for t in texts)
-    for i, name in enumerate(names):
-        if not _is_name(name):
-            raise BeliefModelError(f'{where}[{i}]: {texts[i]!r} is not an object name')
-    return names
+    return tuple(_name(t, 'an object name', f'{where}[{i}]') for i, t in enumerate(texts))
 
 
 # -- atoms and goals --------------------------------------------------------------------
@@ -61,10 +98,8 @@ def fact_to_msg(fact: Fact) -> GroundAtom:
 
 def fact_from_msg(msg: GroundAtom, where: str = 'GroundAtom') -> Fact:
     """GroundAtom -> Fact; an empty or blank name is an error naming ``where``."""
-    predicate = msg.predicate.strip().lower()
-    if not _is_name(predicate):
-        raise BeliefModelError(f'{where}.predicate: {msg.predicate!r} is not a predicate name')
-    return Fact(predicate, _object_names(msg.arguments, f'{where}.arguments'))
+    predicate = _name(msg.predicate, 'a predicate name', f'{where}.predicate')
+    return Fact(predicate, _arguments(msg.arguments, f'{where}.arguments'))
 
 
 def goal_to_msg(goal: Goal, probability: float) -> GoalMsg:
@@ -110,13 +145,9 @@ def observation_from_msg(msg: HumanAction, where: str = 'HumanAction') -> Observ
     Whether the action and its arguments exist in the human's domain is checked by
     ``HumanBelief.check``, not here.
     """
-    agent = msg.agent.strip().lower()
-    if not agent:
-        raise BeliefModelError(f'{where}.agent: empty agent name')
-    action = msg.action.strip().lower()
-    if not _is_name(action):
-        raise BeliefModelError(f'{where}.action: {msg.action!r} is not an action name')
-    return Observation(agent, action, _object_names(msg.arguments, f'{where}.arguments'),
+    agent = _name(msg.agent, 'an agent name', f'{where}.agent', blank='empty agent name')
+    action = _name(msg.action, 'an action name', f'{where}.action')
+    return Observation(agent, action, _arguments(msg.arguments, f'{where}.arguments'),
                        int(msg.step))
 
 
@@ -133,9 +164,7 @@ def belief_to_msg(belief: BeliefSnapshot) -> BeliefState:
 
 def belief_from_msg(msg: BeliefState) -> BeliefSnapshot:
     """BeliefState -> BeliefSnapshot; ``step`` must be the step of the last observation."""
-    agent = msg.agent.strip().lower()
-    if not agent:
-        raise BeliefModelError('BeliefState.agent: empty agent name')
+    agent = _name(msg.agent, 'an agent name', 'BeliefState.agent', blank='empty agent name')
     if not msg.hypotheses:
         raise BeliefModelError('BeliefState.hypotheses: empty hypothesis set')
     observations = tuple(observation_from_msg(o, f'BeliefState.observations[{i}]')
@@ -171,9 +200,11 @@ def profiles_to_msg(profiles: ProfileSet) -> ResourceProfiles:
 
 def profile_from_msg(msg: ProfileMsg, where: str = 'ResourceProfile') -> ResourceProfile:
     """ResourceProfile message -> ResourceProfile; ProfileError names the bad field."""
-    resource = msg.resource.strip().lower()
-    if not resource:
-        raise ProfileError(f'{where}.resource: empty resource name')
+    resource = _name(msg.resource, 'a resource name', f'{where}.resource', ProfileError,
+                     blank='empty resource name')
+    source = ''
+    if msg.source_agent.strip():
+        source = _name(msg.source_agent, 'an agent name', f'{where}.source_agent', ProfileError)
     try:
         kind = ProfileKind(msg.kind)
     except ValueError:
@@ -186,6 +217,9 @@ def profile_from_msg(msg: ProfileMsg, where: str = 'ResourceProfile') -> Resourc
             raise ProfileError(str(err)) from None
     elif msg.fluent.predicate or msg.fluent.arguments:
         raise ProfileError(f'{where}.fluent: a USAGE profile has no fluent')
+    if len(msg.probability) > MAX_PROFILE_STEPS:
+        raise ProfileError(f'{where}.probability: {len(msg.probability)} values, at most '
+                           f'{MAX_PROFILE_STEPS}')
     values = tuple(float(v) for v in msg.probability)
     if not values:
         raise ProfileError(f'{where}.probability: no values')
@@ -195,20 +229,30 @@ def profile_from_msg(msg: ProfileMsg, where: str = 'ResourceProfile') -> Resourc
     if math.isnan(msg.priority) or not 0.0 <= msg.priority <= 1.0:
         raise ProfileError(f'{where}.priority: {msg.priority!r} is not in [0, 1]')
     try:
-        return ResourceProfile(resource, kind, values, fluent, msg.source_agent.strip().lower(),
-                               float(msg.priority), bool(msg.zero_conflict))
+        return ResourceProfile(resource, kind, values, fluent, source, float(msg.priority),
+                               bool(msg.zero_conflict))
     except ProfileError as err:
         raise ProfileError(f'{where}: {err}') from None
 
 
 def profiles_from_msg(msg: ResourceProfiles) -> ProfileSet:
-    """ResourceProfiles -> ProfileSet; all profiles must have the same length."""
+    """ResourceProfiles -> ProfileSet; all profiles have the same length, none is repeated.
+
+    A repeated profile is one with the resource, kind, fluent and source agent of an earlier
+    one.
+    """
     profiles = tuple(profile_from_msg(p, f'ResourceProfiles.profiles[{i}]')
                      for i, p in enumerate(msg.profiles))
-    lengths = [len(p.values) for p in profiles]
-    if len(set(lengths)) > 1:
-        raise ProfileError(f'ResourceProfiles.profiles: lengths differ ({lengths}); every '
-                           'probability array must cover the same steps')
+    seen: dict[tuple, int] = {}
+    for i, p in enumerate(profiles):
+        if len(p.values) != len(profiles[0].values):
+            raise ProfileError(f'ResourceProfiles.profiles: lengths differ (profiles[{i}] has '
+                               f'{len(p.values)} values, profiles[0] {len(profiles[0].values)}); '
+                               'every probability array must cover the same steps')
+        first = seen.setdefault((*p.key, p.source_agent), i)
+        if first != i:
+            raise ProfileError(f'ResourceProfiles.profiles[{i}]: repeats profiles[{first}] (the '
+                               'same resource, kind, fluent and source_agent)')
     try:
         return ProfileSet(int(msg.origin_step), profiles)
     except ProfileError as err:
@@ -256,9 +300,7 @@ def predicted_plans_to_msg(agent: str, origin_step: int, plans: Iterable[PlanEnt
 
 def predicted_plans_from_msg(msg: PredictedPlans) -> tuple[str, int, tuple[PlanData, ...]]:
     """PredictedPlans -> (agent, origin step, plans); names lower-cased, bad fields errors."""
-    agent = msg.agent.strip().lower()
-    if not _is_name(agent):
-        raise BeliefModelError(f'PredictedPlans.agent: {msg.agent!r} is not an agent name')
+    agent = _name(msg.agent, 'an agent name', 'PredictedPlans.agent')
     origin = int(msg.origin_step)
     plans = []
     for i, plan in enumerate(msg.plans):
@@ -270,14 +312,11 @@ def predicted_plans_from_msg(msg: PredictedPlans) -> tuple[str, int, tuple[PlanD
         steps = []
         for j, step in enumerate(plan.steps):
             at = f'{where}.steps[{j}]'
-            action = step.action.strip().lower()
-            if not _is_name(action):
-                raise BeliefModelError(f'{at}.action: {step.action!r} is not an action name')
+            action = _name(step.action, 'an action name', f'{at}.action')
             if step.step != origin + j + 1:
                 raise BeliefModelError(f'{at}.step: {step.step}, expected {origin + j + 1} '
                                        f'(origin_step {origin} + {j + 1})')
-            steps.append((int(step.step), action,
-                          _object_names(step.arguments, f'{at}.arguments')))
+            steps.append((int(step.step), action, _arguments(step.arguments, f'{at}.arguments')))
         if plan.length < len(steps):
             raise BeliefModelError(f'{where}.length: {plan.length} < {len(steps)} steps')
         plans.append(PlanData(goal, posterior, float(weight), tuple(steps), int(plan.length)))
@@ -287,20 +326,17 @@ def predicted_plans_from_msg(msg: PredictedPlans) -> tuple[str, int, tuple[PlanD
 # -- robot execution ----------------------------------------------------------------------
 def robot_state_from_msg(msg: RobotState, where: str = 'RobotState') -> RobotStatus:
     """RobotState -> RobotStatus; a bad atom or outcome is an error naming the field."""
-    agent = msg.agent.strip().lower()
-    if not _is_name(agent):
-        raise BeliefModelError(f'{where}.agent: {msg.agent!r} is not an agent name')
+    agent = _name(msg.agent, 'an agent name', f'{where}.agent')
     try:
         outcome = Outcome(msg.outcome)
     except ValueError:
         raise BeliefModelError(f'{where}.outcome: {msg.outcome} is not NONE (0), SUCCEEDED (1) '
                                'or FAILED (2)') from None
-    action = msg.last_action.action.strip().lower()
-    if action and not _is_name(action):
-        raise BeliefModelError(f'{where}.last_action.action: {msg.last_action.action!r} is not '
-                               'an action name')
+    action = ''
+    if msg.last_action.action.strip():
+        action = _name(msg.last_action.action, 'an action name', f'{where}.last_action.action')
     return RobotStatus(
         agent, int(msg.step),
         tuple(fact_from_msg(a, f'{where}.state[{i}]') for i, a in enumerate(msg.state)),
-        action, _object_names(msg.last_action.arguments, f'{where}.last_action.arguments'),
+        action, _arguments(msg.last_action.arguments, f'{where}.last_action.arguments'),
         outcome, msg.reason)

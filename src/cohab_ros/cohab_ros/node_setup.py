@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from typing import Any, TypeVar
 
 import rclpy
-from cohab_core.errors import CohabError
+from cohab_core.errors import SHOWN_LENGTH, CohabError, clipped
 from cohab_core.scenario import Scenario, load_scenario
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
@@ -117,16 +117,8 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
             return None
 
 
-LOG_VALUE_LIMIT = 200
+LOG_VALUE_LIMIT = SHOWN_LENGTH
 """Characters of one value a log line shows (a 100 KB field is not echoed into the log)."""
-
-
-def clipped(value: object, limit: int = LOG_VALUE_LIMIT) -> str:
-    """``value`` as text (repr unless already a str), cut to ``limit`` characters with a note."""
-    text = value if isinstance(value, str) else repr(value)
-    if len(text) <= limit:
-        return text
-    return f'{text[:limit]}... ({len(text)} characters)'
 
 
 class Throttle:
