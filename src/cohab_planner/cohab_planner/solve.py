@@ -45,6 +45,12 @@ from .timegraph import MAX_STATES, GraphCache
 ENCODINGS = ('auto', 'factored', 'stategraph')
 
 
+MAX_TIME_LIMIT = 86_400.0
+"""The longest time limit of one solve (a day)."""
+MAX_WORKERS = 64
+"""The most CP-SAT search workers of one solve (the node parameter's range)."""
+
+
 class Planner:
     """Solves planning problems, keeping the state graphs of the tasks seen (not thread-safe)."""
 
@@ -80,10 +86,11 @@ class Planner:
         if encoding not in ENCODINGS:
             raise PlanningError(f'unknown encoding {encoding!r} '
                                 f'(known: {", ".join(ENCODINGS)})')
-        if not time_limit > 0:
-            raise PlanningError(f'time limit {time_limit!r} must be > 0 seconds')
-        if not isinstance(workers, int) or workers < 1:
-            raise PlanningError(f'workers = {workers!r} must be an integer >= 1')
+        if not 0 < time_limit <= MAX_TIME_LIMIT:
+            raise PlanningError(f'time limit {time_limit!r} must be in (0, {MAX_TIME_LIMIT:g}] '
+                                'seconds')
+        if not isinstance(workers, int) or not 1 <= workers <= MAX_WORKERS:
+            raise PlanningError(f'workers = {workers!r} must be an integer in 1..{MAX_WORKERS}')
         deadline = Deadline.after(time_limit)
         self.solvers.watch(deadline)
         self.last_work = deadline.work

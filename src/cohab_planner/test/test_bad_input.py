@@ -97,6 +97,11 @@ def test_solver_options_are_checked(usar):
         solve(problem, time_limit=0)
     with pytest.raises(PlanningError, match='workers'):
         solve(problem, workers=0)
+    for limit in (float('inf'), float('nan'), 1e9):
+        with pytest.raises(PlanningError, match='time limit'):
+            solve(problem, time_limit=limit)
+    with pytest.raises(PlanningError, match='workers'):
+        solve(problem, workers=100_000)
 
 
 @pytest.mark.parametrize('text, message', [
