@@ -15,6 +15,7 @@
   <exec_depend>cohab_belief</exec_depend>
   <exec_depend>cohab_viz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: up-fast-downward (no rosdep key), the Fast Downward search binary of the fd planner -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

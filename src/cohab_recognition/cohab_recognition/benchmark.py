@@ -24,14 +24,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
 from cohab_belief.hypotheses import load_hypotheses, priors
 from cohab_core.errors import BeliefModelError, RecognitionError
 from cohab_core.human import Hypothesis, Observation, check_action
 from cohab_core.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Fact, Goal, GroundTask, Literal, goal_name, parse_goal, parse_pattern
-from cohab_core.textfile import read_text
+from cohab_core.textfile import check_path, read_text, read_yaml, shown
 
 from .search import HmaxCache, astar
 
@@ -122,11 +121,11 @@ def load_resources(path: Path, default_agent: str) -> tuple[ResourceSpec, str]:
     if not path.is_file():
         return ResourceSpec(), default_agent
     try:
-        data = yaml.safe_load(read_text(path)) or {}
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        raise RecognitionError(f'invalid YAML: {getattr(err, "problem", err)}', str(path),
-                               mark.line + 1 if mark else None) from err
+        data = read_yaml(path) or {}
+    except BeliefModelError as err:
+        raise RecognitionError(err.reason, err.path, err.line) from err
+    except OSError as err:
+        raise RecognitionError(f'cannot read resources: {err.strerror}', str(path)) from err
     if not isinstance(data, dict):
         raise RecognitionError('expected a mapping with objects, influences, in_use', str(path))
     fields = {}
@@ -154,12 +153,21 @@ def same_goal(a: Goal, b: Goal) -> bool:
 
 def load_instance(folder: str | Path) -> Instance:
     """Read and check a benchmark instance folder."""
-    folder = Path(folder)
-    if not folder.is_dir():
+    try:
+        folder = check_path(folder, 'instance folder')
+        check_path(folder / 'resources.yaml')  # the longest name read in it
+        is_folder = folder.is_dir()
+        missing = [name for name in ('domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat')
+                   if not (folder / name).is_file()]
+    except BeliefModelError as err:
+        raise RecognitionError(err.reason, err.path) from err
+    except OSError as err:
+        raise RecognitionError(f'cannot read instance folder: {err.strerror}',
+                               shown(folder)) from err
+    if not is_folder:
         raise RecognitionError('not a folder', str(folder))
-    for name in ('domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat'):
-        if not (folder / name).is_file():
-            raise RecognitionError(f'missing {name}', str(folder))
+    if missing:
+        raise RecognitionError(f'missing {missing[0]}', str(folder))
     try:
         domain = load_domain(folder / 'domain.pddl')
     except BeliefModelError as err:

@@ -4,14 +4,19 @@
 
     recognize DIR [--method exact|fast] [--beta B] [--json]
                   [--max-plans N] [--likelihood spread|goal|length] [--plot FILE.png]
+                  [--strict] [--planner auto|internal|fd] [--jobs N] [--search-seconds S]
 
 DIR holds domain.pddl, template.pddl (``<HYPOTHESIS>`` in the goal), hyps.dat, obs.dat
 and optionally real_hyp.dat and resources.yaml (see ``benchmark``). The text output
 ranks the posterior, lists the predicted plans and the profiles, and the real goal's
 rank; ``--json`` prints one object with ``goals`` (each ``goal``, ``posterior``, ...),
 ``real_goal_rank`` (int or null), ``profiles`` and ``seconds``. Infinite costs are
-``null`` in JSON. ``--plot FILE.png`` also draws the posterior (bars, the real goal in its own
-colour) and the profiles (heat strips) into a PNG (``cohab_viz.plots.recognition_figure``).
+``null`` in JSON. A goal whose costs a search left unknown (``--search-seconds``) has
+``"unknown": true`` and ``lower_bounds`` for its unknown costs (``unknown_goals`` counts
+them); the text report marks it ``?`` and its costs ``>=N``. ``--planner`` chooses the
+search backend of the exact method, ``--jobs`` how many goals are searched in parallel.
+``--plot FILE.png`` also draws the posterior (bars, the real goal in its own colour) and
+the profiles (heat strips) into a PNG (``cohab_viz.plots.recognition_figure``).
 Bad input: a ``file:line:`` message on stderr and exit code 2; so is a ``--plot`` whose folder
 is missing or not writable, checked before any work.
 """
@@ -28,10 +33,12 @@ from pathlib import Path
 
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.profile import ProfileKind, ProfileSet
+from cohab_core.quirks import reading
 from cohab_core.task import goal_name
 from cohab_viz.plots import plot_path_problem, recognition_figure
 
 from .benchmark import load_instance
+from .costs import DEFAULT_PLANNER, MAX_JOBS, PLANNERS
 from .pipeline import (
     DEFAULT_MAX_PLANS,
     RecognitionOutput,
@@ -39,7 +46,8 @@ from .pipeline import (
     RecognitionSettings,
 )
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
-from .recognizer import METHODS
+from .recognizer import METHODS, GoalPosterior
+from .search import DEFAULT_LIMITS
 
 EXIT_INPUT = 2
 
@@ -63,10 +71,8 @@ def to_json(out: RecognitionOutput, real_rank: int | None, real_name: str | None
     """The ``--json`` object."""
     ranked = out.ranked()
     return {
-        'goals': [{'goal': g.name, 'posterior': g.posterior, 'prior': g.prior,
-                   'likelihood': g.likelihood, 'cost_plus': _number(g.cost_plus),
-                   'cost_minus': _number(g.cost_minus), 'complete': g.complete}
-                  for g in ranked],
+        'goals': [goal_json(g) for g in ranked],
+        'unknown_goals': sum(1 for g in ranked if not g.complete),
         'real_goal': real_name,
         'real_goal_rank': real_rank,
         'predictions': [{'goal': p.name, 'posterior': p.posterior,
@@ -81,7 +87,23 @@ def to_json(out: RecognitionOutput, real_rank: int | None, real_name: str | None
     }
 
 
-def _cost(value: float) -> str:
+def goal_json(g: GoalPosterior) -> dict:
+    """One goal of the ``--json`` ranking; unknown costs are null, their bounds aside."""
+    out = {'goal': g.name, 'posterior': g.posterior, 'prior': g.prior,
+           'likelihood': g.likelihood,
+           'cost_plus': _number(g.cost_plus) if g.plus_known else None,
+           'cost_minus': _number(g.cost_minus) if g.minus_known else None,
+           'complete': g.complete, 'unknown': not g.complete}
+    if not g.complete:
+        out['lower_bounds'] = {k: v for k, v, known in (('cost_plus', g.cost_plus, g.plus_known),
+                                                        ('cost_minus', g.cost_minus,
+                                                         g.minus_known)) if not known}
+    return out
+
+
+def _cost(value: float, known: bool = True) -> str:
+    if not known:
+        return f'>={value:g}'
     return 'inf' if math.isinf(value) else f'{value:g}'
 
 
@@ -91,8 +113,13 @@ def to_text(out: RecognitionOutput, real_rank: int | None, real_name: str | None
     lines = [f'{out.observation_count} observation(s), method {out.method}, '
              f'beta {out.beta:g}', '', 'rank  posterior   C(G+θ)  C(G−θ)  goal']
     for i, g in enumerate(out.ranked(), start=1):
-        lines.append(f'{i:>4}  {g.posterior:9.4f}  {_cost(g.cost_plus):>7}  '
-                     f'{_cost(g.cost_minus):>6}  {g.name}')
+        mark = ' ' if g.complete else '?'
+        lines.append(f'{i:>4}{mark} {g.posterior:9.4f}  {_cost(g.cost_plus, g.plus_known):>7}  '
+                     f'{_cost(g.cost_minus, g.minus_known):>6}  {g.name}')
+    unknown = sum(1 for g in out.posterior if not g.complete)
+    if unknown:
+        lines.append(f'  ? {unknown} goal(s) unknown: a search hit its time limit; their '
+                     'P(θ|G) takes Δ = 0 within the proven bounds')
     lines += ['', 'predicted plans (from now; weight l(π)):']
     for p in sorted(out.predictions, key=lambda p: -p.posterior):
         for pl in p.plans:
@@ -128,6 +155,14 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         help='plan likelihood l(π) (default %(default)s)')
     parser.add_argument('--plot', default=None, metavar='FILE.png',
                         help='also draw the posterior and the profiles into the PNG FILE.png')
+    parser.add_argument('--strict', action='store_true',
+                        help='PDDL quirks are errors, not warnings')
+    parser.add_argument('--planner', choices=PLANNERS, default=DEFAULT_PLANNER,
+                        help='search backend of the exact method (default %(default)s)')
+    parser.add_argument('--jobs', type=int, default=1,
+                        help=f'goals searched in parallel, 1..{MAX_JOBS} (default 1)')
+    parser.add_argument('--search-seconds', type=float, default=DEFAULT_LIMITS.max_seconds,
+                        help='time limit of one search (default %(default)g)')
     return parser.parse_args(argv)
 
 
@@ -151,12 +186,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INPUT
     start = time.perf_counter()
     try:
-        inst = load_instance(args.dir)
+        with reading(args.strict, report=lambda w: print(w, file=sys.stderr)):
+            inst = load_instance(args.dir)
         settings = RecognitionSettings(method=args.method, beta=args.beta,
                                        max_plans_per_goal=args.max_plans,
-                                       likelihood=args.likelihood)
+                                       likelihood=args.likelihood, planner=args.planner,
+                                       jobs=args.jobs, search_seconds=args.search_seconds)
         pipeline = RecognitionPipeline(inst.task, inst.resources, inst.agent, settings)
-        out = pipeline.run(inst.hypotheses, inst.observations)
+        try:
+            out = pipeline.run(inst.hypotheses, inst.observations)
+        finally:
+            pipeline.close()
     except (RecognitionError, BeliefModelError, ProfileError) as err:
         print(f'recognize: {err}', file=sys.stderr)
         return EXIT_INPUT

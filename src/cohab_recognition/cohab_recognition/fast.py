@@ -84,6 +84,11 @@ class FastCosts:
         self.cache = cache if cache is not None else HaddCache(task)
         self._states: dict[tuple[int, ...], State] = {}
 
+    def costs_many(self, goals: Sequence[Goal],
+                   observed: Sequence[Operator | None]) -> list[CostPair]:
+        """Estimated cost pairs of several goals."""
+        return [self.costs(g, observed) for g in goals]
+
     def costs(self, goal: Goal, observed: Sequence[Operator | None]) -> CostPair:
         """Estimated cost pair for θ = ``observed``."""
         base = self.cache.goal_cost(goal, self.task.init)

@@ -37,6 +37,7 @@ from cohab_core.profile import ProfileSet
 from cohab_core.scenario import ResourceSpec, Scenario
 from cohab_core.task import Fact, GroundTask, State
 
+from .costs import DEFAULT_PLANNER, check_jobs, check_planner
 from .prediction import (
     DEFAULT_LIKELIHOOD,
     Continuations,
@@ -50,26 +51,47 @@ from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
 DEFAULT_MAX_PLANS = 8
-SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood')
+SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood', 'planner', 'jobs',
+            'search_seconds')
 """The recognition settings a scenario's ``parameters`` or the node's parameters name."""
 
 
 @dataclass(frozen=True, slots=True)
 class RecognitionSettings:
-    """How a pipeline recognises: cost method, β of P(θ|G), plans per goal, l(π), limits."""
+    """How a pipeline recognises: cost method, β of P(θ|G), plans per goal, l(π), search.
+
+    ``planner``: the search backend of the exact method (``costs.PLANNERS``); ``jobs``:
+    goals worked on in parallel (1..``costs.MAX_JOBS``); ``search_seconds``: the time limit
+    of one search, past which its cost is unknown (``recognizer``).
+    """
 
     method: str = 'exact'
     beta: float = 1.0
     max_plans_per_goal: int = DEFAULT_MAX_PLANS
     likelihood: str = DEFAULT_LIKELIHOOD
-    limits: SearchLimits = DEFAULT_LIMITS
+    planner: str = DEFAULT_PLANNER
+    jobs: int = 1
+    search_seconds: float = DEFAULT_LIMITS.max_seconds
 
     def __post_init__(self) -> None:
         check_method(self.method)
         check_likelihood(self.likelihood)
+        check_planner(self.planner)
+        check_jobs(self.jobs)
         object.__setattr__(self, 'max_plans_per_goal',
                            int(check_max_plans(self.max_plans_per_goal)))
         object.__setattr__(self, 'beta', check_beta(self.beta))
+        if isinstance(self.search_seconds, bool) or not isinstance(self.search_seconds,
+                                                                   int | float):
+            raise RecognitionError(f'search_seconds must be a number, got '
+                                   f'{self.search_seconds!r}')
+        object.__setattr__(self, 'search_seconds', float(self.search_seconds))
+        SearchLimits(max_seconds=self.search_seconds)  # checks the range
+
+    @property
+    def limits(self) -> SearchLimits:
+        """The limits of one search."""
+        return SearchLimits(DEFAULT_LIMITS.max_nodes, self.search_seconds)
 
     @classmethod
     def of_scenario(cls, scenario: Scenario, **overrides: object) -> RecognitionSettings:
@@ -131,6 +153,11 @@ class RecognitionPipeline:
         self._recognizer: Recognizer | None = None
         self._last: list[tuple[str, tuple[str, ...]]] = []
 
+    def close(self) -> None:
+        """Stop the worker processes of parallel searches, if any (``jobs`` > 1)."""
+        if self._recognizer is not None:
+            self._recognizer.close()
+
     def run(self, hypotheses: Sequence[Hypothesis], observations: Sequence[Observation],
             state: Iterable[Fact] | None = None, step: int | None = None,
             idle: int = 0) -> RecognitionOutput:
@@ -159,7 +186,8 @@ class RecognitionPipeline:
         if rec is None:
             rec = self._recognizer = Recognizer(self.task, hypotheses, beta=settings.beta,
                                                 method=settings.method, limits=settings.limits,
-                                                cache=self._cache)
+                                                cache=self._cache, planner=settings.planner,
+                                                jobs=settings.jobs)
             rec.reset(observations)
         else:
             if rec.hypotheses != hypotheses:
@@ -177,7 +205,8 @@ class RecognitionPipeline:
                               [g.posterior for g in posterior], rec.observed,
                               max_plans=settings.max_plans_per_goal,
                               likelihood=settings.likelihood, limits=settings.limits,
-                              cache=self._cache, memo=self._memo, state=believed)
+                              cache=self._cache, memo=self._memo, state=believed,
+                              planner=settings.planner)
         origin = (len(observations) if step is None else int(step)) + idle
         profiles = resource_profiles(self.task, self.resources, self.agent, predictions,
                                      origin, priority=self.priority,

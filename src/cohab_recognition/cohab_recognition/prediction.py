@@ -37,7 +37,8 @@ from cohab_core.errors import RecognitionError
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
 from .compile import ObservationMode, matched_positions
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, astar
+from .costs import plan_search
+from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
 LIKELIHOODS = ('spread', 'goal', 'length')
 DEFAULT_LIKELIHOOD = 'spread'
@@ -89,22 +90,25 @@ class Continuations:
 
 def continuations(task: GroundTask, goal: Goal, observed: Sequence[Operator | None], *,
                   max_plans: int, limits: SearchLimits = DEFAULT_LIMITS,
-                  cache: HmaxCache | None = None, state: State | None = None) -> Continuations:
+                  cache: HmaxCache | None = None, state: State | None = None,
+                  planner: str = 'internal') -> Continuations:
     """Up to ``max_plans`` optimal continuations of G from ``state`` (module docstring).
 
-    ``state``: the believed current state; default s_θ, with the fallbacks.
+    ``state``: the believed current state; default s_θ, with the fallbacks. ``planner``:
+    the backend (``costs.plan_search``; past the in-process budget, FD gives one plan).
     """
     believed = state is not None
     if not believed:
         state = current_state(task, observed)
     if state is not None:
-        found = astar(task, goal, init=state, limits=limits, max_plans=max_plans, cache=cache)
+        found = plan_search(task, goal, init=state, limits=limits, max_plans=max_plans,
+                            cache=cache, planner=planner)
         if found.solved:
             return Continuations(tuple((state, plan) for plan in found.plans))
         if believed or not found.complete:
             return Continuations((), found.complete)
-    found = astar(task, goal, observed, ObservationMode.EMBED, limits=limits,
-                  max_plans=max_plans, cache=cache)
+    found = plan_search(task, goal, observed, ObservationMode.EMBED, limits=limits,
+                        max_plans=max_plans, cache=cache, planner=planner)
     out = []
     for plan in found.plans:
         cut = matched_positions(plan, observed)[-1] + 1 if observed else 0
@@ -151,7 +155,7 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
             likelihood: str = DEFAULT_LIKELIHOOD, limits: SearchLimits = DEFAULT_LIMITS,
             cache: HmaxCache | None = None,
             memo: dict[tuple[Goal, object], Continuations] | None = None,
-            state: State | None = None,
+            state: State | None = None, planner: str = 'internal',
             ) -> tuple[GoalPrediction, ...]:
     """Ψ_α^P with l(π): predicted plans of every goal with a non-zero posterior.
 
@@ -172,7 +176,8 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
         cont = memo.get(key) if memo is not None else None
         if cont is None:
             cont = continuations(task, goal, observed, max_plans=max_plans, limits=limits,
-                                 cache=cache, state=state if believed else None)
+                                 cache=cache, state=state if believed else None,
+                                 planner=planner)
             if memo is not None:
                 memo[key] = cont
         found.append(cont)

@@ -59,6 +59,7 @@ from cohab_msgs.msg import (
     RobotState,
 )
 
+from .costs import DEFAULT_PLANNER, MAX_JOBS, PLANNERS
 from .pipeline import (
     DEFAULT_MAX_PLANS,
     SETTINGS,
@@ -70,6 +71,7 @@ from .pipeline import (
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
 from .profiles import merge
 from .recognizer import METHODS
+from .search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS
 
 MAX_PLAN_STEPS = 200
 """Most actions of a predicted plan on ``recognition/plans`` when there are no profiles."""
@@ -95,6 +97,18 @@ class RecognitionNode(WorkerLifecycleNode):
             integer_range=[IntegerRange(from_value=1, to_value=1000, step=1)]))
         self.declare_parameter('likelihood', DEFAULT_LIKELIHOOD, choice_descriptor(
             LIKELIHOODS, 'weight of each predicted plan of a goal (spread, goal, length)'))
+        self.declare_parameter('planner', DEFAULT_PLANNER, choice_descriptor(
+            PLANNERS, 'search backend of the exact method: auto (in-process, Fast Downward '
+            'past a node budget), internal, fd'))
+        self.declare_parameter('jobs', 1, ParameterDescriptor(
+            type=ParameterType.PARAMETER_INTEGER,
+            description='goals searched in parallel (worker processes)',
+            integer_range=[IntegerRange(from_value=1, to_value=MAX_JOBS, step=1)]))
+        self.declare_parameter('search_seconds', DEFAULT_LIMITS.max_seconds, ParameterDescriptor(
+            type=ParameterType.PARAMETER_DOUBLE,
+            description='time limit of one search; past it the goal is unknown',
+            floating_point_range=[FloatingPointRange(from_value=0.01,
+                                                     to_value=MAX_SEARCH_SECONDS)]))
         self.add_on_set_parameters_callback(self._check_params)
         self.add_post_set_parameters_callback(self._after_params)
         self._scenario: Scenario | None = None
@@ -117,6 +131,8 @@ class RecognitionNode(WorkerLifecycleNode):
             return one_of(p.value, METHODS)
         if p.name == 'likelihood':
             return one_of(p.value, LIKELIHOODS)
+        if p.name == 'planner':
+            return one_of(p.value, PLANNERS)
         return ''
 
     def _after_params(self, params: list[Parameter]) -> None:
@@ -162,7 +178,12 @@ class RecognitionNode(WorkerLifecycleNode):
         self._sub = self._clock_sub = None
         self._clock_step = 0
         self._scenario = None
+        self._close_pipelines()
         self._pipelines, self._outputs, self._latest = {}, {}, {}
+
+    def _close_pipelines(self) -> None:
+        for pipeline in self._pipelines.values():
+            pipeline.close()
 
     def _make_pipelines(self) -> dict[str, RecognitionPipeline]:
         settings = RecognitionSettings(**{name: self.get_parameter(name).value
@@ -202,6 +223,7 @@ class RecognitionNode(WorkerLifecycleNode):
     def _recognize(self, snapshot: BeliefSnapshot) -> None:
         if self._rebuild:
             self._rebuild = False
+            self._close_pipelines()
             self._pipelines = self._make_pipelines()
         start = time.monotonic()
         pipeline = self._pipelines[snapshot.agent]

@@ -8,6 +8,13 @@ is formed:
 - C(G−θ) = inf, C(G+θ) finite (every plan for G embeds θ, e.g. θ empty): P(θ | G) = 1;
 - if every goal ends with P(θ | G) P(G) = 0, no goal of Ψ explains θ: RecognitionError.
 
+A goal whose costs a search left unknown (its time or node limit) is *unknown*: its Δ is
+read as 0 (P(θ | G) = 1/2, the observations neither for nor against it) unless the
+bounds proven so far exclude 0, in which case the nearest end of the interval of Δ they
+allow (``CostPair.delta_range``) is used. Its likelihood is then in (0, 1) and bounded by
+what the searches did prove, and ``GoalPosterior.complete`` is False, so the ranking can
+say which goals it could not settle.
+
 The posterior is computed in log space (log P(θ | G) + log P(G), normalised by log-sum-exp),
 so it is defined whenever some goal has a finite C(G+θ) and a prior > 0, however small every
 P(θ | G) is (many observations no goal needs, or a large β, make them all underflow to 0).
@@ -15,6 +22,7 @@ P(θ | G) is (many observations no goal needs, or a large β, make them all unde
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -24,7 +32,7 @@ from cohab_core.human import Hypothesis, Observation
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
 from .compile import observation_operators
-from .costs import CostPair, ExactCosts
+from .costs import DEFAULT_PLANNER, CostPair, ExactCosts
 from .fast import FastCosts
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
@@ -41,21 +49,35 @@ class GoalPosterior:
     likelihood: float
     cost_plus: float
     cost_minus: float
-    complete: bool = True
+    plus_known: bool = True
+    minus_known: bool = True
 
     @property
     def name(self) -> str:
         """Canonical text of the goal."""
         return goal_name(self.goal)
 
+    @property
+    def complete(self) -> bool:
+        """Whether both costs are exact; False: the goal is unknown (a lower bound is kept)."""
+        return self.plus_known and self.minus_known
+
+
+def effective_delta(costs: CostPair) -> float:
+    """Δ of a known pair; of an unknown one, 0 clamped to ``delta_range`` (module docstring)."""
+    if costs.complete:
+        return costs.delta
+    low, high = costs.delta_range()
+    return min(max(0.0, low), high)
+
 
 def likelihood(costs: CostPair, beta: float) -> float:
-    """P(θ | G) = 1 / (1 + e^(−βΔ)) of section 2.2.2, with the infinite cases above."""
-    if costs.plus == math.inf:
+    """P(θ | G) = 1 / (1 + e^(−βΔ)) of section 2.2.2, with the infinite and unknown cases."""
+    if costs.plus == math.inf and costs.plus_known:
         return 0.0
-    if costs.minus == math.inf:
+    if costs.minus == math.inf and costs.minus_known:
         return 1.0
-    x = beta * costs.delta
+    x = beta * effective_delta(costs)
     if x >= 0:
         return 1.0 / (1.0 + math.exp(-x))
     e = math.exp(x)
@@ -64,11 +86,11 @@ def likelihood(costs: CostPair, beta: float) -> float:
 
 def log_likelihood(costs: CostPair, beta: float) -> float:
     """The log-likelihood log P(θ | G) = log σ(βΔ) without underflow (−inf iff P = 0)."""
-    if costs.plus == math.inf:
+    if costs.plus == math.inf and costs.plus_known:
         return -math.inf
-    if costs.minus == math.inf:
+    if costs.minus == math.inf and costs.minus_known:
         return 0.0
-    x = beta * costs.delta
+    x = beta * effective_delta(costs)
     if x >= 0:
         return -math.log1p(math.exp(-x))
     return x - math.log1p(math.exp(x))
@@ -106,7 +128,8 @@ def goal_posterior(goals: Sequence[Goal], costs: Sequence[CostPair], priors: Seq
                                f'P(θ|G)·P(G) is 0): {detail}')
     joint = [math.exp(v - top) for v in logs]  # log-sum-exp: the largest term is 1
     total = math.fsum(joint)
-    return tuple(GoalPosterior(g, p, j / total, lk, c.plus, c.minus, c.complete)
+    return tuple(GoalPosterior(g, p, j / total, lk, c.plus, c.minus, c.plus_known,
+                               c.minus_known)
                  for g, p, j, lk, c in zip(goals, priors, joint, likes, costs, strict=True))
 
 
@@ -115,7 +138,8 @@ class Recognizer:
 
     def __init__(self, task: GroundTask, hypotheses: Sequence[Hypothesis], *,
                  beta: float = 1.0, method: str = 'exact',
-                 limits: SearchLimits = DEFAULT_LIMITS, cache: HmaxCache | None = None) -> None:
+                 limits: SearchLimits = DEFAULT_LIMITS, cache: HmaxCache | None = None,
+                 planner: str = DEFAULT_PLANNER, jobs: int = 1) -> None:
         check_method(method)
         if not hypotheses:
             raise RecognitionError('empty hypothesis goal set Ψ')
@@ -124,7 +148,8 @@ class Recognizer:
         self.beta = check_beta(beta)
         self.method = method
         self.oracle: ExactCosts | FastCosts = (
-            ExactCosts(task, limits, cache) if method == 'exact' else FastCosts(task))
+            ExactCosts(task, limits, cache, planner=planner, jobs=jobs) if method == 'exact'
+            else FastCosts(task))
         self._observed: list[Operator | None] = []
 
     @property
@@ -148,7 +173,12 @@ class Recognizer:
 
     def costs(self) -> list[CostPair]:
         """<C(G+θ), C(G−θ)> for each goal of Ψ."""
-        return [self.oracle.costs(h.goal, self._observed) for h in self.hypotheses]
+        return self.oracle.costs_many([h.goal for h in self.hypotheses], self._observed)
+
+    def close(self) -> None:
+        """Stop the oracle's worker processes, if any."""
+        if isinstance(self.oracle, ExactCosts):
+            self.oracle.close()
 
     def posterior(self, idle: int = 0, state: State | None = None) -> tuple[GoalPosterior, ...]:
         """Θ after the current θ, in the order of Ψ.
@@ -163,7 +193,7 @@ class Recognizer:
         if idle > 0:
             state = self.task.init if state is None else state
             costs = [c if self.task.satisfies(h.goal, state)
-                     else CostPair(c.plus + idle, c.minus, c.complete)
+                     else dataclasses.replace(c, plus=c.plus + idle)
                      for h, c in zip(self.hypotheses, costs, strict=True)]
         return goal_posterior([h.goal for h in self.hypotheses], costs,
                               [h.prior for h in self.hypotheses], self.beta)

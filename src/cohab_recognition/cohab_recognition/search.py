@@ -21,7 +21,10 @@ Speed comes from three things:
 h_max is admissible and consistent, so the first goal node popped is optimal; with
 θ the heuristic is max(h_max(G), h_max(pre(o_{k+1})) + cost(o_{k+1..n})), also
 consistent. Unsolvable tasks end with cost ``math.inf`` when the open list runs dry;
-the node and time limits end a search with ``complete=False`` and cost ``math.inf``.
+the node and time limits end a search with ``complete=False``, cost ``math.inf`` and
+``bound`` the f-value reached, a proven lower bound on the optimal cost (f never
+decreases along the pops of a consistent heuristic). ``fd`` runs the same compiled task
+on Fast Downward instead.
 """
 
 from __future__ import annotations
@@ -31,10 +34,14 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF, RelaxedCosts
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode
+
+MAX_SEARCH_SECONDS = 3600.0
+"""The largest time limit one search may be given."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,23 +51,71 @@ class SearchLimits:
     max_nodes: int = 1_000_000
     max_seconds: float = 30.0
 
+    def __post_init__(self) -> None:
+        if not 1 <= self.max_nodes <= 10**9:
+            raise RecognitionError(f'search node limit must be in 1..10^9, got {self.max_nodes}')
+        if not 0.01 <= self.max_seconds <= MAX_SEARCH_SECONDS:
+            raise RecognitionError('search time limit must be in 0.01..'
+                                   f'{MAX_SEARCH_SECONDS:g} s, got {self.max_seconds!r}')
+
 
 DEFAULT_LIMITS = SearchLimits()
 
 
 @dataclass(frozen=True, slots=True)
 class SearchResult:
-    """Optimal cost (``math.inf``: no plan), up to ``max_plans`` optimal plans, effort."""
+    """Optimal cost (``math.inf``: no plan), up to ``max_plans`` optimal plans, effort.
+
+    ``complete`` False: a limit ended the search, ``cost`` is inf and ``bound`` a proven
+    lower bound on the optimal cost (0 if none); complete results have ``bound`` = cost.
+    """
 
     cost: float
     plans: tuple[tuple[Operator, ...], ...]
     expanded: int
     complete: bool = True
+    bound: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.bound is None:
+            object.__setattr__(self, 'bound', self.cost if self.complete else 0.0)
 
     @property
     def solved(self) -> bool:
         """Whether a plan was found."""
         return self.cost < INF
+
+
+@dataclass(frozen=True, slots=True)
+class Query:
+    """A search left after the trivial cases: goal masks, mode and θ as operators."""
+
+    pos: int
+    neg: int
+    mode: ObservationMode
+    observed: tuple[Operator, ...]
+
+
+def compile_query(task: GroundTask, goal: Goal, observed: Sequence[Operator | None],
+                  mode: ObservationMode) -> Query | SearchResult:
+    """The search to run for (G, θ, mode), or its result when none is needed.
+
+    A goal that statics make impossible, and G+θ with an action the task lacks, cost inf;
+    so does G−θ with θ empty (every plan embeds the empty sequence); G−θ with an action
+    the task lacks is plain G (θ can never be embedded: avoiding it is free).
+    """
+    masks = task.goal_masks(goal)
+    n = len(observed) if mode is not ObservationMode.ANY else 0
+    if masks is None:
+        return SearchResult(INF, (), 0)
+    if mode is ObservationMode.AVOID and n == 0:
+        return SearchResult(INF, (), 0)
+    if n and any(o is None for o in observed):
+        if mode is ObservationMode.EMBED:
+            return SearchResult(INF, (), 0)
+        mode, n = ObservationMode.ANY, 0
+    obs_ops = tuple(o for o in observed if o is not None) if n else ()
+    return Query(masks[0], masks[1], mode if n else ObservationMode.ANY, obs_ops)
 
 
 class HmaxCache(RelaxedCosts):
@@ -98,7 +153,7 @@ def relevant_facts(task: GroundTask, goal_mask: int, keep: Sequence[Operator] = 
 
 
 @dataclass
-class _Space:
+class Space:
     """The projected task a search runs on."""
 
     mask: int
@@ -112,7 +167,8 @@ class _Space:
     free: list[int]
 
 
-def _space(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> _Space:
+def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
+    """The task on the facts relevant to ``goal_mask`` and ``keep``, and their operators."""
     mask = relevant_facts(task, goal_mask, keep)
     kept = set(keep)
     ops = [op for op in task.operators
@@ -129,7 +185,7 @@ def _space(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> _Space
             buckets.setdefault(1 << i, []).append(j)
         else:
             free.append(j)
-    return _Space(mask, ops, [op.pre_mask for op in ops], [op.neg_mask for op in ops],
+    return Space(mask, ops, [op.pre_mask for op in ops], [op.neg_mask for op in ops],
                   [op.add_mask & mask for op in ops], [op.del_mask & mask for op in ops],
                   [op.cost for op in ops], buckets, free)
 
@@ -144,19 +200,12 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
     ``max_plans`` > 1 the search goes on through the f = C* plateau and returns up to
     that many distinct optimal plans, in a deterministic order.
     """
-    masks = task.goal_masks(goal)
-    n = len(observed) if mode is not ObservationMode.ANY else 0
-    if masks is None:
-        return SearchResult(INF, (), 0)
-    if mode is ObservationMode.AVOID and n == 0:
-        return SearchResult(INF, (), 0)  # every plan embeds the empty sequence
-    if n and any(o is None for o in observed):
-        if mode is ObservationMode.EMBED:
-            return SearchResult(INF, (), 0)
-        mode, n = ObservationMode.ANY, 0  # θ can never be embedded: avoiding it is free
-    obs_ops: list[Operator] = [o for o in observed if o is not None] if n else []
-    pos, neg = masks
-    space = _space(task, pos | neg, obs_ops)
+    query = compile_query(task, goal, observed, mode)
+    if isinstance(query, SearchResult):
+        return query
+    mode, obs_ops, pos, neg = query.mode, query.observed, query.pos, query.neg
+    n = len(obs_ops)
+    space = project(task, pos | neg, obs_ops)
     cache = cache if cache is not None else HmaxCache(task)
     index = {op: j for j, op in enumerate(space.ops)}
     obs_idx = [index[o] for o in obs_ops]
@@ -193,6 +242,7 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
     h0 = heuristic(start, 0)
     if h0 == INF:
         return SearchResult(INF, (), 0)
+    reached = h0
     g: dict[int, float] = {start: 0.0}
     parents: dict[int, list[tuple[int, int]]] = {start: []}
     heap: list[tuple[float, float, int, int]] = [(h0, h0, 0, start)]
@@ -208,6 +258,7 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
         f, _, _, key = heapq.heappop(heap)
         if f > best:
             break
+        reached = f
         if key in closed:
             continue
         s, k = key & full, key >> shift
@@ -222,9 +273,9 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
             continue
         closed.add(key)
         expanded += 1
-        if expanded >= limits.max_nodes or (not expanded & 1023
+        if expanded >= limits.max_nodes or (not expanded & 63
                                             and time.monotonic() > deadline):
-            return SearchResult(INF, (), expanded, complete=False)
+            return SearchResult(INF, (), expanded, complete=False, bound=reached)
         candidates: list[int] = list(free)
         m = s
         while m:
@@ -288,5 +339,5 @@ def _plans(goals: list[int], parents: dict[int, list[tuple[int, int]]], ops: lis
     return tuple(out)
 
 
-__all__ = ['DEFAULT_LIMITS', 'HmaxCache', 'SearchLimits', 'SearchResult', 'astar',
-           'relevant_facts']
+__all__ = ['DEFAULT_LIMITS', 'MAX_SEARCH_SECONDS', 'HmaxCache', 'Query', 'SearchLimits',
+           'SearchResult', 'Space', 'astar', 'compile_query', 'project', 'relevant_facts']
