@@ -36,10 +36,9 @@ import threading
 
 from cohab_core.errors import BeliefModelError
 from cohab_core.human import BeliefSnapshot, Observation
-from cohab_core.scenario import load_scenario
 from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import belief_to_msg, observation_from_msg, observation_to_msg
-from cohab_ros.node_setup import ScenarioLifecycleNode, Throttle, clipped
+from cohab_ros.node_setup import ScenarioLifecycleNode, Throttle, clipped, scenario_logged
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import OBSERVATION_QOS, STATE_QOS
 from rclpy.parameter import Parameter
@@ -105,7 +104,7 @@ class BeliefNode(ScenarioLifecycleNode):
     def configure(self, name: str) -> str:
         """Load the scenario and the belief of the agent; create the entities and the intake."""
         agent = self.agent_param()
-        scenario = load_scenario(name)
+        scenario = scenario_logged(self, name)
         beliefs = load_beliefs(scenario)
         if not agent:
             agent = scenario.humans[0].agent

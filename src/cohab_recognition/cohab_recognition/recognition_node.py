@@ -32,7 +32,7 @@ import time
 from cohab_belief.belief import HumanBelief, load_beliefs
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.human import BeliefSnapshot
-from cohab_core.scenario import Scenario, load_scenario
+from cohab_core.scenario import Scenario
 from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
 from cohab_ros.msg_convert import (
     belief_from_msg,
@@ -40,6 +40,7 @@ from cohab_ros.msg_convert import (
     predicted_plans_to_msg,
     profiles_to_msg,
 )
+from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import choice_descriptor, one_of, scenario_descriptor, scenario_problem
 from cohab_ros.qos import STATE_QOS, state_qos
 from rcl_interfaces.msg import (
@@ -145,7 +146,7 @@ class RecognitionNode(WorkerLifecycleNode):
         """Load the scenario and each human's task; create publishers and subscription."""
         name = self.get_parameter('scenario').value
         try:
-            scenario = load_scenario(name)
+            scenario = scenario_logged(self, name)
             self._beliefs = load_beliefs(scenario)
             self._scenario = scenario
             self._pipelines = self._make_pipelines()
