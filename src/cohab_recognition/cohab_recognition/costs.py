@@ -32,6 +32,7 @@ proven lower bound on it (the search's bound, C*, and C(G+θ') for G+θ) with
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -54,6 +55,15 @@ AUTO_NODES = 500
 what the in-process A* expands in FD's start-up time (USAR searches need at most 62)."""
 
 ObsKey = tuple[tuple[str, tuple[str, ...]] | None, ...]
+MAX_PAIRS = 2048
+"""Cost pairs kept per recognizer: the newest, which later observations extend."""
+
+
+def forget_oldest(cache: dict, limit: int) -> None:
+    """Drop the older half of ``cache`` (insertion order) once it holds ``limit`` entries."""
+    if len(cache) >= limit:
+        for key in list(itertools.islice(cache, len(cache) // 2)):
+            del cache[key]
 
 
 def check_planner(planner: str) -> str:
@@ -242,6 +252,7 @@ class ExactCosts:
         """<C(G+θ), C(G−θ)> for each goal, the missing ones in parallel (``jobs``)."""
         observed = tuple(observed)
         key = obs_key(observed)
+        forget_oldest(self._pairs, MAX_PAIRS)  # before this update's pairs are stored
         todo = [g for g in dict.fromkeys(goals) if not self._known(g, key, observed)]
         if len(todo) > 1 and self.jobs > 1:
             try:

@@ -36,7 +36,7 @@ from collections.abc import Sequence
 from cohab_core.relaxed import INF, RelaxedCosts
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
-from .costs import CostPair
+from .costs import CostPair, forget_oldest
 
 
 class HaddCache(RelaxedCosts):
@@ -101,6 +101,7 @@ class FastCosts:
         key = tuple(id(o) for o in observed)
         state = self._states.get(key)
         if state is None:
+            forget_oldest(self._states, 256)  # one θ per update, shared by its goals
             state = self._states[key] = progress(self.task, observed)
         spent = sum(o.cost for o in observed if o is not None)
         return CostPair(spent + self.cache.goal_cost(goal, state), base)
