@@ -59,6 +59,8 @@ from pathlib import Path
 from typing import TextIO
 
 import yaml
+from cohab_core.errors import CohabError
+from cohab_core.textfile import check_path
 
 from .humans import belief_nodes, parse_agents, scenario_humans
 
@@ -478,6 +480,15 @@ def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
                         'for RViz2 or Foxglove)')
 
 
+def unusable_path(path: Path) -> str:
+    """Why no file can have ``path`` (a NUL byte, a name too long), or ''."""
+    try:
+        check_path(path)
+    except CohabError as err:
+        return str(err)
+    return ''
+
+
 MAX_SECONDS = 1e6
 """The longest --timeout / --wait (about 11 days)."""
 
@@ -486,6 +497,8 @@ def check_graph_arguments(parser: argparse.ArgumentParser, args: argparse.Namesp
     """Check (parser.error: exit 2) and complete the options of ``add_graph_arguments``."""
     if args.params is None:
         args.params = default_params_file()
+    elif problem := unusable_path(args.params):
+        parser.error(f'--params: {problem}')
     elif not args.params.is_file():
         parser.error(f'--params: no such file: {args.params}')
     for assignment in args.param:

@@ -42,6 +42,7 @@ from cohab_core.errors import EvaluationError
 from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
 from cohab_core.scenario import SCENARIO_FILE, Scenario, load_scenario, resolve
 from cohab_core.task import Fact, GroundTask
+from cohab_core.textfile import check_path
 from cohab_recognition.benchmark import (
     PLACEHOLDER,
     USAR_LOCATIONS,
@@ -235,6 +236,7 @@ def _ours(entry: Path) -> bool:
 
 def prepare(out: Path) -> None:
     """Make ``out`` an empty folder: new, empty, or a previous set (whose folders go)."""
+    check_path(out, 'output folder')
     if out.exists() and not out.is_dir():
         raise EvaluationError('not a folder', str(out))
     if out.is_dir():

@@ -27,7 +27,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from cohab_core.errors import CohabError
 from cohab_core.profile import ProfileKind, ProfileSet
+from cohab_core.textfile import check_path
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -133,8 +135,14 @@ class EpisodeRecord:
 
 # -- small helpers ----------------------------------------------------------------------------
 def plot_path_problem(path: str | os.PathLike[str]) -> str | None:
-    """Why a PNG cannot be written at ``path`` (its folder missing or not writable), or None."""
-    target = Path(path)
+    """Why a PNG cannot be written at ``path``, or None.
+
+    No file can have that name (a NUL byte, too long), its folder is missing or not writable.
+    """
+    try:
+        target = check_path(path, 'figure')
+    except CohabError as err:
+        return str(err)
     folder = target.parent if str(target.parent) else Path('.')
     if target.is_dir():
         return f'{target} is a folder'
