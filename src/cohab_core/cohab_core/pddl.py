@@ -13,7 +13,11 @@ derived predicates, and the requirements that include them (``:quantified-precon
 ``:adl``). The quirks classic planners accept are read with a warning each, or refused in
 strict mode (``quirks``): a type against its dash, an action defined twice identically, an
 object or constant declared twice, a requirement used but not declared; FD is handed the
-normalised tree (dashes split, copies dropped, requirements added).
+normalised tree (dashes split, copies dropped, requirements added). Numeric fluents are
+action costs only: ``(:functions ...)`` declares numeric functions (``- number``), and the
+one numeric effect is ``(increase (total-cost) N)``, N a non-negative integer. Lists
+nest at most ``sexpr.MAX_DEPTH`` deep. What FD still refuses is reported in one line
+naming the domain file.
 """
 
 from __future__ import annotations
@@ -44,6 +48,10 @@ REFUSED_REQUIREMENTS = {
 }
 """Requirements PDDL defines that the grounder cannot honour, and why."""
 _CONNECTIVES = frozenset({'and', 'or', 'not', 'imply', 'exists', 'forall', 'when'})
+_NUMERIC_EFFECTS = frozenset({'increase', 'decrease', 'assign', 'scale-up', 'scale-down'})
+_COST_EFFECT = '(increase (total-cost) N) with N a non-negative integer'
+_FD_MESSAGE = 300
+"""Longest text of a Fast Downward error kept in our one-line message."""
 
 
 @dataclass(frozen=True)
@@ -170,6 +178,8 @@ def load_domain(path: str | Path, strict: bool | None = None) -> Domain:
             raise _err(f'unsupported domain section {key}', path, sec)
     reqs = frozenset(str(r) for r in sections.get(':requirements', SList())[1:])
     for req in sections.get(':requirements', SList())[1:]:
+        if isinstance(req, SList):
+            raise _err('expected a requirement such as :strips, found a list', path, req)
         if str(req) in REFUSED_REQUIREMENTS:
             raise _err(f'unsupported requirement {req!s}: {REFUSED_REQUIREMENTS[str(req)]}',
                        path, req)
@@ -198,6 +208,7 @@ def load_domain(path: str | Path, strict: bool | None = None) -> Domain:
         sec[1:] = [Token(word, sec.line) for cname, ctype in constants.items()
                    for word in (cname, '-', ctype)]
     predicates: dict[str, tuple[str, ...]] = {}
+    _check_functions(sections.get(':functions', SList())[1:], path, known_types)
     for decl in sections.get(':predicates', SList())[1:]:
         if not isinstance(decl, SList) or not decl or isinstance(decl[0], SList):
             raise _err('malformed predicate declaration', path, decl)
@@ -226,6 +237,33 @@ def load_domain(path: str | Path, strict: bool | None = None) -> Domain:
     tree = _normalised(root, sections, copies, quirks.assumed)
     return replace(domain, requirements=reqs | quirks.assumed, sexpr=tree,
                    warnings=quirks.done(), strict=quirks.strict)
+
+
+def _check_functions(items: Sequence[SExpr], path: str, known_types: set[str]) -> None:
+    """``(:functions (name ?p - type ...) - number ...)``: numeric functions only."""
+    i = 0
+    while i < len(items):
+        decl = items[i]
+        if not isinstance(decl, SList) or not decl or isinstance(decl[0], SList) \
+                or decl[0] == '-' or decl[0].startswith('?'):
+            raise _err('malformed function declaration: expected (name ?param - type ...)',
+                       path, decl)
+        for var, vtype in _typed_list(decl[1:], path, f'function {decl[0]!s}'):
+            if not var.startswith('?'):
+                raise _err(f'function {decl[0]!s}: parameter {var!s} must start with ?', path,
+                           var)
+            if vtype not in known_types:
+                raise _err(f'unknown type {vtype!r} in function {decl[0]!s}', path, var)
+        i += 1
+        if i < len(items) and items[i] == '-':
+            ftype = items[i + 1] if i + 1 < len(items) else None
+            if ftype is None or isinstance(ftype, SList):
+                raise _err(f"'-' without a type name after function {decl[0]!s}", path,
+                           items[i])
+            if ftype != 'number':
+                raise _err(f'function {decl[0]!s} has type {ftype!s}: only numeric functions '
+                           '(- number) are supported, not object fluents', path, ftype)
+            i += 2
 
 
 def _declare(table: dict[str, str], lines: dict[str, int], name: Token, new: str,
@@ -337,7 +375,13 @@ def _check_formula(domain: Domain, node: SExpr, scope: dict[str, str], where: st
         for sub in node[1:]:
             _check_formula(domain, sub, scope, where, quirks, effect)
         return
-    if head in ('increase', 'decrease', 'assign', 'scale-up', 'scale-down'):
+    if head in _NUMERIC_EFFECTS:
+        if not effect:
+            raise _err(f'{where}: ({head!s} ...) is an effect, not a condition', path, node)
+        if head != 'increase' or len(node) != 3 or node[1] != ['total-cost'] \
+                or isinstance(node[2], SList) or not node[2].isdigit():
+            raise _err(f'{where}: the only numeric effect supported is {_COST_EFFECT}', path,
+                       node)
         quirks.require(domain.requirements, ':action-costs', node, f'{where}: ({head!s} ...)')
         return
     if head == '=':
@@ -521,10 +565,10 @@ def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: 
             normalize.normalize(fd_task)
             _, atoms, actions, _, axioms, _ = instantiate.explore(fd_task)
     except (SystemExit, AssertionError, ValueError, KeyError, TypeError) as err:
-        raise BeliefModelError(f'Fast Downward could not ground task {name!r}: {err}',
-                               domain.path) from err
+        raise BeliefModelError(f'Fast Downward could not ground task {name!r}: '
+                               f'{_one_line(err)}', domain.path) from err
     except Exception as err:  # FD's ParseError and friends carry no position
-        raise BeliefModelError(f'Fast Downward rejected task {name!r}: {err}',
+        raise BeliefModelError(f'Fast Downward rejected task {name!r}: {_one_line(err)}',
                                domain.path) from err
     if axioms:
         raise BeliefModelError('derived predicates (axioms) are not supported', domain.path)
@@ -559,6 +603,19 @@ def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: 
             init_state |= 1 << index[f]
     return GroundTask(tuple(fluent), tuple(operators), init_state, tuple(goal),
                       dict(objects), static, name)
+
+
+def _one_line(err: BaseException) -> str:
+    """FD's error text in one line: its message without the ``->Parsing ...`` trail.
+
+    FD's ParseError reads ``Parsing domain``, one ``->Parsing ...`` line per level, the
+    message, then ``Syntax: ...`` and ``Got: ...``.
+    """
+    lines = [ln.strip() for ln in str(err).splitlines() if ln.strip()]
+    if any(ln.startswith('->') for ln in lines):
+        lines = [ln for ln in lines[1:] if not ln.startswith('->')]
+    text = '; '.join(lines) or type(err).__name__
+    return text if len(text) <= _FD_MESSAGE else text[:_FD_MESSAGE - 3] + '...'
 
 
 def _effect_predicates(fd_task: object) -> set[str]:

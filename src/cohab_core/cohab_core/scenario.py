@@ -39,13 +39,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from .errors import BeliefModelError
 from .pddl import load_domain, load_problem
 from .quirks import PddlWarning, default_strict
 from .task import Fact, Goal, Literal, matches, parse_pattern
-from .textfile import read_text
+from .textfile import check_path, read_yaml, shown
 
 SCENARIO_FILE = 'scenario.yaml'
 RESOURCE_TYPE = 'cohab_scenarios'
@@ -165,12 +163,15 @@ def _scenario_roots() -> list[Path]:
 
 
 def resolve(name_or_path: str | Path) -> Path:
-    """The scenario file for a path or a bundled name."""
-    path = Path(name_or_path)
-    if path.is_dir():
-        path = path / SCENARIO_FILE
-    if path.is_file():
-        return path.resolve()
+    """The scenario file for a path or a bundled name; BeliefModelError if there is none."""
+    path = check_path(name_or_path, 'scenario')
+    try:
+        if path.is_dir():
+            path = path / SCENARIO_FILE
+        if path.is_file():
+            return path.resolve()
+    except OSError as err:
+        raise BeliefModelError(f'cannot read scenario: {err.strerror}', shown(path)) from err
     bundled = bundled_scenarios()
     if str(name_or_path) in bundled:
         return bundled[str(name_or_path)]
@@ -187,11 +188,9 @@ def load_scenario(name_or_path: str | Path, strict: bool | None = None) -> Scena
     """
     path = resolve(name_or_path)
     try:
-        data = yaml.safe_load(read_text(path))
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        raise BeliefModelError(f'invalid YAML: {getattr(err, "problem", err)}', str(path),
-                               mark.line + 1 if mark else None) from err
+        data = read_yaml(path)
+    except OSError as err:
+        raise BeliefModelError(f'cannot read scenario: {err.strerror}', str(path)) from err
     reader = _Reader(path)
     if not isinstance(data, dict):
         raise reader.error('', 'a scenario file must be a mapping')
@@ -258,8 +257,14 @@ class _Reader:
     def file(self, value: object, key: str) -> Path:
         if not isinstance(value, str) or not value:
             raise self.error(key, 'expected a file name')
-        path = (self.path.parent / value).resolve()
-        if not path.is_file():
+        try:
+            path = check_path(self.path.parent / check_path(value)).resolve()
+            found = check_path(path).is_file()
+        except BeliefModelError as err:  # a name no file can have
+            raise self.error(key, f'{err.reason}: {err.path}') from None
+        except OSError as err:
+            raise self.error(key, f'cannot read {shown(value)}: {err.strerror}') from err
+        if not found:
             raise self.error(key, f'file not found: {path}')
         return path
 

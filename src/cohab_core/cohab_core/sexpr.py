@@ -2,7 +2,8 @@
 
 Fast Downward's own reader drops positions; this one yields the same nested lists of
 lower-cased tokens (so FD's ``parsing_functions`` accept them unchanged) but every
-token and list remembers the line it started on.
+token and list remembers the line it started on. Lists nest at most ``MAX_DEPTH`` deep,
+so that no reader of the tree (our checks, FD's translator) runs out of stack.
 """
 
 from __future__ import annotations
@@ -11,6 +12,10 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from .errors import BeliefModelError
+from .textfile import check_path
+
+MAX_DEPTH = 100
+"""Deepest nesting of lists read (the whole file is level 1)."""
 
 
 class Token(str):
@@ -44,7 +49,7 @@ def _tokens(text: str, path: str) -> Iterator[Token]:
 
 
 def parse(text: str, path: str = '<string>') -> SList:
-    """Read one top-level s-expression; raise BeliefModelError on bad nesting."""
+    """Read one top-level s-expression; raise BeliefModelError on bad or too deep nesting."""
     stack: list[SList] = []
     result: SList | None = None
     for token in _tokens(text, path):
@@ -52,6 +57,9 @@ def parse(text: str, path: str = '<string>') -> SList:
             raise BeliefModelError(f'unexpected {token!s} after the closing parenthesis',
                                    path, token.line)
         if token == '(':
+            if len(stack) >= MAX_DEPTH:
+                raise BeliefModelError(f'lists nested deeper than {MAX_DEPTH} levels', path,
+                                       token.line)
             node = SList()
             node.line = token.line
             if stack:
@@ -78,7 +86,7 @@ def parse(text: str, path: str = '<string>') -> SList:
 def parse_file(path: str | Path) -> SList:
     """Read a PDDL file; unreadable files raise BeliefModelError naming them."""
     try:
-        text = Path(path).read_text(encoding='latin-1')
+        text = check_path(path).read_text(encoding='latin-1')
     except OSError as err:
         raise BeliefModelError(f'cannot read file: {err.strerror}', str(path)) from err
     return parse(text, str(path))

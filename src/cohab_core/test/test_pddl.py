@@ -93,6 +93,23 @@ MALFORMED = [
      'unsupported requirement :quantified-preconditions: it includes :universal', 2),
     (MINI_DOMAIN.replace('(door ?a ?b))\n', '(forall (?c - room) (door ?a ?c)))\n'), None,
      "precondition of 'go': universal preconditions (forall ...) are not supported", 7),
+    # numeric fluents are action costs only, checked before Fast Downward sees them
+    (MINI_DOMAIN.replace('(:action', '(:functions (total-cost) - umber)\n  (:action', 1), None,
+     'function total-cost has type umber: only numeric functions', 5),
+    (MINI_DOMAIN.replace('(:action', '(:functions total-cost)\n  (:action', 1), None,
+     'malformed function declaration', 5),
+    (MINI_DOMAIN.replace('(not (at ?a)))', '(not (at ?a)) (increase ?a ?b))'), None,
+     "effect of 'go': the only numeric effect supported is (increase (total-cost) N)", 8),
+    (MINI_DOMAIN.replace('(not (at ?a)))', '(not (at ?a)) (increase (total-cost) -1))'),
+     None, 'the only numeric effect supported', 8),
+    (MINI_DOMAIN.replace('(not (at ?a)))', '(not (at ?a)) (decrease (total-cost) 1))'),
+     None, 'the only numeric effect supported', 8),
+    (MINI_DOMAIN.replace('(door ?a ?b))\n', '(increase (total-cost) 1))\n'), None,
+     "precondition of 'go': (increase ...) is an effect, not a condition", 7),
+    (MINI_DOMAIN.replace(':typing)', ':typing (:strips))'), None,
+     'expected a requirement such as :strips, found a list', 2),
+    (MINI_DOMAIN.replace('(at ?b)', '(and ' * 100 + '(at ?b)' + ')' * 100), None,
+     'lists nested deeper than 100 levels', 8),
 ]
 
 
@@ -122,6 +139,17 @@ def test_the_parts_of_adl_that_ground_are_accepted(write):
     task = load_task(dom, prob)
     assert {op.label for op in task.operators} == {'(go a b)', '(go b a)'}  # via (door b a)
     assert {str(f) for f in task.facts} == {'(at a)', '(at b)', '(seen a)', '(seen b)'}
+
+
+def test_what_fast_downward_refuses_is_one_line(write):
+    """FD's ParseError spans lines (its parsing trail, Syntax:, Got:); ours is one."""
+    dom = write('d.pddl', MINI_DOMAIN.replace('(:types room)', '(:types room number)'))
+    prob = write('p.pddl', """(define (problem p) (:domain mini)
+      (:objects a b - room) (:init (at a)) (:goal (at b)))""")
+    with pytest.raises(BeliefModelError) as info:
+        load_task(dom, prob)
+    assert str(info.value).startswith(f'{dom}: Fast Downward rejected task ')
+    assert 'reserved type' in str(info.value) and '\n' not in str(info.value)
 
 
 def test_unreadable_file_is_named(tmp_path):

@@ -29,7 +29,7 @@ import yaml
 from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, make_set
 from cohab_core.task import Fact
-from cohab_core.textfile import read_text
+from cohab_core.textfile import parse_yaml, read_text
 
 _KEYS = {'resource', 'kind', 'fluent', 'source_agent', 'priority', 'zero_conflict', 'values'}
 
@@ -56,12 +56,9 @@ def write_profiles(path: str | Path, profiles: ProfileSet) -> None:
 def loads(text: str, where: str = '<string>') -> ProfileSet:
     """Read a profile set; PlanningError naming ``where`` (and the entry) otherwise."""
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        line = f':{mark.line + 1}' if mark else ''
-        raise PlanningError(f'{where}{line}: invalid YAML: '
-                            f'{getattr(err, "problem", err)}') from err
+        data = parse_yaml(text, where)
+    except BeliefModelError as err:
+        raise PlanningError(err.reason, err.path, err.line) from err
     if not isinstance(data, dict) or not isinstance(data.get('profiles'), list):
         raise PlanningError(f'{where}: expected a mapping with a list "profiles"')
     origin = data.get('origin_step', 0)
@@ -78,6 +75,8 @@ def read_profiles(path: str | Path) -> ProfileSet:
     """Read a profile set from a YAML file."""
     try:
         text = read_text(path)
+    except BeliefModelError as err:
+        raise PlanningError(err.reason, err.path, err.line) from err
     except OSError as err:
         raise PlanningError(f'{path}: cannot read profiles: {err.strerror or err}') from err
     return loads(text, str(path))

@@ -144,8 +144,6 @@ def test_resource_profiles_into_the_planner(msg, robot_step, lost, granted, hori
 
 
 
-@pytest.mark.xfail(strict=True, reason="profiles_io.loads puts the text of PyYAML's ReaderError "
-                   '(no .problem), two lines and no line number, into its error')
 def test_profiles_file_reader_error_is_one_line():
     with pytest.raises(PlanningError) as info:
         loads('origin_step: 0\x0b\nprofiles: []\n', 'profiles.yaml')
