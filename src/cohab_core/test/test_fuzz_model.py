@@ -13,12 +13,12 @@ reader accepts) are fine. Derandomised, no example database.
 
 from __future__ import annotations
 
-import re
 import shutil
 from pathlib import Path
 
 import pytest
 from cohab_core.errors import BeliefModelError, CohabError
+from cohab_core.mutation import BYTES, mutate
 from cohab_core.names import check_agent_problem
 from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
 from cohab_core.scenario import load_scenario
@@ -50,12 +50,6 @@ YAML_TOKENS = [
     b'resources', b'objects', b'influences', b'in_use', b'mk1', b'mk9', b'{resource}',
     b'parameters', b'horizon', b'method', b'behaviour', b'layout', b'---', b'...',
     b'%YAML 1.1', b'(at {resource} ?l)', b'(not (has_medkit commander))', b'  ', b'    ']
-BYTES = [b'\n', b'\r', b'\r\n', b'\t', b'\x0b', b'\x0c', b'\x00', b'\x1c', b'\x85', b'\xff',
-         b'\xfe', b'\xc3\x28', b'\xe2\x80\xa8', b'\xed\xa0\x80', b'\xef\xbb\xbf', b'\xc3\xa4',
-         b'\x1b[2J', b' ']
-"""Line breaks Python's splitlines knows, NUL, invalid and odd UTF-8, a BOM, ANSI escapes."""
-
-_WORDS = re.compile(rb'\(|\)|[^\s()]+|\s+')
 POSITION = st.integers(0, 2**16)
 
 
@@ -81,61 +75,6 @@ def _op(tokens: list[bytes], longest: int) -> st.SearchStrategy[tuple]:
 def mutations(tokens: list[bytes], longest: int) -> st.SearchStrategy[list[tuple]]:
     """One to four edits; a 'long' one repeats a token up to ``longest`` times."""
     return st.lists(_op(tokens, longest), min_size=1, max_size=4)
-
-
-def mutate(data: bytes, ops: list[tuple]) -> bytes:
-    """``data`` with the edits applied in order."""
-    for kind, *args in ops:
-        n = len(data) + 1
-        if kind.startswith('word-'):
-            words = _WORDS.findall(data) or [b'']
-            i = args[0] % len(words)
-            if kind == 'word-delete':
-                del words[i:i + args[1]]
-            elif kind == 'word-duplicate':
-                words[i:i] = words[i:i + args[1]]
-            elif kind == 'word-replace':
-                words[i] = args[1]
-            else:
-                j = args[1] % len(words)
-                words[i], words[j] = words[j], words[i]
-            data = b''.join(words)
-        elif kind == 'delete':
-            i = args[0] % n
-            data = data[:i] + data[i + args[1]:]
-        elif kind == 'duplicate':
-            i = args[0] % n
-            data = data[:i] + data[i:i + args[1]] + data[i:]
-        elif kind == 'swap':
-            i, j = sorted((args[0] % n, args[1] % n))
-            k = min(args[2], j - i)
-            data = data[:i] + data[j:j + k] + data[i + k:j] + data[i:i + k] + data[j + k:]
-        elif kind == 'insert':
-            i = args[0] % n
-            data = data[:i] + b' ' + args[1] + b' ' + data[i:]
-        elif kind == 'replace':
-            i = args[0] % n
-            data = data[:i] + args[2] + data[i + args[1]:]
-        elif kind == 'long':
-            i = args[0] % n
-            data = data[:i] + args[1] * args[2] + data[i:]
-        else:  # nest: the list opened at or after the position, inside ``depth`` others
-            i = data.find(b'(', args[0] % n)
-            j = _closing(data, i) if i >= 0 else -1
-            if j >= 0:
-                data = data[:i] + args[1] * args[2] + data[i:j + 1] + b')' * args[2] \
-                    + data[j + 1:]
-    return data
-
-
-def _closing(data: bytes, start: int) -> int:
-    """Index of the ')' closing the '(' at ``start``, -1 if none (comments not skipped)."""
-    depth = 0
-    for k in range(start, len(data)):
-        depth += {40: 1, 41: -1}.get(data[k], 0)
-        if depth == 0:
-            return k
-    return -1
 
 
 @pytest.fixture(scope='module')

@@ -21,6 +21,7 @@ import pytest
 from cohab_belief.hypotheses import load_hypotheses, priors
 from cohab_core.errors import CohabError
 from cohab_core.human import Hypothesis
+from cohab_core.mutation import BYTES, mutate
 from cohab_core.scenario import resolve
 from cohab_recognition.benchmark import (
     load_instance,
@@ -45,10 +46,8 @@ TOKENS = [b'(', b')', b'()', b',', b', ', b'not', b'(not', b'and', b'?l', b'-', 
           b'[', b']', b'{', b'}', b'&a ', b'*a', b'!!binary', b'"', b"'", b'true', b'null',
           b'agent', b'objects', b'influences', b'in_use', b'{resource}', b'(at {resource} ?l)',
           b'(has ?agent {resource})']
-BYTES = [b'\n', b'\r', b'\r\n', b'\t', b'\x0b', b'\x0c', b'\x00', b'\x1c', b'\x85', b'\xff',
-         b'\xc3\x28', b'\xe2\x80\xa8', b'\xef\xbb\xbf', b'\xc3\xa4', b'\x1b[2J', b' ']
-"""Line breaks Python's splitlines knows, NUL, invalid and odd UTF-8, a BOM, ANSI escapes."""
 _WORDS = re.compile(rb'\(|\)|,|[^\s(),]+|\s+')
+"""Words of obs.dat / hyps.dat: parentheses, commas, atoms, blanks."""
 POSITION = st.integers(0, 2**12)
 INSERT = st.sampled_from([*TOKENS, *BYTES])
 OPS = st.lists(st.one_of(
@@ -64,45 +63,6 @@ OPS = st.lists(st.one_of(
     st.tuples(st.just('long'), POSITION, st.sampled_from([b'x', b'(', b')', b',', b'(not ']),
               st.sampled_from([100, 1000, 10_000]))), min_size=1, max_size=4)
 """One to four edits; positions are taken modulo the length of the text when applied."""
-
-
-def mutate(data: bytes, ops: list[tuple]) -> bytes:
-    """``data`` with the edits applied in order."""
-    for kind, *args in ops:
-        n = len(data) + 1
-        if kind.startswith('word-'):
-            words = _WORDS.findall(data) or [b'']
-            i = args[0] % len(words)
-            if kind == 'word-delete':
-                del words[i:i + args[1]]
-            elif kind == 'word-duplicate':
-                words[i:i] = words[i:i + args[1]]
-            elif kind == 'word-replace':
-                words[i] = args[1]
-            else:
-                j = args[1] % len(words)
-                words[i], words[j] = words[j], words[i]
-            data = b''.join(words)
-        elif kind == 'delete':
-            i = args[0] % n
-            data = data[:i] + data[i + args[1]:]
-        elif kind == 'duplicate':
-            i = args[0] % n
-            data = data[:i] + data[i:i + args[1]] + data[i:]
-        elif kind == 'swap':
-            i, j = sorted((args[0] % n, args[1] % n))
-            k = min(args[2], j - i)
-            data = data[:i] + data[j:j + k] + data[i + k:j] + data[i:i + k] + data[j + k:]
-        elif kind == 'insert':
-            i = args[0] % n
-            data = data[:i] + args[1] + data[i:]
-        elif kind == 'replace':
-            i = args[0] % n
-            data = data[:i] + args[2] + data[i + args[1]:]
-        else:  # long
-            i = args[0] % n
-            data = data[:i] + args[1] * args[2] + data[i:]
-    return data
 
 
 ORIGINAL = {name: (SOURCE / name).read_bytes() for name in FILES}
@@ -156,7 +116,7 @@ def check_error(err: CohabError, path: Path, line: bool = True) -> None:
 
 def mutated(folder: Path, name: str, ops: list[tuple]) -> Path:
     path = folder / name
-    path.write_bytes(mutate(ORIGINAL[name], ops))
+    path.write_bytes(mutate(ORIGINAL[name], ops, _WORDS, spaced=False))
     return path
 
 
