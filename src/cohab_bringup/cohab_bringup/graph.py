@@ -327,9 +327,9 @@ class Runner:
             self.clients[child.name].wait(
                 self.args.wait, alive=lambda c=child: c.alive() and not self.stopping)
         for client in self.clients.values():
-            client.configure()
+            client.configure(self.args.wait)
         for client in self.clients.values():
-            client.activate()
+            client.activate(self.args.wait)
 
     def subscribe(self) -> None:
         """Subscriptions for --print and --exit-after-plans."""
@@ -468,7 +468,7 @@ def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
                         help='parameter override passed to every node (repeatable)')
     parser.add_argument('--timeout', type=float, default=0.0, metavar='S', help=timeout_help)
-    parser.add_argument('--wait', type=float, default=10.0, metavar='S',
+    parser.add_argument('--wait', type=float, default=15.0, metavar='S',
                         help='how long to wait for lifecycle services and transitions')
     parser.add_argument('--log', type=Path, default=None, metavar='FILE',
                         help="append the nodes' output to FILE instead of this terminal")
