@@ -3,10 +3,11 @@
 Each node runs alone in a free ROS domain and is brought to active over its lifecycle
 services (a Probe) before it gets the signal; waiting for its exit is a hang guard, not a
 speed measurement. The planner also gets it after a solve (an OR-tools search that catches
-SIGINT leaves it at its default action afterwards: exit -2) and in the middle of one: T = 200 negotiation with a 600 s time
-limit, from profiles (the worker thread) or from a PlanRequest (the plan-request thread),
-once the process has used more CPU time than building that model takes, so CP-SAT is
-searching. ``Planner.stop``, which the node's shutdown calls, is checked in-process too.
+SIGINT leaves it at its default action afterwards: exit -2) and in the middle of one: T = 200
+negotiation with a 600 s time limit, from profiles (the worker thread) or from a PlanRequest
+(the plan-request thread), once the process has used more CPU time than building that model
+takes, so CP-SAT is searching. ``Planner.stop``, which the node's shutdown calls, is checked
+in-process too.
 """
 
 from __future__ import annotations
