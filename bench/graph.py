@@ -25,6 +25,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy
 from cohab_belief.belief_node import OBSERVATION_QOS
 from cohab_bringup.testing import NodeGraph, Probe, free_domain
 from rclpy.serialization import deserialize_message
@@ -34,15 +35,6 @@ from cohab_msgs.msg import HumanAction, RobotPlan
 from cohab_msgs.srv import ResetBelief
 
 BAG = bagio.bundled_bag()
-
-
-def percentile(values: list[float], q: float) -> float:
-    """Linear-interpolated percentile q in [0, 100] (numpy's default method)."""
-    ordered = sorted(values)
-    pos = (len(ordered) - 1) * q / 100.0
-    low = int(pos)
-    high = min(low + 1, len(ordered) - 1)
-    return ordered[low] + (ordered[high] - ordered[low]) * (pos - low)
 
 
 def main(argv: list[str]) -> int:
@@ -113,7 +105,8 @@ def main(argv: list[str]) -> int:
     print(f'first round (cold recognition caches): median_ms={statistics.median(first):.1f} '
           f'max_ms={max(first):.1f}')
     print(f'n={len(every)} min_ms={min(every):.1f} max_ms={max(every):.1f}')
-    print(f'median_ms={statistics.median(every):.1f} p95_ms={percentile(every, 95):.1f}')
+    p95 = float(numpy.percentile(every, 95))
+    print(f'median_ms={statistics.median(every):.1f} p95_ms={p95:.1f}')
     return 0
 
 

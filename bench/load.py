@@ -42,6 +42,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy
 from cohab_bringup.testing import NodeGraph, Probe, free_domain
 from cohab_ros.qos import OBSERVATION_QOS, STATE_QOS, state_qos
 from rclpy.serialization import deserialize_message
@@ -84,15 +85,6 @@ def rss_mb(pid: int) -> float:
     """Resident memory of a process in MB (VmRSS)."""
     text = Path(f'/proc/{pid}/status').read_text()
     return int(re.search(r'VmRSS:\s+(\d+) kB', text).group(1)) / 1024.0
-
-
-def percentile(values: list[float], q: float) -> float:
-    """Linear-interpolated percentile q in [0, 100] (numpy's default method)."""
-    ordered = sorted(values)
-    pos = (len(ordered) - 1) * q / 100.0
-    low = int(pos)
-    high = min(low + 1, len(ordered) - 1)
-    return ordered[low] + (ordered[high] - ordered[low]) * (pos - low)
 
 
 @dataclass
@@ -245,7 +237,8 @@ class Bench:
 def row(phase: Phase) -> str:
     """One line of the table."""
     lat = phase.latencies
-    latency = (f'{statistics.median(lat):6.2f} {percentile(lat, 95):6.2f} {max(lat):6.2f}'
+    p95 = float(numpy.percentile(lat, 95)) if lat else 0.0
+    latency = (f'{statistics.median(lat):6.2f} {p95:6.2f} {max(lat):6.2f}'
                if lat else f'{"-":>6} {"-":>6} {"-":>6}')
     rejected = f'{phase.invalid}/{phase.logged}/{phase.summary_rejected}' if phase.invalid \
         else '0'

@@ -1,10 +1,11 @@
 """``eval``: the evaluation of section 4 (instance sets, runs), without ROS.
 
-``eval generate OUT_DIR [--seed S] [--medkits M]`` writes the paper's 360 instances and the
-set's robot scenario (OUT_DIR/robot; see :mod:`cohab_eval.instances`). ``eval run
-INSTANCES_DIR --out RESULTS_DIR ...`` runs recognition, the planner and the simulation core
-on every instance (:mod:`cohab_eval.runner`). Exit codes: 0 done, 2 bad input (one line on
-stderr); ``run`` returns the runner's code.
+``eval generate OUT_DIR [--seed S] [--medkits M] [--per-cell N]`` writes the paper's 360
+instances and the set's robot scenario (OUT_DIR/robot; see :mod:`cohab_eval.instances`);
+``--scenario SCENARIO [--human NAME]`` draws the set in another scenario's world instead.
+``eval run INSTANCES_DIR --out RESULTS_DIR ...`` runs recognition, the planner and the
+simulation core on every instance (:mod:`cohab_eval.runner`). Exit codes: 0 done, 2 bad
+input (one line on stderr); ``run`` returns the runner's code.
 """
 
 from __future__ import annotations
@@ -19,10 +20,18 @@ from cohab_core.errors import CohabError, EvaluationError
 from cohab_core.quirks import reading
 
 from .configs import CLOSED_CONFIGS, OPEN_LOOP, PROTOCOLS
-from .instances import MAX_MEDKITS, ROBOT, generate_set, robot_dir
+from .instances import (
+    MAX_MEDKITS,
+    PER_CELL,
+    ROBOT,
+    generate_scenario_set,
+    generate_set,
+    robot_dir,
+)
 
 PROG = 'eval'
 MAX_JOBS = 64
+MAX_PER_CELL = 1000
 
 
 def _bounded(low: int, high: int) -> type:
@@ -44,12 +53,22 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest='command', required=True, metavar='COMMAND')
     gen = sub.add_parser('generate', help="write the paper's instance set (section 4)",
-                         description="Write the paper's 360 instances and OUT_DIR/robot.")
+                         description="Write the paper's 360 instances and OUT_DIR/robot, or "
+                                     "a set of another scenario's world (--scenario).")
     gen.add_argument('out_dir', type=Path, metavar='OUT_DIR',
                      help='new, empty, or a previous set (whose folders are replaced)')
     gen.add_argument('--seed', type=int, default=0, metavar='S')
-    gen.add_argument('--medkits', type=_bounded(1, MAX_MEDKITS), default=2, metavar='M',
-                     help=f'medkits of the world, 1..{MAX_MEDKITS} (default 2)')
+    gen.add_argument('--medkits', type=_bounded(1, MAX_MEDKITS), default=None, metavar='M',
+                     help=f'medkits of the paper\'s world, 1..{MAX_MEDKITS} (default 2)')
+    gen.add_argument('--scenario', metavar='SCENARIO',
+                     help='draw the set in this scenario (folder, file or bundled name; e.g. '
+                          'a generated building): Ψ from its human\'s hypothesis goal set')
+    gen.add_argument('--human', metavar='NAME',
+                     help='with --scenario: the human whose goals are recognised (default: '
+                          'the first)')
+    gen.add_argument('--per-cell', type=_bounded(1, MAX_PER_CELL), default=PER_CELL,
+                     metavar='N', help=f'instances per (|Ψ|, observations) cell, 1..'
+                                      f'{MAX_PER_CELL} (default {PER_CELL})')
     run = sub.add_parser('run', help='run the evaluation on an instance set',
                          description='Run the evaluation on an instance set.')
     run.add_argument('instances', type=Path, metavar='INSTANCES_DIR')
@@ -75,13 +94,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         if args.command == 'generate':
-            folders = generate_set(args.out_dir, seed=args.seed, medkits=args.medkits)
+            folders = _generate(args)
             print(f'wrote {len(folders)} instances to {args.out_dir} '
                   f'(robot: {args.out_dir / ROBOT})')
             return 0
         return _run(args)
     except (CohabError, OSError) as err:
         return _fail(str(err))
+
+
+def _generate(args: argparse.Namespace) -> list[Path]:
+    if args.scenario is None:
+        if args.human is not None:
+            raise EvaluationError('--human needs --scenario')
+        return generate_set(args.out_dir, seed=args.seed,
+                            medkits=2 if args.medkits is None else args.medkits,
+                            per_cell=args.per_cell)
+    if args.medkits is not None:
+        raise EvaluationError("--medkits is for the paper's world, not with --scenario")
+    return generate_scenario_set(args.out_dir, args.scenario, seed=args.seed, human=args.human,
+                                 per_cell=args.per_cell)
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -183,6 +183,7 @@ def episode(instance: Instance, case: Case, robot: RobotSide, config: Config, wo
     human, me = instance.agent, robot.agent
     base = case.task  # the robot's task from its problem file (live's)
     first_problem = planning_problem(case, robot, config)
+    T = first_problem.horizon
     xi = first_problem.xi_mask
     owners = _owners(base, robot)
     world.reset()
@@ -215,7 +216,7 @@ def episode(instance: Instance, case: Case, robot: RobotSide, config: Config, wo
     hint: PlanResult | None = None
     encoding = 'auto'  # then the first solve's choice
     seconds = 0.0
-    limit = case.robot_start + MAX_STEPS_PER_T * config.T
+    limit = case.robot_start + MAX_STEPS_PER_T * T
     while world.current_step < limit and not world.reached(me):
         now = world.current_step
         seen = base.state_of(world.view(me))
@@ -227,9 +228,9 @@ def episode(instance: Instance, case: Case, robot: RobotSide, config: Config, wo
             # ξ bits of the initial state are not read (problem.py: y_{f,0} = 0 for f in ξ)
             state = (seen & ~xi) | (base.init & xi)
             if profiles.origin_step != now:  # the recognition's origin is now: no copy
-                profiles = profiles.rebased(now, config.T + 1)
+                profiles = profiles.rebased(now, T + 1)
             profiles = forget_fluents(profiles, lost | used)
-            problem = PlanningProblem(task_from(base, state), config.T, profiles,
+            problem = PlanningProblem(task_from(base, state), T, profiles,
                                       robot.resources, me, first_problem.weights, 'custom')
         else:
             seconds += case.recognition_s
@@ -270,7 +271,7 @@ def closed_rows(instance: Instance, case: Case, robot: RobotSide, world: World,
         problem, first = run.first_problem, run.first
         row: dict[str, Any] = {
             'instance': case.name, 'psi': case.psi, 'obs': case.obs, 'protocol': case.protocol,
-            'config': config.name, 'T': config.T, 'k1': problem.weights.k1, 'k2': K2,
+            'config': config.name, 'T': problem.horizon, 'k1': problem.weights.k1, 'k2': K2,
             'k3': config.k3, 'status': first.status, 'C': run.cost, 'U': None, 'S': None,
             'F': int(run.execution.actual_conflict), 'conflicts': len(run.execution.conflicts),
             'robot_failed': int(bool(run.execution.failures)),

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+PAPER_ROBOT_LENGTH = 9
+"""Steps of the robot's optimal plan (ignoring the human) in the paper's world: T = 10, 13
+and 16 give it 1, 4 and 7 steps of slack."""
 K1 = 10.0
 K2 = 100.0
 K3 = 20.0
@@ -69,6 +72,15 @@ PAPER_TABLE1 = {'C': (9.47, 6.37, 6.31), 'U': (0.18, 0.17, 0.17), 'S': (0.85, 0.
 PAPER_TABLE2 = {'C': (9.0, 5.6, 4.53, 9.0), 'U': (0.469, 0.044, 0.0, None),
                 'S': (1.0, 0.487, 0.253, None), 'F': (53.3, 11.9, 6.6, 53.3)}
 """Table 2 of the paper, in TABLE2's order (None: n/a; F in %)."""
+
+def horizon(T: int, robot_length: int) -> int:
+    """The horizon of a configuration's T in a world whose robot plan has ``robot_length`` steps.
+
+    The same slack over the robot's optimal plan as T has in the paper's world (T itself
+    there, whatever its number of medkits: mk1 in room2 stays the nearest).
+    """
+    return T + robot_length - PAPER_ROBOT_LENGTH
+
 
 HORIZONS = (10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60)
 """Figure 4a: T of the solve-time curve (|Λ| = 2; the paper stops at 20; below 10 the robot's

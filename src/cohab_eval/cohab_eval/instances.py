@@ -23,6 +23,12 @@ starts) is drawn again from the same generator.
 domain.pddl, usar_eval with M medkits (for M = 2 the same files, the scenario's domain path
 aside), loadable by ``cohab_core.scenario.load_scenario`` and ``plan``.
 
+``generate_scenario_set(out, scenario)`` writes the same kind of set for any scenario with a
+robot and a human (a generated building, say): Ψ drawn from that human's hypothesis goal
+set (his ``hypotheses`` file, or the planning-graph extension of his believed goal), |Ψ| =
+2..|that set| (at most ``len(SIZES) + 1``), θ from his problem, ``robot/`` a copy of the
+scenario's files with its one human.
+
 An existing ``out`` must be empty or a previous set: only instance folders and ``robot/``
 holding nothing but the files this module writes. Those are deleted and written afresh (so
 no folder of a larger earlier set survives); anything else is refused.
@@ -38,15 +44,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
+from cohab_belief.belief import human_belief
 from cohab_core.errors import EvaluationError
 from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
 from cohab_core.scenario import SCENARIO_FILE, Scenario, load_scenario, resolve
-from cohab_core.task import Fact, GroundTask
-from cohab_core.textfile import check_path
+from cohab_core.task import Fact, Goal, GroundTask
+from cohab_core.textfile import check_path, read_yaml
 from cohab_recognition.benchmark import (
     PLACEHOLDER,
     USAR_LOCATIONS,
     Generated,
+    OptimalPlans,
     generate,
     triage_goals,
     write_instance,
@@ -68,6 +76,8 @@ ROBOT = 'robot'
 INSTANCE_FILES = frozenset({'domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat',
                             'real_hyp.dat', 'resources.yaml'})
 ROBOT_FILES = frozenset({SCENARIO_FILE, 'robot.pddl', 'human.pddl', 'domain.pddl'})
+ROBOT_FILE = re.compile(r'[\w.-]+\.(pddl|dat)')
+"""Further names in the robot folder of a scenario's set: its PDDL and hypothesis files."""
 INSTANCE_NAME = re.compile(r'test_(\d{3,})_(\d+)_(\d+)')
 MAX_REDRAWS = 100
 """Draws per problem before a cell's number of observations is declared unreachable."""
@@ -210,15 +220,17 @@ def write_robot(folder: Path, world: World) -> Path:
     return folder
 
 
-def draw(world: World, psi: int, obs: int, rng: random.Random) -> Generated:
+def draw(world: World | ScenarioWorld, psi: int, obs: int, rng: random.Random,
+         candidates: Sequence[Goal], plans: OptimalPlans | None = None) -> Generated:
     """One problem: Ψ of size psi, its real goal, θ of obs actions (redrawn while shorter)."""
-    goals = triage_goals(world.agent)
     for _ in range(MAX_REDRAWS):
-        made = generate(world.task, goals, psi, obs, rng)
+        made = generate(world.task, candidates, psi, obs, rng, plans)
         if len(made.observations) == obs:
             return made
+    where = (f'{world.medkits} medkits' if isinstance(world, World)
+             else world.scenario.name)
     raise EvaluationError(f'{obs} observation(s): no optimal plan of a real goal was that long in '
-                     f'{MAX_REDRAWS} draws (|Ψ| = {psi}, {world.medkits} medkits)')
+                          f'{MAX_REDRAWS} draws (|Ψ| = {psi}, {where})')
 
 
 def _ours(entry: Path) -> bool:
@@ -226,12 +238,11 @@ def _ours(entry: Path) -> bool:
     if not entry.is_dir() or entry.is_symlink():
         return False
     if entry.name == ROBOT:
-        allowed = ROBOT_FILES
-    elif INSTANCE_NAME.fullmatch(entry.name):
-        allowed = INSTANCE_FILES
-    else:
-        return False
-    return all(f.is_file() and f.name in allowed for f in entry.iterdir())
+        return all(f.is_file() and (f.name in ROBOT_FILES or ROBOT_FILE.fullmatch(f.name))
+                   for f in entry.iterdir())
+    if INSTANCE_NAME.fullmatch(entry.name):
+        return all(f.is_file() and f.name in INSTANCE_FILES for f in entry.iterdir())
+    return False
 
 
 def prepare(out: Path) -> None:
@@ -251,14 +262,33 @@ def prepare(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
 
-def _check_grid(sizes: Sequence[int], observations: Sequence[int], per_cell: int) -> None:
-    if not sizes or any(not 1 <= s <= len(USAR_LOCATIONS) for s in sizes):
-        raise EvaluationError(f'sizes: expected |Ψ| in 1..{len(USAR_LOCATIONS)}, '
-                              f'got {list(sizes)}')
+def _check_grid(sizes: Sequence[int], observations: Sequence[int], per_cell: int,
+                candidates: int = len(USAR_LOCATIONS)) -> None:
+    if not sizes or any(not 1 <= s <= candidates for s in sizes):
+        raise EvaluationError(f'sizes: expected |Ψ| in 1..{candidates}, got {list(sizes)}')
     if not observations or any(k < 1 for k in observations):
         raise EvaluationError(f'observations: expected numbers >= 1, got {list(observations)}')
     if per_cell < 1:
         raise EvaluationError(f'per_cell: expected >= 1, got {per_cell}')
+
+
+def _write_cells(out: Path, world: World | ScenarioWorld, candidates: Sequence[Goal],
+                 seed: int, sizes: Sequence[int], observations: Sequence[int],
+                 per_cell: int) -> list[Path]:
+    """The instance folders of every (|Ψ|, observations) cell, ``per_cell`` each, sorted."""
+    folders = []
+    number = 0
+    plans = OptimalPlans(world.task)
+    for psi in sizes:
+        for obs in observations:
+            for _ in range(per_cell):
+                number += 1
+                made = draw(world, psi, obs, instance_rng(seed, number), candidates, plans)
+                folders.append(write_instance(
+                    out / instance_name(number, psi, obs), world.domain_text,
+                    world.template_text, made.goals, made.observations, made.real,
+                    world.resources_text))
+    return sorted(folders)
 
 
 def generate_set(out_dir: Path, seed: int = 0, medkits: int = 2,
@@ -271,18 +301,121 @@ def generate_set(out_dir: Path, seed: int = 0, medkits: int = 2,
     world = load_world(medkits)
     prepare(out)
     write_robot(out / ROBOT, world)
-    folders = []
-    number = 0
-    for psi in sizes:
-        for obs in observations:
-            for _ in range(per_cell):
-                number += 1
-                made = draw(world, psi, obs, instance_rng(seed, number))
-                folders.append(write_instance(
-                    out / instance_name(number, psi, obs), world.domain_text,
-                    world.template_text, made.goals, made.observations, made.real,
-                    world.resources_text))
-    return sorted(folders)
+    return _write_cells(out, world, triage_goals(world.agent), seed, sizes, observations,
+                        per_cell)
+
+
+@dataclass(frozen=True)
+class ScenarioWorld:
+    """A scenario's side of a generated set: its one human's texts, task and Ψ candidates."""
+
+    scenario: Scenario
+    agent: str
+    domain_text: str
+    template_text: str
+    resources_text: str
+    task: GroundTask
+    candidates: tuple[Goal, ...]
+
+
+def load_scenario_world(name_or_path: str | Path, human: str | None = None) -> ScenarioWorld:
+    """The world of a scenario set: ``human`` (default: the first) and his Ψ, grounded."""
+    scenario = load_scenario(name_or_path)
+    if scenario.robot is None:
+        raise EvaluationError('the scenario has no robot', str(scenario.path))
+    if not scenario.resources.objects:
+        raise EvaluationError('the scenario declares no resources', str(scenario.path))
+    specs = {spec.agent: spec for spec in scenario.humans}
+    if not specs:
+        raise EvaluationError('the scenario has no human', str(scenario.path))
+    agent = human if human is not None else scenario.humans[0].agent
+    if agent not in specs:
+        raise EvaluationError(f'no human {agent!r} in the scenario (humans: '
+                              f'{", ".join(specs)})', str(scenario.path))
+    spec = specs[agent]
+    if spec.domain != scenario.robot.domain:
+        raise EvaluationError('expected one domain for the human and the robot',
+                              str(scenario.path))
+    domain = load_domain(spec.domain)
+    text = spec.problem.read_text()
+    problem = load_problem(spec.problem, domain, text)
+    goals = tuple(h.goal for h in human_belief(domain, problem, spec).hypotheses)
+    if len(goals) < 2:
+        raise EvaluationError(f'{agent}\'s hypothesis goal set has {len(goals)} goal(s): a set '
+                              'needs 2 or more', str(scenario.path))
+    resources = yaml.safe_dump({'agent': agent, 'objects': list(scenario.resources.objects),
+                                'influences': list(scenario.resources.influences),
+                                'in_use': list(scenario.resources.in_use)},
+                               default_flow_style=None, sort_keys=False, width=1000)
+    return ScenarioWorld(scenario, agent, spec.domain.read_text(),
+                         template_of(text, str(spec.problem)),
+                         f'# Λ and Γ of {scenario.name}, human {agent}.\n' + resources,
+                         ground_problem(problem), goals)
+
+
+def write_scenario_robot(folder: Path, world: ScenarioWorld) -> Path:
+    """Write the set's robot folder: the scenario with its one human, its files beside it."""
+    scenario = world.scenario
+    data = read_yaml(scenario.path)
+    data['humans'] = [h for h in data.get('humans', []) if isinstance(h, dict)
+                      and h.get('agent') == world.agent]
+    data['description'] = (f'The robot side of an instance set of {scenario.name} '
+                           f'(eval generate --scenario), human {world.agent}.')
+    files: dict[str, Path] = {}
+
+    def local(path: Path) -> str:
+        """The file's name in the robot folder (its own name; one file a name)."""
+        name = Path(path).name
+        if not ROBOT_FILE.fullmatch(name) or name == SCENARIO_FILE:
+            raise EvaluationError(f'{path}: a set copies .pddl and .dat files only',
+                                  str(scenario.path))
+        if files.setdefault(name, Path(path)).resolve() != Path(path).resolve():
+            raise EvaluationError(f'two files named {name} ({files[name]}, {path}): a set '
+                                  'copies them into one folder', str(scenario.path))
+        return name
+
+    human = next(h for h in scenario.humans if h.agent == world.agent)
+    robot = scenario.robot
+    assert robot is not None
+    data['domain'] = local(human.domain)
+    for entry, spec in ((data['humans'][0], human), (data['robot'], robot)):
+        entry['problem'] = local(spec.problem)
+        if 'domain' in entry:
+            entry['domain'] = local(spec.domain)
+    hypotheses = data['humans'][0].get('hypotheses')
+    if isinstance(hypotheses, dict) and human.hypotheses.file is not None:
+        hypotheses['file'] = local(human.hypotheses.file)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, path in files.items():
+        (folder / name).write_text(path.read_text())
+    (folder / SCENARIO_FILE).write_text(yaml.safe_dump(data, sort_keys=False, width=1000,
+                                                       allow_unicode=True))
+    return folder
+
+
+def scenario_sizes(world: ScenarioWorld) -> list[int]:
+    """|Ψ| of a scenario set: 2..|candidates|, at most as many sizes as section 4's."""
+    return list(range(2, min(len(world.candidates), len(SIZES) + 1) + 1))
+
+
+def generate_scenario_set(out_dir: Path, scenario: str | Path, seed: int = 0,
+                          human: str | None = None, sizes: Iterable[int] | None = None,
+                          observations: Iterable[int] = OBSERVATIONS,
+                          per_cell: int = PER_CELL) -> list[Path]:
+    """Write a set of a scenario (section 4's draw, its human's Ψ) and its robot folder."""
+    out = Path(out_dir)
+    world = load_scenario_world(scenario, human)
+    sizes = scenario_sizes(world) if sizes is None else list(sizes)
+    observations = list(observations)
+    _check_grid(sizes, observations, per_cell, len(world.candidates))
+    prepare(out)
+    write_scenario_robot(out / ROBOT, world)
+    return _write_cells(out, world, world.candidates, seed, sizes, observations, per_cell)
+
+
+def is_paper_world(scenario: Scenario) -> bool:
+    """Whether a robot scenario is usar_eval's (``generate_set``'s, any number of medkits)."""
+    return scenario.name == WORLD or re.fullmatch(f'{WORLD}_m\\d+', scenario.name) is not None
 
 
 def robot_dir(instances_dir: Path) -> Path:

@@ -41,7 +41,7 @@ from cohab_recognition.profiles import resource_profiles
 from cohab_recognition.search import astar
 from cohab_sim.world import World
 
-from .configs import DEMAND_COST, EPSILON, K2, PROTOCOLS, Config
+from .configs import DEMAND_COST, EPSILON, K2, PROTOCOLS, Config, horizon
 
 
 @dataclass(frozen=True)
@@ -190,11 +190,16 @@ def prepare(instance: Instance, robot: RobotSide, protocol: str) -> Case:
                 posterior)
 
 
+def config_horizon(case: Case, config: Config) -> int:
+    """T of ``config`` in the case's world (``configs.horizon``: the paper's slack)."""
+    return horizon(config.T, len(optimal_plan(case.task)))
+
+
 def planning_problem(case: Case, robot: RobotSide, config: Config) -> PlanningProblem:
     """The robot's problem of ``config`` for ``case`` (horizon and weights per protocol)."""
     paper = case.protocol == 'paper'
     weights = Weights(k1=config.k1, k2=K2, k3=config.k3, epsilon=EPSILON,
                       demand_cost=DEMAND_COST if paper else 0.0)
-    horizon = config.T - 1 if paper else config.T
-    return PlanningProblem(case.task, horizon, case.profiles, robot.resources, robot.agent,
-                           weights, 'custom')
+    T = config_horizon(case, config)
+    return PlanningProblem(case.task, T - 1 if paper else T, case.profiles, robot.resources,
+                           robot.agent, weights, 'custom')

@@ -37,6 +37,7 @@ from .metrics import expected
 from .protocol import (
     Case,
     RobotSide,
+    config_horizon,
     optimal_plan,
     planning_problem,
     prepare,
@@ -98,7 +99,7 @@ def instance_rows(case: Case, robot: RobotSide, world: Any,
             'recognition_s': case.recognition_s, 'real_rank': case.real_rank,
             'real_posterior': case.real_posterior}
         problem = planning_problem(case, robot, config)
-        row['k1'] = problem.weights.k1
+        row.update(k1=problem.weights.k1, T=config_horizon(case, config))
         if config.optimal:
             start = time.perf_counter()
             steps: tuple = optimal_plan(case.task)
@@ -140,7 +141,8 @@ def _work(task: Task) -> tuple[str, list[dict[str, Any]], str]:
                 problem = planning_problem(case, robot, Config(f'T{T}', T))
                 result = _planner().solve(problem, workers=1, time_limit=TIME_LIMIT)
                 rows.append({'curve': task.kind, 'protocol': protocol, 'instance': case.name,
-                             'T': T, 'medkits': task.medkits, 'status': result.status,
+                             'T': problem.horizon + (protocol == 'paper'),
+                             'medkits': task.medkits, 'status': result.status,
                              'solve_s': result.seconds})
         return task.kind, rows, ''
     except (CohabError, OSError, ValueError) as err:
@@ -187,7 +189,7 @@ def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live'
             raise EvaluationError(f'unknown protocol {protocol!r} (known: {", ".join(PROTOCOLS)})')
     instances = Path(instances)
     robot_path = Path(robot) if robot else instance_sets.robot_dir(instances)
-    robot_side(robot_path)  # a bad robot side fails here, once
+    side = robot_side(robot_path)  # a bad robot side fails here, once
     folders = instance_folders(instances)
     if not folders:
         raise EvaluationError('no instance folders', str(instances))
@@ -201,7 +203,8 @@ def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live'
     timed = tuple(p for p in protocols if p != 'closed')
     tasks += [Task('horizon', f, robot_path, timed) for f in curve if timed]
     with tempfile.TemporaryDirectory(prefix='cohab-eval-') as tmp:
-        for medkits in MEDKITS if timed else ():
+        # figure 4b varies the medkits of the paper's world: not for another scenario's set
+        for medkits in MEDKITS if timed and instance_sets.is_paper_world(side.scenario) else ():
             made = instance_sets.generate_set(Path(tmp) / f'm{medkits}', seed, medkits,
                                               sizes=(4,), observations=(3,),
                                               per_cell=MEDKIT_INSTANCES[full])

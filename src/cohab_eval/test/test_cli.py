@@ -13,15 +13,19 @@ def test_generate_writes_a_set_and_says_so(tmp_path: Path, monkeypatch: pytest.M
                                            capsys: pytest.CaptureFixture[str]) -> None:
     calls = []
 
-    def small(out: Path, seed: int, medkits: int) -> list[Path]:
-        calls.append((seed, medkits))
+    def small(out: Path, seed: int, medkits: int, per_cell: int) -> list[Path]:
+        calls.append((seed, medkits, per_cell))
         return generate_set(out, seed=seed, medkits=medkits, sizes=(2,), observations=(1,),
                             per_cell=2)
 
     monkeypatch.setattr(cli, 'generate_set', small)
     out = tmp_path / 'set'
     assert cli.main(['generate', str(out), '--seed', '5', '--medkits', '3']) == 0
-    assert calls == [(5, 3)]
+    assert calls == [(5, 3, 12)]
+    assert cli.main(['generate', str(out), '--per-cell', '4']) == 0
+    assert calls[-1] == (0, 2, 4)
+    capsys.readouterr()
+    assert cli.main(['generate', str(out), '--seed', '5', '--medkits', '3']) == 0
     assert capsys.readouterr().out == f'wrote 2 instances to {out} (robot: {out}/robot)\n'
 
 

@@ -32,6 +32,14 @@ FACTORED_S_PER_UNIT = 3.0e-5
 """Seconds per step x (operator or fact) of the factored model, building and search."""
 FACTORED_NEGOTIATION_FACTOR = 15.0
 """How much slower the factored model proves optimality when negotiating ((5a), n)."""
+TRACKED_GROWTH = 2
+"""The state graph a solve tracks (lock and demand bits) may grow to this many times the
+break-even |E| before ``auto`` turns to the factored model, whose prediction is its time
+when it proves optimality, which it often does not outside the corridor world. Measured
+(``eval`` on a 52-location building, T = 27, k1/k3 = 0.05, 16 solves): at 1x, 13 went to
+the factored model and ended FEASIBLE at the 20 s limit; at 2x, all 16 were OPTIMAL with
+the state graph in 0.7-2.3 s. USAR negotiation: T = 20 went from the factored model (1.7 s)
+to the state graph (1.4 s); T = 30 and 40 still fall back, 3.7 and 9.4 s (were 3.6, 8.9)."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +77,11 @@ def edge_budget(problem: PlanningProblem, explored: bool = False) -> int:
     if not explored:
         per_edge += STATEGRAPH_S_PER_NEW_EDGE
     return max(1, min(int(spare / per_edge), MAX_EDGE_STEPS // problem.horizon))
+
+
+def tracked_budget(problem: PlanningProblem) -> int:
+    """The largest |E| a state-graph solve chosen by ``auto`` may explore (``TRACKED_GROWTH``)."""
+    return min(TRACKED_GROWTH * edge_budget(problem), MAX_EDGE_STEPS // problem.horizon)
 
 
 def choose(problem: PlanningProblem, cache: GraphCache, deadline: Deadline) -> Choice:

@@ -100,3 +100,16 @@ def test_edge_budget_grows_with_the_predicted_factored_time():
     small, large = usar_problem(12, 2), usar_problem(12, 8)
     assert estimate.edge_budget(small) < estimate.edge_budget(large)
     assert estimate.edge_budget(small, explored=True) > estimate.edge_budget(small)
+
+
+def test_a_tracked_state_graph_may_pass_the_break_even_point(monkeypatch):
+    # USAR negotiation at T = 20: the tracked graph passes the break-even |E| but not twice it
+    problem = usar_problem(20, 2, 'negotiation')
+    budget = estimate.edge_budget(problem)
+    assert estimate.tracked_budget(problem) == estimate.TRACKED_GROWTH * budget
+    graph = Planner().solve(problem, time_limit=30)
+    assert graph.encoding == 'stategraph' and graph.status == 'OPTIMAL'
+    monkeypatch.setattr(estimate, 'TRACKED_GROWTH', 1)
+    result = Planner().solve(problem, time_limit=30)
+    assert result.encoding == 'factored' and result.status == 'OPTIMAL'
+    assert result.objective == pytest.approx(graph.objective)

@@ -229,19 +229,36 @@ class Generated:
     observations: tuple[str, ...]
 
 
+class OptimalPlans:
+    """Up to 8 optimal plans of each goal of one task, searched once per goal."""
+
+    def __init__(self, task: GroundTask) -> None:
+        self.task = task
+        self._cache = HmaxCache(task)
+        self._plans: dict[Goal, tuple] = {}
+
+    def __call__(self, goal: Goal) -> tuple:
+        """The goal's optimal plans (none: unsolvable)."""
+        plans = self._plans.get(goal)
+        if plans is None:
+            found = astar(self.task, goal, max_plans=8, cache=self._cache)
+            plans = self._plans[goal] = tuple(found.plans) if found.solved else ()
+        return plans
+
+
 def generate(task: GroundTask, candidates: Sequence[Goal], size: int, observations: int,
-             rng: random.Random) -> Generated:
+             rng: random.Random, plans: OptimalPlans | None = None) -> Generated:
     """Ψ, a real goal in it and θ, drawn as in section 4.
 
     Ψ: ``size`` random solvable candidates; the real goal: one of them at random; θ: the
     first ``observations`` actions of one of its optimal plans (at random among up to 8).
+    ``plans`` (of ``task``) keeps the searches for the next draw.
     """
-    cache = HmaxCache(task)
-    solvable = [g for g in candidates if astar(task, g, cache=cache).solved]
+    plans = OptimalPlans(task) if plans is None else plans
+    solvable = [g for g in candidates if plans(g)]
     if size > len(solvable):
         raise RecognitionError(f'|Ψ| = {size} but only {len(solvable)} solvable candidates')
     goals = tuple(rng.sample(solvable, size))
     real = rng.choice(goals)
-    plans = astar(task, real, max_plans=8, cache=cache).plans
-    plan = rng.choice(plans)
+    plan = rng.choice(plans(real))
     return Generated(goals, real, tuple(op.label for op in plan[:observations]))

@@ -19,7 +19,8 @@ h_max, in-process), ``fd`` (``fd.fd_search``, Fast Downward's A* with LM-cut on 
 compiled task, one subprocess per search), or ``auto`` (the default): each search first
 runs internally with a budget of AUTO_NODES expanded nodes, which settles the small tasks
 (USAR: all of them) in less than FD's start-up, and goes on in FD past it (or internally
-on, if FD is not installed). With ``jobs`` > 1, the goals whose costs are missing are
+on, if FD is not installed); once a probe of a task has failed, its later searches go to
+FD directly (``Probing``). With ``jobs`` > 1, the goals whose costs are missing are
 worked on in parallel, one goal per task: ``fd`` from threads (each search is a
 subprocess), the others in a pool of ``jobs`` worker processes that each hold a copy of
 the ground task (started once, on the first parallel call).
@@ -127,19 +128,34 @@ class Entry:
 Search = Callable[[Goal, Sequence[Operator | None], ObservationMode], SearchResult]
 
 
+@dataclass
+class Probing:
+    """Whether ``auto`` still probes a task in-process before FD: not after a probe failed.
+
+    Per task (one searcher): where AUTO_NODES do not settle one search, a node costs about
+    as much as FD's start-up spread over them, and probing every search costs more than FD
+    does (the public suite's intrusion-detection, 10-20 goals: 7.5 s a problem with the
+    probe, 1.1 s with FD alone). USAR's searches all settle within it: nothing changes there.
+    """
+
+    on: bool = True
+
+
 def plan_search(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = (),
                 mode: ObservationMode = ObservationMode.ANY, *, planner: str = DEFAULT_PLANNER,
                 limits: SearchLimits = DEFAULT_LIMITS, cache: HmaxCache | None = None,
-                init: State | None = None, max_plans: int = 1) -> SearchResult:
+                init: State | None = None, max_plans: int = 1,
+                probing: Probing | None = None) -> SearchResult:
     """Optimal plans for (G, θ, mode) on a backend (module docstring); FD finds one plan.
 
     ``auto`` asks the in-process A* for up to ``max_plans`` plans within AUTO_NODES
-    expanded nodes and, past them, FD for one in the time left.
+    expanded nodes and, past them, FD for one in the time left; with ``probing``, once a
+    probe has failed, FD alone.
     """
     check_planner(planner)
     if planner == 'auto' and not fd.available():
         planner = 'internal'
-    if planner == 'fd':
+    if planner == 'fd' or (planner == 'auto' and probing is not None and not probing.on):
         return fd.fd_search(task, goal, observed, mode, init=init, limits=limits)
     if planner == 'internal':
         return astar(task, goal, observed, mode, init=init, limits=limits,
@@ -151,6 +167,8 @@ def plan_search(task: GroundTask, goal: Goal, observed: Sequence[Operator | None
     left = limits.max_seconds - (time.monotonic() - start)
     if found.complete or found.expanded < probe.max_nodes or left < 0.01:
         return found
+    if probing is not None:
+        probing.on = False
     more = fd.fd_search(task, goal, observed, mode, init=init,
                         limits=dataclasses.replace(limits, max_seconds=left))
     if more.complete:
@@ -160,11 +178,13 @@ def plan_search(task: GroundTask, goal: Goal, observed: Sequence[Operator | None
 
 def searcher(task: GroundTask, planner: str, limits: SearchLimits,
              cache: HmaxCache | None = None) -> Search:
-    """One search of (G, θ, mode) on the chosen backend, with one h_max cache."""
+    """One search of (G, θ, mode) on the chosen backend, with one h_max cache and Probing."""
     check_planner(planner)
     cache = cache if cache is not None else HmaxCache(task)
+    probing = Probing()
     return lambda goal, observed, mode: plan_search(task, goal, observed, mode, planner=planner,
-                                                    limits=limits, cache=cache)
+                                                    limits=limits, cache=cache,
+                                                    probing=probing)
 
 
 def goal_work(search: Search, goal: Goal, observed: tuple[Operator | None, ...],

@@ -147,6 +147,32 @@ def test_auto_hands_large_searches_on():
 
 
 @needs_fd
+def test_auto_stops_probing_a_task_once_a_probe_failed(monkeypatch):
+    """After one search outgrew the in-process budget, the task's searches go to FD alone."""
+    from cohab_recognition import costs
+
+    probes = []
+    real_astar = costs.astar
+
+    def counting(*args, **kwargs):
+        probes.append(kwargs['limits'].max_nodes)
+        return real_astar(*args, **kwargs)
+
+    monkeypatch.setattr(costs, 'astar', counting)
+    large = binary_counter(12)
+    search = costs.searcher(large, 'auto', SearchLimits())
+    everything = tuple(Literal(f) for f in large.facts)
+    assert search(everything, (), ObservationMode.ANY).cost == 2 ** 12 - 1
+    assert probes == [costs.AUTO_NODES]
+    low = tuple(Literal(f) for f in large.facts[:3])
+    assert search(low, (), ObservationMode.ANY).cost == 7
+    assert probes == [costs.AUTO_NODES]  # FD answered without a probe
+    fresh = costs.searcher(large, 'auto', SearchLimits())
+    assert fresh(low, (), ObservationMode.ANY).cost == 7
+    assert probes == [costs.AUTO_NODES] * 2  # another searcher probes again, and settles
+
+
+@needs_fd
 def test_sas_counter_has_no_way_to_embed_theta_when_avoiding(diamond):
     """G−θ: the counter's values stop at n − 1 and no copy of o_n advances to n."""
     a1 = diamond.operator('a1', ())
