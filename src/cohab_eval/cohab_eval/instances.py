@@ -45,7 +45,7 @@ from pathlib import Path
 
 import yaml
 from cohab_belief.belief import human_belief
-from cohab_core.errors import EvaluationError
+from cohab_core.errors import EvaluationError, clipped
 from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
 from cohab_core.scenario import SCENARIO_FILE, Scenario, load_scenario, resolve
 from cohab_core.task import Fact, Goal, GroundTask
@@ -330,8 +330,8 @@ def load_scenario_world(name_or_path: str | Path, human: str | None = None) -> S
         raise EvaluationError('the scenario has no human', str(scenario.path))
     agent = human if human is not None else scenario.humans[0].agent
     if agent not in specs:
-        raise EvaluationError(f'no human {agent!r} in the scenario (humans: '
-                              f'{", ".join(specs)})', str(scenario.path))
+        raise EvaluationError(f'no human {clipped(repr(agent))} in the scenario (humans: '
+                              f'{clipped(", ".join(specs))})', str(scenario.path))
     spec = specs[agent]
     if spec.domain != scenario.robot.domain:
         raise EvaluationError('expected one domain for the human and the robot',

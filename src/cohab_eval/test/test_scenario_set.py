@@ -109,6 +109,7 @@ def test_horizons_keep_the_papers_slack(building_set) -> None:
     (['--human', 'human1'], '--human needs --scenario'),
     (['--scenario', '{b}', '--human', 'nobody'], "no human 'nobody' in the scenario"),
     (['--scenario', '{alone}'], 'the scenario has no robot'),
+    (['--scenario', '{b}', '--human', 'x' * 100_000], '(100002 characters)'),
 ])
 def test_bad_scenario_arguments_are_one_line(building: Path, tmp_path: Path, argv: list[str],
                                              message: str,
