@@ -165,12 +165,13 @@ def _scenario_text(text: str, medkits: int, where: str) -> str:
     return text
 
 
-def _resources_text(scenario: Scenario, agent: str, medkits: int) -> str:
-    body = yaml.safe_dump({'agent': agent, 'objects': medkit_names(medkits),
+def resources_text(scenario: Scenario, agent: str, objects: Sequence[str], header: str) -> str:
+    """An instance's resources.yaml: ``agent``, Λ = ``objects`` and the scenario's Γ."""
+    body = yaml.safe_dump({'agent': agent, 'objects': list(objects),
                            'influences': list(scenario.resources.influences),
                            'in_use': list(scenario.resources.in_use)},
                           default_flow_style=None, sort_keys=False, width=1000)
-    return f'# Λ and Γ of the {WORLD} world with {medkits} medkit(s) (section 4).\n' + body
+    return f'# {header}\n' + body
 
 
 def _check_world(problem: Problem, medkits: int) -> None:
@@ -208,7 +209,10 @@ def load_world(medkits: int = 2) -> World:
     return World(medkits, human.agent, human.domain.read_text(), human_text, robot_text,
                  template, _scenario_text(scenario.path.read_text(), medkits,
                                           str(scenario.path)),
-                 _resources_text(scenario, human.agent, medkits), ground_problem(human_problem))
+                 resources_text(scenario, human.agent, medkit_names(medkits),
+                                f'Λ and Γ of the {WORLD} world with {medkits} medkit(s) '
+                                '(section 4).'),
+                 ground_problem(human_problem))
 
 
 def write_robot(folder: Path, world: World) -> Path:
@@ -343,13 +347,10 @@ def load_scenario_world(name_or_path: str | Path, human: str | None = None) -> S
     if len(goals) < 2:
         raise EvaluationError(f'{agent}\'s hypothesis goal set has {len(goals)} goal(s): a set '
                               'needs 2 or more', str(scenario.path))
-    resources = yaml.safe_dump({'agent': agent, 'objects': list(scenario.resources.objects),
-                                'influences': list(scenario.resources.influences),
-                                'in_use': list(scenario.resources.in_use)},
-                               default_flow_style=None, sort_keys=False, width=1000)
     return ScenarioWorld(scenario, agent, spec.domain.read_text(),
                          template_of(text, str(spec.problem)),
-                         f'# Λ and Γ of {scenario.name}, human {agent}.\n' + resources,
+                         resources_text(scenario, agent, scenario.resources.objects,
+                                        f'Λ and Γ of {scenario.name}, human {agent}.'),
                          ground_problem(problem), goals)
 
 
