@@ -33,7 +33,7 @@ from cohab_core.errors import PlanningError
 
 from .cpsat import SolverGroup, solving_in_group
 from .deadline import Deadline, OutOfTimeError
-from .estimate import Choice, choose, tracked_budget
+from .estimate import Choice, choose, edge_budget
 from .factored import solve_factored
 from .negotiation import asked_steps, requests
 from .oracle import plan_violations
@@ -109,7 +109,7 @@ class Planner:
                                            f'{deadline.elapsed():.3g} s')
                 return _complete(problem, _fallback(problem, result, plan_hint))
             encoding = self.last_choice.encoding
-            max_edges = tracked_budget(problem)  # tracking grows it: re-explored, unexplored
+            max_edges = edge_budget(problem)  # tracking grows it: re-explored, unexplored
         if encoding == 'stategraph':
             result = solve_stategraph(problem, workers=workers, hint=plan_hint, sizes=sizes,
                                       cache=self.graphs, deadline=deadline,

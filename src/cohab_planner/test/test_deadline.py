@@ -87,7 +87,7 @@ def test_auto_chooses_by_the_predicted_times(monkeypatch):
     assert result.encoding == choice.encoding == 'stategraph'
     assert choice.edges is not None and choice.stategraph_s <= choice.factored_s
     # a factored model predicted nearly free: the break-even point is one edge
-    monkeypatch.setattr(estimate, 'FACTORED_S_PER_UNIT', 0.0)
+    monkeypatch.setattr(estimate, 'FACTORED_SCALE_S', 0.0)
     monkeypatch.setattr(estimate, 'FACTORED_FIXED_S', 0.0)
     planner = Planner()
     result = planner.solve(problem)
@@ -102,14 +102,17 @@ def test_edge_budget_grows_with_the_predicted_factored_time():
     assert estimate.edge_budget(small, explored=True) > estimate.edge_budget(small)
 
 
-def test_a_tracked_state_graph_may_pass_the_break_even_point(monkeypatch):
-    # USAR negotiation at T = 20: the tracked graph passes the break-even |E| but not twice it
+def test_a_tracked_state_graph_past_the_break_even_point_falls_back(monkeypatch):
+    # USAR negotiation at T = 20: the untracked graph (a few hundred edges) is chosen, then
+    # tracking locks and demands grows it to about 96,000 edges
     problem = usar_problem(20, 2, 'negotiation')
-    budget = estimate.edge_budget(problem)
-    assert estimate.tracked_budget(problem) == estimate.TRACKED_GROWTH * budget
     graph = Planner().solve(problem, time_limit=30)
     assert graph.encoding == 'stategraph' and graph.status == 'OPTIMAL'
-    monkeypatch.setattr(estimate, 'TRACKED_GROWTH', 1)
-    result = Planner().solve(problem, time_limit=30)
+    # a factored model predicted 10x faster: the break-even point falls to about 12,000 edges
+    monkeypatch.setattr(estimate, 'FACTORED_SCALE_S', estimate.FACTORED_SCALE_S / 10)
+    assert 1_000 < estimate.edge_budget(problem) < 50_000
+    planner = Planner()
+    result = planner.solve(problem, time_limit=30)
+    assert planner.last_choice.encoding == 'stategraph'
     assert result.encoding == 'factored' and result.status == 'OPTIMAL'
     assert result.objective == pytest.approx(graph.objective)
