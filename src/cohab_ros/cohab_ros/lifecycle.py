@@ -6,7 +6,8 @@ import it; every cohab node builds on it.
 - ``GuardedLifecycleNode``: a LifecycleNode that answers a transition request that is
   invalid in its current state with failure (logged) instead of dying on it, and whose
   lifecycle services queue every request (``lifecycle_interface``); cleanup and shutdown
-  both end in ``teardown``; parameter sets are checked one parameter at a time.
+  both end in ``teardown``; parameter sets are checked one parameter at a time; a
+  transition callback that raises is logged, not only turned into ERROR.
 - ``WorkerLifecycleNode`` and ``CoalescingWorker``: the input of a node handled by one
   worker thread with one pending slot per key (newest wins), taken only while active.
 - ``run_node``: the ``main()`` of every node (STYLE.md, Node shape); SIGINT and SIGTERM
@@ -18,10 +19,12 @@ Their parameter helpers are in ``params``, their QoS profiles in ``qos``.
 from __future__ import annotations
 
 import threading
+import traceback
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
 import rclpy
+from cohab_core.errors import clipped
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
 from rcl_interfaces.msg import SetParametersResult
@@ -72,11 +75,41 @@ class GuardedLifecycleNode(LifecycleNode):
     callback refusing a set with the reason ``_bad_param`` gives for its first bad
     parameter; a node registers it after declaring its parameters (callbacks also run on
     declare).
+
+    rclpy turns an exception in a transition callback into ERROR without a word (its
+    ``__execute_callback``: "TODO log sth here"). Its registration method is name-mangled
+    (``__register_callback``), so the callbacks are replaced in ``_callbacks``, the table
+    it reads (like ``_state_machine``, an attribute of rclpy's own), by ``_logged`` ones,
+    which log the exception's type, text and where it was raised, then return ERROR.
     """
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
         super().__init__(node_name, enable_communication_interface=False, **kwargs)
         self.lifecycle_interface = LifecycleInterface(self, self._on_change_state)
+        for state_id, callback in ((State.TRANSITION_STATE_CONFIGURING, self.on_configure),
+                                   (State.TRANSITION_STATE_CLEANINGUP, self.on_cleanup),
+                                   (State.TRANSITION_STATE_SHUTTINGDOWN, self.on_shutdown),
+                                   (State.TRANSITION_STATE_ACTIVATING, self.on_activate),
+                                   (State.TRANSITION_STATE_DEACTIVATING, self.on_deactivate),
+                                   (State.TRANSITION_STATE_ERRORPROCESSING, self.on_error)):
+            self._callbacks[state_id] = self._logged(callback)
+
+    def _logged(self, callback: Callable[[LifecycleState], TransitionCallbackReturn],
+                ) -> Callable[[LifecycleState], TransitionCallbackReturn]:
+        """``callback``, an exception it raises logged (type, text, file:line) as ERROR."""
+        name = callback.__name__
+
+        def run(state: LifecycleState) -> TransitionCallbackReturn:
+            try:
+                return callback(state)
+            except Exception as err:  # noqa: BLE001 - rclpy would swallow it silently
+                frame = traceback.extract_tb(err.__traceback__)[-1]
+                self.get_logger().error(
+                    f'{name}: {type(err).__name__}: {clipped(str(err))} (at {frame.filename}:'
+                    f'{frame.lineno}); transition result ERROR')
+                return TransitionCallbackReturn.ERROR
+
+        return run
 
     def declare_parameter(self, name: str, value: Any = None, descriptor: Any = None,
                           ignore_override: bool = False) -> Parameter:

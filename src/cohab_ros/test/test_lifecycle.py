@@ -111,6 +111,31 @@ def test_invalid_triggers_return_failure(node: Recorder) -> None:
     assert state(node) == State.PRIMARY_STATE_UNCONFIGURED
 
 
+class Broken(GuardedLifecycleNode):
+    """A node whose configure raises something it did not expect."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('broken_test', **kwargs)
+
+    def on_configure(self, state: object) -> TransitionCallbackReturn:
+        raise KeyError('x' * 10_000)
+
+
+def test_an_exception_in_a_transition_callback_is_logged(context: rclpy.Context,
+                                                          capfd) -> None:
+    node = Broken(context=context)
+    try:
+        assert node.trigger_configure() == TransitionCallbackReturn.ERROR
+        assert state(node) == State.PRIMARY_STATE_UNCONFIGURED  # on_error: back, unconfigured
+        assert node.trigger_configure() == TransitionCallbackReturn.ERROR  # and again
+    finally:
+        node.destroy_node()
+    err = capfd.readouterr().err
+    assert err.count('on_configure: KeyError:') == 2
+    assert 'test_lifecycle.py:' in err and 'transition result ERROR' in err
+    assert 'x' * 10_000 not in err and '(10002 characters)' in err
+
+
 def test_rclpy_still_needs_the_guard(context: rclpy.Context) -> None:
     """The rclpy pieces the guard relies on, and the failure it prevents.
 
