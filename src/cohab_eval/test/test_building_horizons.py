@@ -23,15 +23,17 @@ def building_set(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_a_long_horizon_after_a_tracked_solve_stays_on_the_state_graph(building_set) -> None:
-    # r0.05 makes the planner track five locks; T30 of the curve (T = 40 for this robot)
+    # r0.05 makes the planner track four locks; T30 of the curve (T = 40 for this robot)
     # then explores ~10^5 edges, which the state graph solves in about a second while the
-    # factored model proves nothing within 10 s
+    # factored model proves nothing within 10 s; at T60 (T = 70) the four locks take the
+    # graph past its bound: the solve starts again with none and tracks what T60 needs
     robot = robot_side(building_set / 'robot')
-    case = prepare(load_instance(building_set / 'test_003_2_5'), robot, 'paper')
+    case = prepare(load_instance(building_set / 'test_001_2_1'), robot, 'paper')
     planner = Planner()
     low_k1 = next(c for c in CONFIGS if c.name == 'r0.05_T16')
-    for config in (low_k1, Config('T30', 30)):
+    for config in (low_k1, Config('T30', 30), Config('T60', 60)):
         result = planner.solve(planning_problem(case, robot, config), time_limit=10.0)
         assert (result.status, result.encoding) == ('OPTIMAL', 'stategraph'), result.reason
-    assert planner.last_choice.encoding == 'stategraph'
-    assert any(planner.graphs.tracked(planning_problem(case, robot, low_k1)))
+        assert planner.last_choice.encoding == 'stategraph'
+        if config is low_k1:
+            assert planner.graphs.tracked(planning_problem(case, robot, low_k1))[0]  # locks

@@ -10,7 +10,10 @@ Lock (L) and demand (D) bits are added lazily (counterexample-guided): λ starts
 its (9) is then a side constraint ``Σ lock edges <= 1`` in CP-SAT, and (5a) is checked on
 the plan; a violated λ is tracked and the problem solved again. A relaxation whose
 optimum is feasible is optimal, so the result is exact; the tracked set is remembered per
-task in the :class:`~cohab_planner.timegraph.GraphCache` passed in.
+task in the :class:`~cohab_planner.timegraph.GraphCache` passed in. It is only a warm
+start: what one configuration needed (a low k1/k3 tracking five locks) can make the graph
+of another (a longer horizon that needs none) too large, so a remembered set that does
+is dropped and the solve starts again from nothing tracked.
 
 The time limit covers building the graph, its costs and the DP as well as CP-SAT: when the
 deadline passes first the result is UNKNOWN (reason: where it stopped); when CP-SAT stops
@@ -211,6 +214,7 @@ def _solve(problem: PlanningProblem, deadline: Deadline, workers: int,
     n_steps = problem.horizon
     cache = GraphCache() if cache is None else cache
     locks, demands = cache.tracked(problem)
+    warm = bool(locks or demands)
     common = {'horizon': n_steps, 'behaviour': problem.behaviour, 'encoding': ENCODING}
     if problem.task.goal_masks() is None:
         return PlanResult('INFEASIBLE', seconds=time.perf_counter() - t0,
@@ -220,6 +224,9 @@ def _solve(problem: PlanningProblem, deadline: Deadline, workers: int,
         rounds += 1
         graph = cache.graph(problem, (locks, demands), deadline)
         costs = edge_costs(problem, graph, max_states, deadline, max_edges)
+        if costs is None and warm:
+            warm, locks, demands = False, frozenset(), frozenset()
+            continue
         if costs is None:
             return PlanResult('UNKNOWN', seconds=time.perf_counter() - t0,
                               reason=f'more than {max_states} (or more than '

@@ -166,6 +166,10 @@ class GraphCache:
         """Start the next solve of this task with ``tracking``."""
         _bounded_put(self._tracked, _task_key(problem), tracking)
 
+    def forget(self, problem: PlanningProblem) -> None:
+        """Start the next solve of this task with nothing tracked."""
+        self._tracked.pop(_task_key(problem), None)
+
 
 def _task_key(problem: PlanningProblem) -> tuple:
     return (id(problem.task), problem.robot, problem.resources, problem.weights.negotiate)

@@ -156,3 +156,18 @@ def test_extra_fluent_profile_without_usage():
     richer = replace(problem, profiles=make_set(0, [*problem.profiles.profiles, extra]))
     result = solve_stategraph(richer)
     assert result.objective == pytest.approx(solve_oracle(richer).objective, abs=1e-6)
+
+
+def test_a_remembered_tracking_that_makes_the_graph_too_large_is_dropped():
+    # USAR compromise, T = 16: 294 edges with nothing tracked, 602 with both locks tracked
+    problem = usar_problem(16, 2, 'compromise')
+    plain = solve_stategraph(problem, cache=GraphCache())
+    cache = GraphCache()
+    cache.remember(problem, (frozenset(problem.lock), frozenset()))
+    result = solve_stategraph(problem, cache=cache, max_edges=400)
+    assert result.status == 'OPTIMAL' and result.objective == pytest.approx(plain.objective)
+    assert cache.tracked(problem) == (frozenset(), frozenset())
+    # tracked from nothing, the same bound still ends a graph that outgrows it
+    fresh = GraphCache()
+    fresh.remember(problem, (frozenset(problem.lock), frozenset()))
+    assert solve_stategraph(problem, cache=fresh, max_edges=100).status == 'UNKNOWN'
