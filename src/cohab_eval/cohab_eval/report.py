@@ -260,16 +260,22 @@ def _row(cells: Iterable[str]) -> str:
 
 
 def _quality_tables(head: str, labels: Sequence[str], names: Sequence[str],
-                    paper: Mapping[str, Sequence[float | None]],
+                    paper: Mapping[str, Sequence[float | None]] | None,
                     configs: Mapping[str, Mapping[str, Any]]) -> list[str]:
-    """A paper table with cells ``ours (paper)``, and the relative differences."""
+    """A paper table with cells ``ours (paper)``, and the relative differences.
+
+    ``paper`` None (another world than the paper's): cells ``ours``, no differences.
+    """
     top = [_row([head, *labels]), '| --- |' + ' ---: |' * len(labels)]
     quality, delta = list(top), list(top)
     for metric in METRICS:
         cells, diffs = [], []
-        for name, ref in zip(names, paper[metric], strict=True):
+        refs = paper[metric] if paper is not None else [None] * len(names)
+        for name, ref in zip(names, refs, strict=True):
             ours = configs.get(name, {}).get(metric)
-            if ref is None:
+            if paper is None:
+                cells.append('–' if ours is None else _fmt(ours, _DIGITS[metric]))
+            elif ref is None:
                 cells.append('n/a' if ours is None else f'{_fmt(ours, _DIGITS[metric])} (n/a)')
             else:
                 cells.append(f'{_fmt(ours, _DIGITS[metric])} ({ref})')
@@ -281,6 +287,8 @@ def _quality_tables(head: str, labels: Sequence[str], names: Sequence[str],
     quality.append(_row(['solved', *solved]))
     quality.append(_row(['robot goal %', *(_fmt(configs.get(n, {}).get('goal'), 1)
                                            for n in names)]))
+    if paper is None:
+        return quality
     return [*quality, '',
             'Relative difference to the paper, 100 · (ours − paper) / paper, in % '
             '(–: the paper\'s value is 0 or n/a, or ours is undefined):', '', *delta]
@@ -300,10 +308,12 @@ def _time_table(configs: Mapping[str, Mapping[str, Any]]) -> list[str]:
     return lines
 
 
-def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = ()) -> str:
+def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = (),
+                    world: str | None = None) -> str:
     """Markdown of tables 1 and 2 (cells ``ours (paper)``), solve times and counts, per protocol.
 
-    ``skipped`` names the instance folders the run could not load.
+    ``skipped`` names the instance folders the run could not load; ``world`` the robot's
+    scenario when it is not the paper's (its numbers are then not shown beside ours).
     """
     stats = summary(rows)
     skipped = list(skipped)
@@ -314,6 +324,13 @@ def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = 
              'not OPTIMAL, FEASIBLE or optimal-plan) are counted and left out. The paper gives '
              'different numbers for k1/k3 = 0.5, T = 16 in its two tables; ours are the same '
              'rows in both.']
+    if world is not None:
+        lines[-1] = lines[-1].replace('Cells: ours (paper)', 'Cells: ours')
+        lines += ['', f'World: scenario `{world}`, not the paper\'s: its numbers are for its '
+                  'world and are not shown. A configuration keeps the paper\'s slack over the '
+                  "robot's optimal plan: T16 is T = 16 for a robot needing 9 actions, as in the "
+                  'paper, and 7 steps over the plan here (results.csv holds the T used).']
+    paper1, paper2 = (PAPER_TABLE1, PAPER_TABLE2) if world is None else (None, None)
     if not stats:
         lines += ['', 'No result rows.']
     where = f" ({', '.join(skipped)})" if skipped else ''
@@ -328,10 +345,10 @@ def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = 
                   *(['', CLOSED_NOTE] if protocol == 'closed' else []),
                   '', '### Table 1: quality of plans w.r.t. k1/k3 (T = 16)', '',
                   *_quality_tables('k1/k3', [str(_BY_NAME[n].ratio) for n in TABLE1], TABLE1,
-                                   PAPER_TABLE1, configs),
+                                   paper1, configs),
                   '', '### Table 2: quality of plans w.r.t. T (k1/k3 = 0.5)', '',
                   *_quality_tables('T', ['Optimal' if _BY_NAME[n].optimal else str(_BY_NAME[n].T)
-                                         for n in TABLE2], TABLE2, PAPER_TABLE2, configs),
+                                         for n in TABLE2], TABLE2, paper2, configs),
                   '', '### Solve time per configuration (solved rows)', '',
                   *_time_table(configs), '',
                   f"Mean recognition time: {_ms(p['recognition_mean_s'])} ms (every row)."]
@@ -462,15 +479,19 @@ def figures(rows: Iterable[Mapping[str, Any]], timing: Iterable[Mapping[str, Any
 
 
 def write_report(out_dir: str | Path, rows: Iterable[Mapping[str, Any]],
-                 timing: Iterable[Mapping[str, Any]], skipped: Sequence[str] = ()) -> list[Path]:
-    """Write results.csv, timing.csv, tables.md and the figures into out_dir; their paths."""
+                 timing: Iterable[Mapping[str, Any]], skipped: Sequence[str] = (),
+                 world: str | None = None) -> list[Path]:
+    """Write results.csv, timing.csv, tables.md and the figures into out_dir; their paths.
+
+    ``world``: the robot's scenario when it is not the paper's (see ``tables_markdown``).
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows, timing = list(rows), list(timing)
     paths = [write_csv(out / 'results.csv', rows, ROW_FIELDS),
              write_csv(out / 'timing.csv', timing, TIMING_FIELDS)]
     tables = out / 'tables.md'
-    tables.write_text(tables_markdown(rows, skipped), encoding='utf-8')
+    tables.write_text(tables_markdown(rows, skipped, world), encoding='utf-8')
     paths.append(tables)
     paths += figures(rows, timing, out)
     return paths

@@ -215,7 +215,8 @@ def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live'
         for line in skipped:
             print(f'eval: skipped {line}', file=sys.stderr)
         raise EvaluationError('no instance could be run', str(instances))
-    paths = write_report(out, rows, timing, [s.split(':', 1)[0] for s in skipped])
+    world = None if instance_sets.is_paper_world(side.scenario) else side.scenario.name
+    paths = write_report(out, rows, timing, [s.split(':', 1)[0] for s in skipped], world)
     for line in skipped:
         print(f'eval: skipped {line}', file=sys.stderr)
     print('\n'.join(_summary_lines(rows, len(folders), len(skipped),

@@ -206,6 +206,17 @@ def test_tables_in_the_papers_shape():
     assert 'Mean recognition time: 5.0 ms' in live
 
 
+def test_another_world_shows_no_paper_numbers():
+    md = tables_markdown(make_rows(), world='building_r30')
+    [t1] = tables_of(md, 'live', 'Table 1')  # no table of differences
+    assert t1['C'] == ['9.50', '6.40', '6.34']
+    [t2] = tables_of(md, 'live', 'Table 2')
+    assert t2['U'][3] == '–' and t2['solved'] == ['3/4', '4/4', '4/4', '4/4']
+    assert 'Relative difference' not in md and '(9.47)' not in md
+    assert 'World: scenario `building_r30`, not the paper' in md
+    assert md.count('Cells: ours.') == 1
+
+
 def test_tables_without_rows():
     assert 'No result rows.' in tables_markdown([])
 

@@ -152,3 +152,6 @@ def test_a_quick_run_on_the_building(building_set, tmp_path_factory) -> None:
         assert row['robot_goal'] == 1 or row['conflicts'] > 0 or row['robot_failed'] == 1
     timing = read_csv(results / 'timing.csv')
     assert timing and {t['curve'] for t in timing} == {'horizon'}
+    tables = (results / 'tables.md').read_text(encoding='utf-8')
+    assert f'World: scenario `{robot.scenario.name}`, not the paper' in tables
+    assert 'Relative difference' not in tables
