@@ -82,8 +82,8 @@ def choose(problem: PlanningProblem, cache: GraphCache, deadline: Deadline) -> C
     edges = explore(problem, cache, MAX_STATES, edge_budget(problem, explored), deadline)
     if edges is None and any(cache.tracked(problem)):
         cache.forget(problem)  # a warm start only (stategraph.py): try nothing tracked
-        budget = edge_budget(problem, is_explored(problem, cache))
-        edges = explore(problem, cache, MAX_STATES, budget, deadline)
+        explored = is_explored(problem, cache)
+        edges = explore(problem, cache, MAX_STATES, edge_budget(problem, explored), deadline)
     if edges is None:
         return Choice('factored', float('inf'), factored, None)
     return Choice('stategraph', stategraph_seconds(problem.horizon, edges, explored), factored,

@@ -12,7 +12,7 @@ the plan; a violated λ is tracked and the problem solved again. A relaxation wh
 optimum is feasible is optimal, so the result is exact; the tracked set is remembered per
 task in the :class:`~cohab_planner.timegraph.GraphCache` passed in. It is only a warm
 start: what one configuration needed (a low k1/k3 tracking five locks) can make the graph
-of another (a longer horizon that needs none) too large, so a remembered set that does
+of another (a longer horizon that needs fewer) too large, so a remembered set that does
 is dropped and the solve starts again from nothing tracked.
 
 The time limit covers building the graph, its costs and the DP as well as CP-SAT: when the
