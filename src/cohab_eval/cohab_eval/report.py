@@ -317,15 +317,15 @@ def tables_markdown(rows: Iterable[Mapping[str, Any]], skipped: Sequence[str] = 
     """
     stats = summary(rows)
     skipped = list(skipped)
+    cells = 'ours (paper)' if world is None else 'ours'
     lines = ['# Evaluation: Chakraborti et al., AAMAS 2016, section 4', '',
-             'Cells: ours (paper). C, U, S: means over the solved rows where defined; F: % of '
+             f'Cells: {cells}. C, U, S: means over the solved rows where defined; F: % of '
              'the solved rows with an actual conflict during execution; robot goal %: of the '
              'solved rows whose robot reached its goal (not in the paper). Unsolved rows (status '
              'not OPTIMAL, FEASIBLE or optimal-plan) are counted and left out. The paper gives '
              'different numbers for k1/k3 = 0.5, T = 16 in its two tables; ours are the same '
              'rows in both.']
     if world is not None:
-        lines[-1] = lines[-1].replace('Cells: ours (paper)', 'Cells: ours')
         lines += ['', f'World: scenario `{world}`, not the paper\'s: its numbers are for its '
                   'world and are not shown. A configuration keeps the paper\'s slack over the '
                   "robot's optimal plan: T16 is T = 16 for a robot needing 9 actions, as in the "
