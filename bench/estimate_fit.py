@@ -27,7 +27,7 @@ from cohab_core.building import BuildingSpec
 from cohab_planner.deadline import Deadline
 from cohab_planner.problem import PlanningProblem
 from cohab_planner.random_tasks import usar_problem
-from cohab_planner.solve import Planner
+from cohab_planner.solve import MAX_TIME_LIMIT, Planner
 from cohab_planner.timegraph import MAX_STATES, GraphCache, explore
 
 from cohab_planner import estimate
@@ -128,6 +128,8 @@ def main() -> None:
     parser.add_argument('--limit', type=float, default=30.0, help='seconds per solve')
     parser.add_argument('--world', choices=('usar', 'building', 'both'), default='both')
     args = parser.parse_args()
+    if not 0 < args.limit <= MAX_TIME_LIMIT:
+        parser.error(f'--limit must be in (0, {MAX_TIME_LIMIT:g}] seconds, got {args.limit}')
     print(f'{"case":<32} {"T":>3} {"units":>5} | {"sg cold":>7} {"status":>10} {"again":>6} '
           f'{"|E|":>7} {"explore":>7} | {"factored":>8} {"status":>10} | predicted factored')
     rows = []
