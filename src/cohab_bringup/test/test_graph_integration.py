@@ -15,7 +15,13 @@ import pytest
 from cohab_bringup.testing import Inbox, NodeGraph, Probe, free_domain, spawn
 
 from cohab_bringup import bagio
-from cohab_msgs.msg import BeliefState, GoalDistribution, ResourceProfiles, RobotPlan
+from cohab_msgs.msg import (
+    BeliefState,
+    GoalDistribution,
+    HumanAction,
+    ResourceProfiles,
+    RobotPlan,
+)
 from cohab_msgs.srv import ResetBelief
 
 USAR_BAG = bagio.bundled_bag()
@@ -134,6 +140,11 @@ def names(plan: RobotPlan) -> list[str]:
     return [s.name for s in plan.steps]
 
 
+def observed(msg: HumanAction) -> tuple[int, str, tuple[str, ...]]:
+    """An observation's step, action and arguments."""
+    return msg.step, msg.action, tuple(msg.arguments)
+
+
 def test_usar_bag_yields_the_expected_final_plan(usar_run: Run) -> None:
     assert 'replayed 12 messages' in usar_run.output
     final_profiles = usar_run.profiles[-1]
@@ -208,6 +219,12 @@ def test_replay_at_10x_loses_no_observation(graph: Graph) -> None:
         lambda: (graph.beliefs.last if graph.beliefs.last.step == N_OBS else None), 10.0,
         'belief at step 12')
     assert len(final.observations) == N_OBS
-    assert [o.step for o in final.observations] == list(range(1, N_OBS + 1))
-    steps = [b.step for b in graph.since(graph.beliefs, t0)]
-    assert steps == list(range(1, N_OBS + 1))  # one state per accepted observation, none lost
+    assert [o.step for o in final.observations] == list(range(1, N_OBS + 1))  # none lost
+    # The belief node publishes one state per batch (a batch is one observation unless the
+    # worker fell behind): the states come in step order, each one a prefix of the final one.
+    states = graph.since(graph.beliefs, t0)
+    steps = [b.step for b in states]
+    assert steps == sorted(set(steps)) and steps[-1] == N_OBS, steps
+    labels = [observed(o) for o in final.observations]
+    for state in states:
+        assert [observed(o) for o in state.observations] == labels[:len(state.observations)]

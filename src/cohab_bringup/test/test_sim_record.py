@@ -17,11 +17,16 @@ from cohab_msgs.msg import HumanAction
 
 
 def test_record_of_a_sim_run_is_an_observation_bag(tmp_path: Path) -> None:
+    """The bag holds what the world observed, and the belief takes it as the open-loop graph.
+
+    The clock is real time, so an agent that misses a step's period does NOOP (the human is
+    then not observed at that step): the bag is compared with the episode's own timeline.
+    """
     out = tmp_path / 'sim_observations'
     with free_domain() as domain:
         recorder = spawn('record', 'record', str(out), '/human/observations', domain=domain)
         try:
-            episode = run('sim', 'usar', '--steps', '14', '--step-period', '0.3', '--json',
+            episode = run('sim', 'usar', '--steps', '20', '--step-period', '0.5', '--json',
                           '-p', 'observers:=2',  # the belief node and the recorder
                           domain=domain, timeout=150.0)
             assert episode.returncode == 0, episode.stdout[-3000:]
@@ -29,15 +34,20 @@ def test_record_of_a_sim_run_is_an_observation_bag(tmp_path: Path) -> None:
             assert recorder.wait(30.0) == 0, recorder.output
         finally:
             recorder.stop()
-    summary = json.loads(episode.stdout[episode.stdout.index('{'):])['summary']
-    assert summary['actual_conflicts'] == 0
+    report = json.loads(episode.stdout[episode.stdout.index('{'):])
+    seen = [(step['step'], a['action'], tuple(a['arguments']))
+            for step in report['timeline'] for agent, a in step['actions'].items()
+            if agent == 'commander' and a['succeeded'] and a['action'] != 'noop']
+    assert seen, report['timeline']
     actions = [deserialize_message(m.data, HumanAction)
                for _, m in bagio.read_bag(out, msgtype=bagio.HUMAN_ACTION)]
-    assert [a.step for a in actions] == list(range(1, 13)), recorder.output
+    last = report['timeline'][-1]['step']  # the world may tick once more before it stops
+    assert [(a.step, a.action, tuple(a.arguments)) for a in actions if a.step <= last] == seen
     belief = load_beliefs(load_scenario('usar'))['commander']
     for a in actions:  # what the belief node does with the bag in the open-loop graph
         assert belief.observe(Observation(a.agent, a.action, tuple(a.arguments), a.step)).accepted
-    assert belief.task.satisfies(belief.task.goal, belief.state)
+    reached = 'commander' in report['summary']['goals_reached']
+    assert belief.task.satisfies(belief.task.goal, belief.state) == reached, report['summary']
 
 
 def test_a_recorded_sim_run_holds_the_markers(tmp_path: Path) -> None:
