@@ -1,6 +1,6 @@
 """Whole closed-loop episodes (``sim ... --json``), every node a process, checked end to end.
 
-Each episode is one ``./cohab sim SCENARIO ... --steps 45 --step-period 0.5 --json`` run in a
+Each episode is one ``./cohab sim SCENARIO ... --steps 45 --step-period 1.0 --json`` run in a
 ROS domain of its own (``free_domain``). The episodes this module's selected tests need are
 started together, in threads (``PARALLEL`` at a time), when the module's first test starts
 (``episodes``), and each
@@ -41,7 +41,10 @@ import yaml
 from cohab_bringup.testing import free_domain, run
 
 STEPS = 45
-PERIOD = 0.5
+PERIOD = 1.0
+"""The world's step period (s): recognition takes up to 0.6 s a step on usar2 here, more on
+a loaded machine, and a re-plan later than the step it was for changes the episode (see
+``PARALLEL``)."""
 HORIZON = 12  # the planner's horizon in config/params.yaml (for every behaviour)
 FAULT = 'take mk1 by intruder at 14'  # after the commander left it in room1 (step 12)
 ZERO_CONFLICT_HUMAN = 'medic'  # of the usar2 variant written by ``zero_conflict_scenario``
