@@ -7,7 +7,8 @@ import it; every cohab node builds on it.
   invalid in its current state with failure (logged) instead of dying on it, and whose
   lifecycle services queue every request (``lifecycle_interface``); cleanup and shutdown
   both end in ``teardown``; parameter sets are checked one parameter at a time; a
-  transition callback that raises is logged, not only turned into ERROR.
+  transition callback that raises is logged, not only turned into ERROR, and ``on_error``
+  tears down what it had made.
 - ``WorkerLifecycleNode`` and ``CoalescingWorker``: the input of a node handled by one
   worker thread with one pending slot per key (newest wins), taken only while active.
 - ``run_node``: the ``main()`` of every node (STYLE.md, Node shape); SIGINT and SIGTERM
@@ -222,8 +223,22 @@ class GuardedLifecycleNode(LifecycleNode):
         self.teardown()
         return TransitionCallbackReturn.SUCCESS
 
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """A transition callback raised: destroy what was made (``teardown``), unconfigured.
+
+        rclpy's default only returns SUCCESS, which leaves what a half-finished configure
+        created (publishers, threads) beside what the next configure creates. A teardown that
+        raises in turn is logged (``_logged``) and the node ends finalized.
+        """
+        self.teardown()
+        return TransitionCallbackReturn.SUCCESS
+
     def teardown(self) -> None:
-        """Destroy what on_configure made; nodes extend it (the default has nothing to do)."""
+        """Destroy what on_configure made; nodes extend it (the default has nothing to do).
+
+        Also called after a configure that failed or raised part way: it must undo whatever
+        part was made (entities still None are skipped by ``destroy_entities``).
+        """
 
     def destroy_entities(self, *entities: object) -> None:
         """Destroy lifecycle publishers, subscriptions and services; None is skipped."""

@@ -46,9 +46,10 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
     ``_check_params`` after declaring its own. ``on_configure`` calls ``configure(name)``
     with the scenario parameter: it loads, creates the entities and returns what was
     configured, for the log line ``configured: ...``; a CohabError it raises is logged as
-    ``configure: scenario 'name': ...`` and the transition fails. Activate sets ``_active``
-    and calls ``on_active``; deactivate clears it and calls ``on_inactive``; teardown clears
-    it (nodes extend teardown).
+    ``configure: scenario 'name': ...``, what configure had made is torn down
+    (``teardown``) and the transition fails. Activate sets ``_active`` and calls
+    ``on_active``; deactivate clears it and calls ``on_inactive``; teardown clears it (nodes
+    extend teardown).
     """
 
     def __init__(self, node_name: str, *, when: str = UNCONFIGURED, agent: str | None = None,
@@ -68,6 +69,7 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
             what = self.configure(name)
         except CohabError as err:
             self.get_logger().error(f'configure: scenario {name!r}: {err}')
+            self.teardown()  # what configure made before it failed
             return TransitionCallbackReturn.FAILURE
         self.get_logger().info(f'configured: {what}')
         return TransitionCallbackReturn.SUCCESS

@@ -11,11 +11,13 @@ from collections.abc import Iterator
 
 import pytest
 import rclpy
+from cohab_core.errors import SimulationError
 from cohab_ros.lifecycle import GuardedLifecycleNode
-from cohab_ros.node_setup import own_context
+from cohab_ros.node_setup import ScenarioLifecycleNode, own_context
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
+from std_msgs.msg import String
 
 SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
 
@@ -112,13 +114,26 @@ def test_invalid_triggers_return_failure(node: Recorder) -> None:
 
 
 class Broken(GuardedLifecycleNode):
-    """A node whose configure raises something it did not expect."""
+    """A node whose configure makes a publisher, then raises something it did not expect."""
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__('broken_test', **kwargs)
+        self.pub = None
+        self.teardowns = 0
 
     def on_configure(self, state: object) -> TransitionCallbackReturn:
+        self.pub = self.create_lifecycle_publisher(String, 'half_made', 10)
         raise KeyError('x' * 10_000)
+
+    def teardown(self) -> None:
+        self.teardowns += 1
+        self.destroy_entities(self.pub)
+        self.pub = None
+
+
+def topics(node: GuardedLifecycleNode) -> list[str]:
+    """The topics of the node's publishers, one entry per publisher."""
+    return [p.topic_name for p in node.publishers]
 
 
 def test_an_exception_in_a_transition_callback_is_logged(context: rclpy.Context,
@@ -128,12 +143,44 @@ def test_an_exception_in_a_transition_callback_is_logged(context: rclpy.Context,
         assert node.trigger_configure() == TransitionCallbackReturn.ERROR
         assert state(node) == State.PRIMARY_STATE_UNCONFIGURED  # on_error: back, unconfigured
         assert node.trigger_configure() == TransitionCallbackReturn.ERROR  # and again
+        # on_error tore down what each configure had made: no publisher left, none doubled
+        assert node.teardowns == 2 and '/half_made' not in topics(node)
     finally:
         node.destroy_node()
     err = capfd.readouterr().err
     assert err.count('on_configure: KeyError:') == 2
     assert 'test_lifecycle.py:' in err and 'transition result ERROR' in err
     assert 'x' * 10_000 not in err and '(10002 characters)' in err
+
+
+class Refusing(ScenarioLifecycleNode):
+    """A node whose configure makes a publisher, then finds the input bad (CohabError)."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__('refusing_test', **kwargs)
+        self.pub = None
+
+    def configure(self, scenario: str) -> str:
+        self.pub = self.create_lifecycle_publisher(String, 'half_made', 10)
+        raise SimulationError(f'nothing to simulate in {scenario!r}')
+
+    def teardown(self) -> None:
+        super().teardown()
+        self.destroy_entities(self.pub)
+        self.pub = None
+
+
+def test_a_configure_refused_part_way_leaves_nothing_made(context: rclpy.Context,
+                                                          capfd) -> None:
+    node = Refusing(context=context)
+    try:
+        for _ in range(2):
+            assert node.trigger_configure() == FAILURE
+            assert state(node) == State.PRIMARY_STATE_UNCONFIGURED
+            assert '/half_made' not in topics(node)
+    finally:
+        node.destroy_node()
+    assert capfd.readouterr().err.count("configure: scenario 'usar': nothing to simulate") == 2
 
 
 def test_rclpy_still_needs_the_guard(context: rclpy.Context) -> None:
