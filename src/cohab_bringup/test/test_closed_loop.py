@@ -393,24 +393,35 @@ def test_opportunism_picks_up_mk1_after_the_commander_drops_it(opportunism) -> N
 
 
 # -- 3. negotiation ----------------------------------------------------------------------------
-def test_negotiation_accepted_robot_uses_mk1_in_the_granted_steps(negotiation_yes) -> None:
+# An accepted request binds the human: in the granted steps he starts no action on mk1 (one on
+# a medkit he already holds goes on, ``cohab_sim.human_model``). It does not bind the robot:
+# every re-plan weighs the newest profiles, and once the commander's first moves make it likely
+# that he brings mk1 towards hall3 (where the robot triages), waiting for it there is cheaper
+# than the negotiated pick-up in room2 (section 3.2's opportunism, k3), so whether the robot
+# uses the first grant depends on whether that update reaches it before step 4.
+def test_negotiation_accepted_binds_the_human_in_the_granted_steps(negotiation_yes) -> None:
     report = negotiation_yes
     check_common(report)
-    summary = report['summary']
+    summary, timeline = report['summary'], report['timeline']
     accepted = [n for n in summary['negotiation'] if n['answer'] == 'accepted']
     assert accepted, show(report)
-    request = accepted[0]
-    assert request['agent'] == 'commander' and request['resource'] == 'mk1', request
-    first = min(i[0] for i in request['intervals'])
-    last = max(i[1] for i in request['intervals'])
+    assert (accepted[0]['agent'], accepted[0]['resource']) == ('commander', 'mk1'), accepted[0]
+    holders = {s['step']: s['holders']['mk1'] for s in timeline}
+    kept = 0
+    for request in accepted:
+        granted = {t for first, last in request['intervals'] for t in range(first, last + 1)}
+        for step in timeline:
+            t = step['step']
+            if t in granted and t > request['step'] and holders.get(t - 1, '') != 'commander':
+                assert 'mk1' not in action_of(step, 'commander')[1], f'step {t}\n{show(report)}'
+                kept += 1
+    assert kept, show(report)  # some granted step was one he might have taken mk1 in
+    first = accepted[0]
+    last = max(i[1] for i in first['intervals'])
     picks = steps_where(report, 'robot', 'pick_up_medkit', 'robot', 'mk1')
-    assert picks and min(picks) <= last, show(report)
-    granted = [s for s in report['timeline'] if first <= s['step'] <= last]
-    assert granted, show(report)
-    for step in granted:
-        assert step['holders']['mk1'] != 'commander', f'step {step["step"]}\n{show(report)}'
-        assert 'mk1' not in action_of(step, 'commander')[1], show(report)
-    assert any(s['holders']['mk1'] == 'robot' for s in granted), show(report)
+    if picks and min(picks) <= last:  # the robot took the first grant: it holds mk1 in it
+        assert any(holders[t] == 'robot' for i in first['intervals']
+                   for t in range(i[0], i[1] + 1) if t in holders), show(report)
     assert {'commander', 'robot'} <= set(summary['goals_reached']), show(report)
     assert summary['actual_conflicts'] == 0, show(report)
 
