@@ -18,6 +18,7 @@ import re
 import signal
 import sys
 import threading
+import time
 import types
 from pathlib import Path
 
@@ -104,6 +105,23 @@ def test_without_respawn_a_dead_node_ends_the_run() -> None:
                 open(f'/proc/{pid}/cmdline', 'rb').read())  # gone (or a zombie being reaped)
 
 
+def answered(client: LifecycleClient, timeout: float = 30.0) -> None:
+    """Ask ``get_state`` until an answer comes: the node has matched the client's reader.
+
+    ``wait`` sees the node's request reader only; an answer sent before the node's DDS
+    participant matched the client's response reader is lost (ROS 2 services have no
+    handshake), which says nothing about the lifecycle services under load.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            client.state(timeout=2.0)
+            return
+        except LifecycleError:  # no answer: not matched yet, ask again
+            if time.monotonic() > deadline:
+                raise
+
+
 def test_concurrent_lifecycle_requests_are_all_answered(tmp_path) -> None:
     callers = 20
     params = tmp_path / 'params.yaml'
@@ -116,6 +134,7 @@ def test_concurrent_lifecycle_requests_are_all_answered(tmp_path) -> None:
             clients = [p.lifecycle('planner_node') for p in probes]
             for client in clients:
                 client.wait(30.0, alive=lambda: node.alive)
+                answered(client)  # discovery done both ways before the burst
             answers: list[object] = [None] * callers
             barrier = threading.Barrier(callers + 1)
 
