@@ -191,6 +191,11 @@ def action_of(step: dict[str, Any], agent: str) -> tuple[str, tuple[str, ...], b
     return a['action'], tuple(a['arguments']), a['succeeded']
 
 
+def granted_steps(request: dict[str, Any]) -> set[int]:
+    """The clock steps a negotiation request's intervals cover."""
+    return {t for first, last in request['intervals'] for t in range(first, last + 1)}
+
+
 def steps_where(report: dict[str, Any], agent: str, action: str, *args: str,
                 succeeded: bool | None = True) -> list[int]:
     """The steps at which ``agent`` did ``action`` with arguments starting with ``args``."""
@@ -409,19 +414,17 @@ def test_negotiation_accepted_binds_the_human_in_the_granted_steps(negotiation_y
     holders = {s['step']: s['holders']['mk1'] for s in timeline}
     kept = 0
     for request in accepted:
-        granted = {t for first, last in request['intervals'] for t in range(first, last + 1)}
+        granted = granted_steps(request)
         for step in timeline:
             t = step['step']
             if t in granted and t > request['step'] and holders.get(t - 1, '') != 'commander':
                 assert 'mk1' not in action_of(step, 'commander')[1], f'step {t}\n{show(report)}'
                 kept += 1
     assert kept, show(report)  # some granted step was one he might have taken mk1 in
-    first = accepted[0]
-    last = max(i[1] for i in first['intervals'])
+    first_grant = granted_steps(accepted[0])
     picks = steps_where(report, 'robot', 'pick_up_medkit', 'robot', 'mk1')
-    if picks and min(picks) <= last:  # the robot took the first grant: it holds mk1 in it
-        assert any(holders[t] == 'robot' for i in first['intervals']
-                   for t in range(i[0], i[1] + 1) if t in holders), show(report)
+    if picks and min(picks) <= max(first_grant):  # the robot took the first grant: it holds
+        assert any(holders.get(t) == 'robot' for t in first_grant), show(report)  # mk1 in it
     assert {'commander', 'robot'} <= set(summary['goals_reached']), show(report)
     assert summary['actual_conflicts'] == 0, show(report)
 
