@@ -270,7 +270,7 @@ class HumanBelief:
         for t in later:
             obs = self._open[t]
             if self._applicable(obs, state):
-                state = self.task.operator(obs.action, obs.args).apply(state)
+                state = self.task.operator(obs.action, obs.args, state).apply(state)
                 self._after[t] = state
                 self._pending.discard(t)
             else:
@@ -313,11 +313,11 @@ class HumanBelief:
         return tuple(expired)
 
     def _applicable(self, obs: Observation, state: State) -> bool:
-        op = self.task.operator(obs.action, obs.args)
+        op = self.task.operator(obs.action, obs.args, state)
         return op is not None and op.applicable(state)
 
     def _why_not(self, obs: Observation, state: State) -> str:
-        op = self.task.operator(obs.action, obs.args)
+        op = self.task.operator(obs.action, obs.args, state)
         if op is None:
             return f'{obs.label} can never apply from the believed initial state'
         return 'not applicable in the believed state: unmet ' + ', '.join(

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .errors import BeliefModelError
-from .pddl import Problem
+from .pddl import ActionSchema, Problem
 from .task import Fact, Goal, goal_name
 
 
@@ -39,7 +39,8 @@ class Observation:
 def check_action(problem: Problem, obs: Observation) -> None:
     """Raise BeliefModelError (no location) unless ``obs`` is an action of the problem's domain.
 
-    Checks the action's name, its arity and the type of each argument object.
+    Checks the action's name, its arity and the type of each argument object; an action
+    defined several times (variants) needs its arguments to fit one of the definitions.
     """
     domain = problem.domain
     schema = domain.actions.get(obs.action)
@@ -50,13 +51,22 @@ def check_action(problem: Problem, obs: Observation) -> None:
     if len(obs.args) != len(schema.parameters):
         raise BeliefModelError(f'action {obs.action!r} takes {len(schema.parameters)} '
                                f'argument(s), given {len(obs.args)}')
+    for arg in obs.args:
+        if problem.object_type(arg) is None:
+            raise BeliefModelError(f'unknown object {arg!r}')
+    problems = [_misfit(problem, obs, s) for s in domain.variants.get(obs.action, (schema,))]
+    if all(problems):
+        raise BeliefModelError(problems[0])
+
+
+def _misfit(problem: Problem, obs: Observation, schema: ActionSchema) -> str:
+    """Why the arguments do not fit one definition of the action ('' if they do)."""
+    domain = problem.domain
     for arg, (var, ptype) in zip(obs.args, schema.parameters, strict=True):
         otype = problem.object_type(arg)
-        if otype is None:
-            raise BeliefModelError(f'unknown object {arg!r}')
         if not domain.is_subtype(otype, ptype):
-            raise BeliefModelError(f'{arg!r} is a {otype}, parameter {var} of {obs.action!r} '
-                                   f'needs a {ptype}')
+            return f'{arg!r} is a {otype}, parameter {var} of {obs.action!r} needs a {ptype}'
+    return ''
 
 
 @dataclass(frozen=True, slots=True)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import contextlib
 import io
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .errors import BeliefModelError
@@ -69,6 +69,10 @@ class Domain:
 
     ``requirements`` holds the declared ones and those assumed; ``sexpr`` is the
     normalised tree FD grounds; ``strict`` is inherited by the problems read against it.
+    ``actions`` holds the first definition of each name; ``variants`` every definition of
+    a name defined several times with different bodies (the variants of one observable
+    action), and ``fd_names`` the name each variant after the first has in ``sexpr``
+    (-> its action name and variant number).
     """
 
     name: str
@@ -81,6 +85,8 @@ class Domain:
     sexpr: SList
     warnings: tuple[PddlWarning, ...] = ()
     strict: bool = False
+    variants: dict[str, tuple[ActionSchema, ...]] = field(default_factory=dict)
+    fd_names: dict[str, tuple[str, int]] = field(default_factory=dict)
 
     def is_subtype(self, sub: str, sup: str) -> bool:
         """Whether type ``sub`` is ``sup`` or below it."""
@@ -218,25 +224,69 @@ def load_domain(path: str | Path, strict: bool | None = None) -> Domain:
                 raise _err(f'unknown type {vtype!r} in predicate {decl[0]!s}', path, var)
         predicates[str(decl[0])] = tuple(t for _, t in params)
     domain = Domain(name, path, reqs, types, constants, predicates, {}, root)
-    first: dict[str, SList] = {}
+    bodies: dict[str, list[SList]] = {}  # the distinct definitions of each action name
     copies: list[SList] = []
     for sec in root[2:]:
         if isinstance(sec, SList) and sec and sec[0] == ':action':
-            original = first.get(str(sec[1])) if len(sec) > 1 else None
+            known = bodies.get(str(sec[1]), []) if len(sec) > 1 else []
+            original = next((d for d in known if d == sec), None)
             if original is not None:
-                if sec != original:
-                    raise _err(f'duplicate action {str(sec[1])!r}: it differs from its '
-                               f'definition at line {original.line}', path, sec)
                 quirks.accept(sec, f'action {str(sec[1])!r} defined again, identical to '
                               f'its definition at line {original.line}', 'the copy is ignored')
                 copies.append(sec)
                 continue
             schema = _check_action(domain, sec, known_types, quirks)
-            first[schema.name] = sec
-            domain.actions[schema.name] = schema
-    tree = _normalised(root, sections, copies, quirks.assumed)
+            if known:
+                _check_variant(domain, schema)
+            else:
+                domain.actions[schema.name] = schema
+            bodies.setdefault(schema.name, []).append(sec)
+            domain.variants.setdefault(schema.name, []).append(schema)
+    renamed = _variant_names(domain, bodies, quirks)
+    tree = _normalised(root, sections, copies, quirks.assumed, renamed)
+    variants = {n: tuple(v) for n, v in domain.variants.items() if len(v) > 1}
+    fd_names = {str(copy[1]): (str(orig[1]), k) for orig, (copy, k) in renamed.values()}
     return replace(domain, requirements=reqs | quirks.assumed, sexpr=tree,
-                   warnings=quirks.done(), strict=quirks.strict)
+                   warnings=quirks.done(), strict=quirks.strict, variants=variants,
+                   fd_names=fd_names)
+
+
+def _check_variant(domain: Domain, schema: ActionSchema) -> None:
+    """A variant takes as many parameters as the first definition of its name."""
+    first = domain.actions[schema.name]
+    if len(schema.parameters) != len(first.parameters):
+        raise BeliefModelError(f'action {schema.name!r} defined again with '
+                               f'{len(schema.parameters)} parameter(s), but '
+                               f'{len(first.parameters)} at line {first.line}: variants of '
+                               'one action take the same '
+                               'number of parameters', domain.path, schema.line)
+
+
+def _variant_names(domain: Domain, bodies: dict[str, list[SList]],
+                   quirks: Quirks) -> dict[int, tuple[SList, tuple[SList, int]]]:
+    """One warning per repeated name; each variant after the first renamed for FD.
+
+    Returns, by ``id`` of the definition, (the definition, (its renamed copy, variant)).
+    """
+    taken = set(bodies)
+    out: dict[int, tuple[SList, tuple[SList, int]]] = {}
+    for name, secs in bodies.items():
+        if len(secs) < 2:
+            continue
+        lines = ', '.join(str(s.line) for s in secs)
+        quirks.accept(secs[1], f'action {name!r} defined {len(secs)} times with different '
+                      f'bodies (lines {lines})', f'read as {len(secs)} variants of one '
+                      f'observable action: an observed ({name} ...) is any of them')
+        for k, sec in enumerate(secs[1:], start=1):
+            fd_name = f'{name}@{k}'
+            while fd_name in taken:
+                fd_name += '@'
+            taken.add(fd_name)
+            copy = SList(sec)
+            copy.line = sec.line
+            copy[1] = Token(fd_name, line_of(sec[1], sec.line) or sec.line)
+            out[id(sec)] = (sec, (copy, k))
+    return out
 
 
 def _check_functions(items: Sequence[SExpr], path: str, known_types: set[str]) -> None:
@@ -289,9 +339,11 @@ def _declare(table: dict[str, str], lines: dict[str, int], name: Token, new: str
 
 
 def _normalised(root: SList, sections: dict[str, SList], copies: list[SList],
-                assumed: set[str]) -> SList:
-    """The tree FD grounds: without the copies of actions, with the assumed requirements."""
-    tree = SList(sec for sec in root if all(sec is not c for c in copies))
+                assumed: set[str],
+                renamed: dict[int, tuple[SList, tuple[SList, int]]]) -> SList:
+    """The tree FD grounds: no copies of actions, variants renamed, requirements assumed."""
+    tree = SList(renamed[id(sec)][1][0] if id(sec) in renamed else sec
+                 for sec in root if all(sec is not c for c in copies))
     tree.line = root.line
     if assumed:
         reqs = sections.get(':requirements')
@@ -595,7 +647,9 @@ def ground(domain: Domain, objects: dict[str, str], init: Iterable[Fact], goal: 
             dele = [index[Fact(e.predicate, tuple(e.args))] for _, e in act.del_effects
                     if Fact(e.predicate, tuple(e.args)) in index]
             cost = act.cost if metric else 1
-            operators.append(Operator.make(words[0], words[1:], cost, pre, neg, add, dele))
+            schema, variant = domain.fd_names.get(words[0], (words[0], 0))
+            operators.append(Operator.make(schema, words[1:], cost, pre, neg, add, dele,
+                                           variant))
     static = frozenset(f for f in init if f not in index)
     init_state = 0
     for f in init:

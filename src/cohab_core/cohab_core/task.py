@@ -111,7 +111,12 @@ def indices(mask: int) -> list[int]:
 
 @dataclass(frozen=True, slots=True)
 class Operator:
-    """A ground action a = <N, C, P, E> with positive and negative preconditions."""
+    """A ground action a = <N, C, P, E> with positive and negative preconditions.
+
+    ``variant`` numbers the definitions of an action name defined several times with
+    different bodies (0: the first): the variants share ``schema`` and ``label``, since an
+    observer sees only the name, but are distinct operators.
+    """
 
     schema: str
     args: tuple[str, ...]
@@ -124,15 +129,17 @@ class Operator:
     neg_mask: int = field(default=0, compare=False)
     add_mask: int = field(default=0, compare=False)
     del_mask: int = field(default=0, compare=False)
+    variant: int = 0
 
     @classmethod
     def make(cls, schema: str, args: Sequence[str], cost: int, pre: Iterable[int],
-             pre_neg: Iterable[int], add: Iterable[int], delete: Iterable[int]) -> Operator:
+             pre_neg: Iterable[int], add: Iterable[int], delete: Iterable[int],
+             variant: int = 0) -> Operator:
         """Build an operator and its masks; an atom both added and deleted is added."""
         pre, pre_neg, add = frozenset(pre), frozenset(pre_neg), frozenset(add)
         delete = frozenset(delete) - add
         return cls(schema, tuple(args), int(cost), pre, pre_neg, add, delete,
-                   bits(pre), bits(pre_neg), bits(add), bits(delete))
+                   bits(pre), bits(pre_neg), bits(add), bits(delete), int(variant))
 
     @property
     def label(self) -> str:
@@ -165,13 +172,15 @@ class GroundTask:
     static: frozenset[Fact] = frozenset()
     name: str = ''
     index: dict[Fact, int] = field(init=False, repr=False, compare=False)
-    by_label: dict[tuple[str, tuple[str, ...]], Operator] = field(init=False, repr=False,
-                                                                   compare=False)
+    by_label: dict[tuple[str, tuple[str, ...]], tuple[Operator, ...]] = field(
+        init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, 'index', {f: i for i, f in enumerate(self.facts)})
-        object.__setattr__(self, 'by_label',
-                           {(op.schema, op.args): op for op in self.operators})
+        by_label: dict[tuple[str, tuple[str, ...]], list[Operator]] = {}
+        for op in sorted(self.operators, key=lambda o: o.variant):
+            by_label.setdefault((op.schema, op.args), []).append(op)
+        object.__setattr__(self, 'by_label', {k: tuple(v) for k, v in by_label.items()})
 
     # -- states -----------------------------------------------------------------------
     def state_of(self, facts: Iterable[Fact]) -> State:
@@ -247,9 +256,23 @@ class GroundTask:
             object.__setattr__(clone, name, changes.get(name, getattr(self, name)))
         return clone
 
-    def operator(self, schema: str, args: Sequence[str]) -> Operator | None:
-        """The ground operator with this schema and arguments, if reachable."""
-        return self.by_label.get((schema.lower(), tuple(a.lower() for a in args)))
+    def variants(self, schema: str, args: Sequence[str]) -> tuple[Operator, ...]:
+        """The reachable ground operators of this name and arguments (several: variants)."""
+        return self.by_label.get((schema.lower(), tuple(a.lower() for a in args)), ())
+
+    def operator(self, schema: str, args: Sequence[str],
+                 state: State | None = None) -> Operator | None:
+        """The ground operator with this schema and arguments, if reachable.
+
+        Of several variants the first, or with ``state`` the first applicable there (the
+        first if none is).
+        """
+        found = self.variants(schema, args)
+        if state is not None:
+            for op in found:
+                if op.applicable(state):
+                    return op
+        return found[0] if found else None
 
 
 @functools.lru_cache(maxsize=4096)

@@ -25,9 +25,11 @@ class PlanValidation:
         return self.valid
 
 
-def resolve(task: GroundTask, step: Operator | str | tuple[str, Sequence[str]]) -> Operator | None:
+def resolve(task: GroundTask, step: Operator | str | tuple[str, Sequence[str]],
+            state: State | None = None) -> Operator | None:
     """An operator from an Operator, ``'(move a b c)'`` or ``('move', ['a', 'b', 'c'])``.
 
+    Of several variants of a name, the first applicable in ``state`` (``GroundTask.operator``).
     Returns None for NOOP; raises BeliefModelError for an unknown action.
     """
     if isinstance(step, Operator):
@@ -41,7 +43,7 @@ def resolve(task: GroundTask, step: Operator | str | tuple[str, Sequence[str]]) 
         schema, args = step[0].lower(), [a.lower() for a in step[1]]
     if schema == NOOP and not args:
         return None
-    op = task.operator(schema, args)
+    op = task.operator(schema, args, state)
     if op is None:
         raise BeliefModelError(f'unknown or unreachable action ({" ".join([schema, *args])}) '
                                f'in task {task.name!r}')
@@ -60,7 +62,7 @@ def validate_plan(task: GroundTask, plan: Sequence[Operator | str | tuple[str, S
     """Execute ``plan`` (NOOPs allowed) and check every precondition and then the goal."""
     state = task.init if state is None else state
     for number, step in enumerate(plan, start=1):
-        op = resolve(task, step)
+        op = resolve(task, step, state)
         if op is None:
             continue
         missing = unmet_preconditions(task, op, state)

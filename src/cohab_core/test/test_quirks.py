@@ -119,8 +119,12 @@ def _copy(tmp_path: Path, name: str, kind: str, *changes: tuple[str, str]) -> Pa
 
 
 @pytest.mark.parametrize(('name', 'kind', 'changes', 'line', 'fragment'), [
-    ('campus', 'domain', [('(and (at tav))   ;', '(and (at library))   ;')], 29,
-     "duplicate action 'activity-breakfast': it differs from its definition at line 19"),
+    ('campus', 'domain', [('(:action activity-breakfast\n    :parameters ()\n    '
+                           ':precondition (and (at tav))   ;',
+                           '(:action activity-breakfast\n    :parameters (?p - place)\n    '
+                           ':precondition (and (at ?p))   ;')], 29,
+     "action 'activity-breakfast' defined again with 1 parameter(s), but 0 at line 19: "
+     'variants of one action take the same number of parameters'),
     ('kitchen', 'domain', [('(:types useable)', '(:types useable dish)'),
                            ('cup - object\n', 'cup kettle - dish\n')], 9,
      "constant kettle declared twice with different types ('dish' at line 8, 'useable' here)"),
@@ -135,6 +139,51 @@ def test_ambiguous_cases_stay_errors(tmp_path, name, kind, changes, line, fragme
     with pytest.raises(BeliefModelError) as info:
         load_problem(folder / 'problem.pddl', load_domain(folder / 'domain.pddl'))
     assert str(info.value).startswith(f'{folder / kind}.pddl:{line}: {fragment}')
+
+
+VARIANTS = [('(and (at tav))   ;', '(and (at library))   ;'),
+            ('(:action activity-study', '(:action activity-breakfast\n    :parameters ()\n'
+             '    :precondition (and (at bank) (banking))\n    :effect (breakfast))\n\n'
+             '  (:action activity-study')]
+
+
+def test_repeated_action_name_is_read_as_variants(tmp_path):
+    """Different bodies of one name: one warning for the name, each body its own operator."""
+    folder = _copy(tmp_path, 'campus', 'domain', *VARIANTS)
+    domain = load_domain(folder / 'domain.pddl')
+    assert [str(w) for w in domain.warnings] == [
+        f"{folder / 'domain.pddl'}:24: warning: action 'activity-breakfast' defined 3 times "
+        'with different bodies (lines 19, 24, 34); read as 3 variants of one observable '
+        'action: an observed (activity-breakfast ...) is any of them']
+    assert len(domain.variants['activity-breakfast']) == 3
+    task = ground_problem(load_problem(folder / 'problem.pddl', domain))
+    variants = task.variants('activity-breakfast', [])
+    assert [op.variant for op in variants] == [0, 1, 2]
+    assert {op.label for op in variants} == {'(activity-breakfast)'}
+    at = {p: task.index[Fact('at', (p,))] for p in ('bank', 'library', 'tav')}
+    assert [sorted(op.pre) for op in variants] == [
+        [at['tav']], [at['bank'], task.index[Fact('banking')]], [at['library']]]
+    in_library = 1 << at['library']
+    assert task.operator('activity-breakfast', [], in_library) is variants[2]
+    assert task.operator('activity-breakfast', []) is variants[0]
+
+
+def test_repeated_action_name_is_an_error_in_strict_mode(tmp_path):
+    folder = _copy(tmp_path, 'campus', 'domain', *VARIANTS)
+    with pytest.raises(BeliefModelError) as info:
+        load_domain(folder / 'domain.pddl', strict=True)
+    assert str(info.value) == (f"{folder / 'domain.pddl'}:24: action 'activity-breakfast' "
+                               'defined 3 times with different bodies (lines 19, 24, 34) '
+                               '(strict mode)')
+
+
+def test_identical_copy_beside_variants_still_collapses(tmp_path):
+    """A copy identical to one variant is dropped with its own warning."""
+    folder = _copy(tmp_path, 'campus', 'domain', VARIANTS[1])
+    domain = load_domain(folder / 'domain.pddl')
+    assert [w.line for w in domain.warnings] == [24, 34]
+    assert 'identical to its definition at line 19' in domain.warnings[1].message
+    assert len(domain.variants['activity-breakfast']) == 2
 
 
 def test_object_that_is_a_constant(tmp_path):

@@ -6,7 +6,7 @@ not. The construction used here adds one-hot *counter fluents* ``(explained k)``
 k = 0..n, true exactly when the longest prefix of θ matched so far has length k:
 
 - init: ``(explained 0)``;
-- every operator a that equals o_{k+1} for some k gets a copy a_k with the extra
+- every operator a that explains o_{k+1} for some k gets a copy a_k with the extra
   precondition ``(explained k)`` and effects ``not (explained k)``, ``(explained k+1)``;
 - the original a keeps its effects but gets ``not (explained k)`` as a negative
   precondition for each such k, so it applies only where it cannot advance the counter;
@@ -19,6 +19,10 @@ advance it). Greedy matching consumes all of θ iff θ is a subsequence of the s
 occurrence after the match of o_k). So the plans of the compiled task for G+θ are
 exactly the plans for G embedding θ, those for G−θ exactly the others, with equal costs.
 
+An observation of an action name the domain defines several times (variants) is
+explained by any of them: each variant a of o_{k+1} gets its copy a_k; greedy matching
+with "a explains o_{k+1}" in place of equality is exact by the same argument.
+
 The search (``search.astar``) runs this product implicitly, with the counter k as part of
 the node instead of n+1 fluents; the tests check it against the explicit task.
 """
@@ -29,7 +33,7 @@ from collections.abc import Sequence
 from enum import Enum
 
 from cohab_core.human import Observation
-from cohab_core.task import GroundTask, Operator
+from cohab_core.task import GroundTask, Operator, State
 
 
 class ObservationMode(Enum):
@@ -40,30 +44,67 @@ class ObservationMode(Enum):
     AVOID = 2
 
 
+Observed = tuple[Operator, ...]
+"""The operators that explain one observed action: the variants of its name (several when
+the domain defines the name several times), none when the task has no such action."""
+
+ObservedLike = Operator | Sequence[Operator] | None
+"""What callers may pass for one observation: an operator, its variants, or None."""
+
+
+def explained_by(item: ObservedLike) -> Observed:
+    """One observation as the tuple of operators that explain it."""
+    if item is None:
+        return ()
+    if isinstance(item, Operator):
+        return (item,)
+    return tuple(item)
+
+
+def observed_sets(observed: Sequence[ObservedLike]) -> tuple[Observed, ...]:
+    """θ as the operators that explain each observation (``explained_by``)."""
+    return tuple(explained_by(o) for o in observed)
+
+
 def observation_operators(task: GroundTask,
-                          observations: Sequence[Observation]) -> tuple[Operator | None, ...]:
-    """The ground operator of each observation, None where the task has no such operator.
+                          observations: Sequence[Observation]) -> tuple[Observed, ...]:
+    """The ground operators that explain each observation (empty where the task has none).
 
     An observed action the (reachability-pruned) task cannot contain makes every G+θ
     impossible; the caller decides whether that is an input error.
     """
-    return tuple(task.operator(o.action, o.args) for o in observations)
+    return tuple(task.variants(o.action, o.args) for o in observations)
 
 
-def embeds(plan: Sequence[Operator], observed: Sequence[Operator | None]) -> bool:
-    """Whether θ is a subsequence of the plan (greedy leftmost matching)."""
-    k = 0
-    for op in plan:
-        if k < len(observed) and op == observed[k]:
-            k += 1
-    return k == len(observed)
+def embeds(plan: Sequence[Operator], observed: Sequence[ObservedLike]) -> bool:
+    """Whether θ is a subsequence of the plan (greedy leftmost matching; any variant)."""
+    return len(matched_positions(plan, observed)) == len(observed)
 
 
-def matched_positions(plan: Sequence[Operator], observed: Sequence[Operator | None]) -> list[int]:
+def matched_positions(plan: Sequence[Operator], observed: Sequence[ObservedLike]) -> list[int]:
     """Index in the plan of each greedily matched observation (shorter if not embedded)."""
+    sets = observed_sets(observed)
     out, k = [], 0
     for i, op in enumerate(plan):
-        if k < len(observed) and op == observed[k]:
+        if k < len(sets) and op in sets[k]:
             out.append(i)
             k += 1
     return out
+
+
+def follow(task: GroundTask, observed: Sequence[ObservedLike],
+           state: State | None = None) -> list[State] | None:
+    """States along θ from ``state`` (default: the initial state); None if θ does not apply.
+
+    Each observation is taken by the first of its variants applicable where it is taken.
+    Greedy: variants that all apply but differ in their effects are not branched over.
+    """
+    s = task.init if state is None else state
+    states = [s]
+    for ops in observed_sets(observed):
+        op = next((o for o in ops if o.applicable(s)), None)
+        if op is None:
+            return None
+        s = op.apply(s)
+        states.append(s)
+    return states

@@ -44,7 +44,7 @@ from cohab_core.relaxed import INF
 from cohab_core.task import Goal, GroundTask, Operator, State
 
 from . import fd
-from .compile import ObservationMode, embeds
+from .compile import ObservationMode, Observed, ObservedLike, embeds, observed_sets
 from .parallel import BrokenExecutor, GoalPool
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult, astar
 
@@ -111,9 +111,9 @@ class CostPair:
         return low, high
 
 
-def obs_key(observed: Sequence[Operator | None]) -> ObsKey:
-    """Hashable identity of an observation sequence."""
-    return tuple(None if o is None else (o.schema, o.args) for o in observed)
+def obs_key(observed: Sequence[ObservedLike]) -> ObsKey:
+    """Hashable identity of an observation sequence (the observed names and arguments)."""
+    return tuple((o[0].schema, o[0].args) if o else None for o in observed_sets(observed))
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,7 +125,7 @@ class Entry:
     minus_plan: tuple[Operator, ...] | None
 
 
-Search = Callable[[Goal, Sequence[Operator | None], ObservationMode], SearchResult]
+Search = Callable[[Goal, Sequence[ObservedLike], ObservationMode], SearchResult]
 
 
 @dataclass
@@ -141,7 +141,7 @@ class Probing:
     on: bool = True
 
 
-def plan_search(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = (),
+def plan_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
                 mode: ObservationMode = ObservationMode.ANY, *, planner: str = DEFAULT_PLANNER,
                 limits: SearchLimits = DEFAULT_LIMITS, cache: HmaxCache | None = None,
                 init: State | None = None, max_plans: int = 1,
@@ -187,7 +187,7 @@ def searcher(task: GroundTask, planner: str, limits: SearchLimits,
                                                     probing=probing)
 
 
-def goal_work(search: Search, goal: Goal, observed: tuple[Operator | None, ...],
+def goal_work(search: Search, goal: Goal, observed: tuple[Observed, ...],
               opt: SearchResult | None, prev: Entry | None) -> tuple[SearchResult, Entry | None]:
     """C* of ``goal`` (unless given) and its entry for θ (none if θ is empty or G has no plan)."""
     if opt is None:
@@ -197,7 +197,7 @@ def goal_work(search: Search, goal: Goal, observed: tuple[Operator | None, ...],
     return opt, _entry(search, goal, observed, opt, prev)
 
 
-def _entry(search: Search, goal: Goal, observed: tuple[Operator | None, ...],
+def _entry(search: Search, goal: Goal, observed: tuple[Observed, ...],
            opt: SearchResult, prev: Entry | None) -> Entry:
     best = opt.plans[0]
     base = prev.pair if prev is not None else None
@@ -263,14 +263,14 @@ class ExactCosts:
             self._optimal[goal] = found
         return found
 
-    def costs(self, goal: Goal, observed: Sequence[Operator | None]) -> CostPair:
+    def costs(self, goal: Goal, observed: Sequence[ObservedLike]) -> CostPair:
         """<C(G+θ), C(G−θ)> for θ = ``observed``."""
         return self.costs_many([goal], observed)[0]
 
-    def costs_many(self, goals: Sequence[Goal], observed: Sequence[Operator | None],
+    def costs_many(self, goals: Sequence[Goal], observed: Sequence[ObservedLike],
                    ) -> list[CostPair]:
         """<C(G+θ), C(G−θ)> for each goal, the missing ones in parallel (``jobs``)."""
-        observed = tuple(observed)
+        observed = observed_sets(observed)
         key = obs_key(observed)
         forget_oldest(self._pairs, MAX_PAIRS)  # before this update's pairs are stored
         todo = [g for g in dict.fromkeys(goals) if not self._known(g, key, observed)]
@@ -319,7 +319,7 @@ class ExactCosts:
                 self.searches += count
             self._store(goal, key, opt, entry)
 
-    def _counted(self, goal: Goal, observed: Sequence[Operator | None],
+    def _counted(self, goal: Goal, observed: Sequence[ObservedLike],
                  mode: ObservationMode) -> SearchResult:
         with self._lock:
             self.searches += 1

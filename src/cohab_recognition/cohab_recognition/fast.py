@@ -34,8 +34,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from cohab_core.relaxed import INF, RelaxedCosts
-from cohab_core.task import Goal, GroundTask, Operator, State, indices
+from cohab_core.task import Goal, GroundTask, State, indices
 
+from .compile import ObservedLike, observed_sets
 from .costs import CostPair, forget_oldest
 
 
@@ -64,13 +65,20 @@ class HaddCache(RelaxedCosts):
         return total
 
 
-def progress(task: GroundTask, observed: Sequence[Operator | None]) -> State:
-    """s_θ: θ applied from the initial state; inapplicable actions add their effects."""
+def progress(task: GroundTask, observed: Sequence[ObservedLike]) -> State:
+    """s_θ: θ applied from the initial state; inapplicable actions add their effects.
+
+    Each observation is taken by its first variant that applies; one that does not apply
+    adds the effects of all its variants (as in the relaxed graph).
+    """
     s = task.init
-    for op in observed:
-        if op is None:
-            continue
-        s = op.apply(s) if op.applicable(s) else s | op.add_mask
+    for ops in observed_sets(observed):
+        op = next((o for o in ops if o.applicable(s)), None)
+        if op is not None:
+            s = op.apply(s)
+        else:
+            for o in ops:
+                s |= o.add_mask
     return s
 
 
@@ -85,23 +93,24 @@ class FastCosts:
         self._states: dict[tuple[int, ...], State] = {}
 
     def costs_many(self, goals: Sequence[Goal],
-                   observed: Sequence[Operator | None]) -> list[CostPair]:
+                   observed: Sequence[ObservedLike]) -> list[CostPair]:
         """Estimated cost pairs of several goals."""
         return [self.costs(g, observed) for g in goals]
 
-    def costs(self, goal: Goal, observed: Sequence[Operator | None]) -> CostPair:
-        """Estimated cost pair for θ = ``observed``."""
+    def costs(self, goal: Goal, observed: Sequence[ObservedLike]) -> CostPair:
+        """Estimated cost pair for θ = ``observed`` (an observation costs its cheapest variant)."""
         base = self.cache.goal_cost(goal, self.task.init)
         if base == INF:
             return CostPair(INF, INF)
         if not observed:
             return CostPair(base, INF)
-        if any(o is None for o in observed):
+        sets = observed_sets(observed)
+        if not all(sets):
             return CostPair(INF, base)
-        key = tuple(id(o) for o in observed)
+        key = tuple(id(ops[0]) for ops in sets)
         state = self._states.get(key)
         if state is None:
             forget_oldest(self._states, 256)  # one θ per update, shared by its goals
-            state = self._states[key] = progress(self.task, observed)
-        spent = sum(o.cost for o in observed if o is not None)
+            state = self._states[key] = progress(self.task, sets)
+        spent = sum(min(o.cost for o in ops) for ops in sets)
         return CostPair(spent + self.cache.goal_cost(goal, state), base)

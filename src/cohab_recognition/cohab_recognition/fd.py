@@ -8,10 +8,11 @@ once per problem (``cohab_core.pddl.ground``), never per search:
 - the task is first projected on the facts relevant to the goal and θ (``search.project``),
   as the in-process A* does; each kept fact is a binary variable (value 0: it holds);
 - θ = <o_1, ..., o_n> is the counter of ``compile``, here one variable with values 0..n:
-  an operator equal to o_{k+1} gets one copy per counter value v, ``v -> v+1`` where
-  o_{v+1} is that operator and ``v`` kept otherwise, so it advances the counter exactly
-  where greedy matching does. G+θ adds the goal counter = n; for G−θ the counter has
-  values 0..n−1 and the copy that would reach n does not exist (no plan embeds θ).
+  an operator that explains some o_{k+1} (it, or one of its variants) gets one copy per
+  counter value v, ``v -> v+1`` where it explains o_{v+1} and ``v`` kept otherwise, so
+  it advances the counter exactly where greedy matching does. G+θ adds the goal
+  counter = n; for G−θ the counter has values 0..n−1 and the copy that would reach n
+  does not exist (no plan embeds θ).
   Operators (copies) that change nothing after the projection are left out (FD refuses
   them, and they are never of use);
 - ``astar(lmcut())`` is admissible, so the plan found is optimal. Exit code 0 (plan) and
@@ -40,7 +41,7 @@ from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
-from .compile import ObservationMode
+from .compile import ObservationMode, ObservedLike
 from .search import DEFAULT_LIMITS, Query, SearchLimits, SearchResult, compile_query, project
 
 FD_SEARCH = 'astar(lmcut(), max_time={seconds:g})'
@@ -98,9 +99,8 @@ def _value_name(task: GroundTask, i: int) -> str:
 
 def sas_task(task: GroundTask, query: Query, init: State | None = None) -> SasTask:
     """The query's compiled task as SAS+ text (module docstring)."""
-    obs = query.observed
-    n = len(obs)
-    space = project(task, query.pos | query.neg, obs)
+    n = len(query.observed)
+    space = project(task, query.pos | query.neg, query.operators)
     facts = indices(space.mask)
     var = {i: v for v, i in enumerate(facts)}
     embed = query.mode is ObservationMode.EMBED
@@ -128,8 +128,9 @@ def sas_task(task: GroundTask, query: Query, init: State | None = None) -> SasTa
     out += ['begin_goal', str(len(goal)), *(f'{v} {x}' for v, x in goal), 'end_goal']
     index = {op: j for j, op in enumerate(space.ops)}
     advances: dict[int, set[int]] = {}
-    for k, op in enumerate(obs):
-        advances.setdefault(index[op], set()).add(k)
+    for k, ops in enumerate(query.observed):
+        for op in ops:
+            advances.setdefault(index[op], set()).add(k)
     body: list[str] = []
     count = 0
     for j, op in enumerate(space.ops):
@@ -179,7 +180,7 @@ def _operator(name: str, prevail: list[str], effects: list[str], cost: int) -> l
             str(cost), 'end_operator']
 
 
-def fd_search(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = (),
+def fd_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
               mode: ObservationMode = ObservationMode.ANY, *, init: State | None = None,
               limits: SearchLimits = DEFAULT_LIMITS) -> SearchResult:
     """One optimal plan for ``goal`` w.r.t. θ and mode, by Fast Downward (as ``astar``).

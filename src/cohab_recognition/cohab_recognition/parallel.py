@@ -7,8 +7,9 @@ per pool size, shared by every task of the process and started on first use, for
 when the process has a single thread (a CLI) and through a ``forkserver`` otherwise (a
 ROS node: forking a process with threads is unsafe). Each
 unit carries the task pickled once per ``GoalPool``; a worker unpickles it only when it
-changes and keeps its h_max cache for the following units of the same task. Plans travel
-as action labels and come back as the caller's own operators.
+changes and keeps its h_max cache for the following units of the same task. Plans and
+observations travel as operator numbers (indices in ``task.operators``: a label may name
+several variants) and come back as the caller's own operators.
 """
 
 from __future__ import annotations
@@ -25,11 +26,10 @@ from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, Th
 
 from cohab_core.task import Goal, GroundTask, Operator
 
-from .compile import ObservationMode
+from .compile import ObservationMode, Observed, ObservedLike
 from .search import SearchLimits, SearchResult
 
-Label = tuple[str, tuple[str, ...]]
-Search = Callable[[Goal, Sequence[Operator | None], ObservationMode], SearchResult]
+Search = Callable[[Goal, Sequence[ObservedLike], ObservationMode], SearchResult]
 
 _POOLS: dict[int, ProcessPoolExecutor] = {}
 _WORKER: dict[str, object] = {}
@@ -73,11 +73,13 @@ class GoalPool:
         self._threads: Executor | None = None
         self._token = ''
         self._blob = b''
+        self._numbers: dict[Operator, int] = {}
         if search is not None:
             self._threads = ThreadPoolExecutor(jobs, thread_name_prefix='cohab-goal')
         else:
             self._token = uuid.uuid4().hex
             self._blob = task_blob(task)
+            self._numbers = operator_numbers(task)
 
     def close(self) -> None:
         """Stop this pool's threads (shared worker processes stay for other tasks)."""
@@ -86,7 +88,7 @@ class GoalPool:
             self._threads = None
 
     def run(self, work: Sequence[tuple[Goal, SearchResult | None, object]],
-            observed: tuple[Operator | None, ...]) -> list[tuple[SearchResult, object, int]]:
+            observed: tuple[Observed, ...]) -> list[tuple[SearchResult, object, int]]:
         """(C*, entry, searches) for each (goal, known C* or None, entry for θ' or None)."""
         from .costs import goal_work
 
@@ -95,10 +97,12 @@ class GoalPool:
                        for goal, opt, prev in work]
             return [(*f.result(), 0) for f in futures]  # the caller's search counts itself
         pool = _process_pool(self.jobs)
-        key = tuple(None if o is None else (o.schema, o.args) for o in observed)
+        numbers = self._numbers
+        key = tuple(_numbers(numbers, ops) for ops in observed)
         futures = [pool.submit(_worker_goal, self._token, self._blob, self.planner, self.limits,
-                               goal, key, _encode(opt, None) if opt is not None else None,
-                               _encode_entry(prev))
+                               goal, key,
+                               _encode(numbers, opt, None) if opt is not None else None,
+                               _encode_entry(numbers, prev))
                    for goal, opt, prev in work]
         out = []
         try:
@@ -128,23 +132,30 @@ def task_blob(task: GroundTask) -> bytes:
     return out.getvalue()
 
 
-def _labels(plan: tuple[Operator, ...] | None) -> tuple[Label, ...] | None:
-    return None if plan is None else tuple((op.schema, op.args) for op in plan)
+def operator_numbers(task: GroundTask) -> dict[Operator, int]:
+    """Each operator's index in ``task.operators`` (how operators travel)."""
+    return {op: i for i, op in enumerate(task.operators)}
 
 
-def _ops(task: GroundTask, labels: tuple[Label, ...] | None) -> tuple[Operator, ...] | None:
-    return None if labels is None else tuple(task.by_label[label] for label in labels)
+def _numbers(numbers: dict[Operator, int],
+             plan: Sequence[Operator] | None) -> tuple[int, ...] | None:
+    return None if plan is None else tuple(numbers[op] for op in plan)
 
 
-def _encode_entry(entry: object) -> tuple | None:
+def _ops(task: GroundTask, numbers: tuple[int, ...] | None) -> tuple[Operator, ...] | None:
+    return None if numbers is None else tuple(task.operators[i] for i in numbers)
+
+
+def _encode_entry(numbers: dict[Operator, int], entry: object) -> tuple | None:
     if entry is None:
         return None
-    return entry.pair, _labels(entry.plus_plan), _labels(entry.minus_plan)  # type: ignore[attr-defined]
+    return (entry.pair, _numbers(numbers, entry.plus_plan),  # type: ignore[attr-defined]
+            _numbers(numbers, entry.minus_plan))  # type: ignore[attr-defined]
 
 
-def _encode(opt: SearchResult, entry: object) -> tuple:
-    return (dataclasses.replace(opt, plans=()), tuple(_labels(p) for p in opt.plans),
-            _encode_entry(entry))
+def _encode(numbers: dict[Operator, int], opt: SearchResult, entry: object) -> tuple:
+    return (dataclasses.replace(opt, plans=()), tuple(_numbers(numbers, p) for p in opt.plans),
+            _encode_entry(numbers, entry))
 
 
 def _decode_entry(task: GroundTask, coded: tuple | None) -> object:
@@ -164,7 +175,7 @@ def _decode(task: GroundTask, coded: tuple) -> tuple[SearchResult, object]:
 
 # -- in a worker process ----------------------------------------------------------------
 def _worker_goal(token: str, blob: bytes, planner: str, limits: SearchLimits, goal: Goal,
-                 observed: tuple[Label | None, ...], opt: tuple | None,
+                 observed: tuple[tuple[int, ...], ...], opt: tuple | None,
                  prev: tuple | None) -> tuple[tuple, int]:
     """``goal_work`` in a worker process; the encoded result and the searches it ran."""
     from .costs import goal_work, searcher
@@ -172,21 +183,21 @@ def _worker_goal(token: str, blob: bytes, planner: str, limits: SearchLimits, go
     if _WORKER.get('token') != (token, planner, limits):
         task = pickle.loads(blob)
         _WORKER.update(token=(token, planner, limits), task=task,
-                       search=searcher(task, planner, limits))
+                       search=searcher(task, planner, limits), numbers=operator_numbers(task))
     task: GroundTask = _WORKER['task']  # type: ignore[no-redef]
     search: Search = _WORKER['search']  # type: ignore[assignment]
     count = 0
 
-    def counted(g: Goal, o: Sequence[Operator | None], mode: ObservationMode) -> SearchResult:
+    def counted(g: Goal, o: Sequence[ObservedLike], mode: ObservationMode) -> SearchResult:
         nonlocal count
         count += 1
         return search(g, o, mode)
 
-    ops = tuple(None if o is None else task.by_label[o] for o in observed)
+    ops = tuple(_ops(task, o) for o in observed)
     have = None if opt is None else _decode(task, opt)[0]
     before = _decode_entry(task, prev)
     found, entry = goal_work(counted, goal, ops, have, before)
-    return _encode(found, entry), count
+    return _encode(_WORKER['numbers'], found, entry), count
 
 
 __all__ = ['BrokenExecutor', 'GoalPool', 'drop_pool', 'shutdown_pools']

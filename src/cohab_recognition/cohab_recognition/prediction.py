@@ -36,7 +36,7 @@ from dataclasses import dataclass
 from cohab_core.errors import RecognitionError
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
-from .compile import ObservationMode, matched_positions
+from .compile import ObservationMode, ObservedLike, follow, matched_positions, observed_sets
 from .costs import plan_search
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
@@ -74,9 +74,12 @@ class GoalPrediction:
         return goal_name(self.goal)
 
 
-def current_state(task: GroundTask, observed: Sequence[Operator | None]) -> State | None:
-    """s_θ: θ applied in order from the initial state; None if an action does not apply."""
-    states = task.simulate(observed)
+def current_state(task: GroundTask, observed: Sequence[ObservedLike]) -> State | None:
+    """s_θ: θ applied in order from the initial state; None if an action does not apply.
+
+    Each observation is taken by its first variant that applies (``compile.follow``).
+    """
+    states = follow(task, observed)
     return None if states is None else states[-1]
 
 
@@ -88,7 +91,7 @@ class Continuations:
     complete: bool = True
 
 
-def continuations(task: GroundTask, goal: Goal, observed: Sequence[Operator | None], *,
+def continuations(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike], *,
                   max_plans: int, limits: SearchLimits = DEFAULT_LIMITS,
                   cache: HmaxCache | None = None, state: State | None = None,
                   planner: str = 'internal') -> Continuations:
@@ -151,7 +154,7 @@ def plan_weights(posteriors: Sequence[float], plan_lengths: Sequence[Sequence[in
 
 
 def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float],
-            observed: Sequence[Operator | None], *, max_plans: int = 8,
+            observed: Sequence[ObservedLike], *, max_plans: int = 8,
             likelihood: str = DEFAULT_LIKELIHOOD, limits: SearchLimits = DEFAULT_LIMITS,
             cache: HmaxCache | None = None,
             memo: dict[tuple[Goal, object], Continuations] | None = None,
@@ -166,7 +169,7 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
     if not believed:
         state = current_state(task, observed)
     key_obs: object = (believed, state) if state is not None else tuple(
-        None if o is None else o.label for o in observed)
+        ops[0].label if ops else None for ops in observed_sets(observed))
     found: list[Continuations] = []
     for goal, p in zip(goals, posteriors, strict=True):
         if p <= 0.0:

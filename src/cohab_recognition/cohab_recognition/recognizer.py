@@ -29,9 +29,9 @@ from dataclasses import dataclass
 
 from cohab_core.errors import RecognitionError
 from cohab_core.human import Hypothesis, Observation
-from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
+from cohab_core.task import Goal, GroundTask, State, goal_name
 
-from .compile import observation_operators
+from .compile import Observed, observation_operators
 from .costs import DEFAULT_PLANNER, CostPair, ExactCosts
 from .fast import FastCosts
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
@@ -150,11 +150,11 @@ class Recognizer:
         self.oracle: ExactCosts | FastCosts = (
             ExactCosts(task, limits, cache, planner=planner, jobs=jobs) if method == 'exact'
             else FastCosts(task))
-        self._observed: list[Operator | None] = []
+        self._observed: list[Observed] = []
 
     @property
-    def observed(self) -> tuple[Operator | None, ...]:
-        """θ as ground operators (None: not an operator of the task)."""
+    def observed(self) -> tuple[Observed, ...]:
+        """θ as the ground operators that explain each observation (none: no such action)."""
         return tuple(self._observed)
 
     def reset(self, observations: Sequence[Observation] = ()) -> None:

@@ -38,7 +38,7 @@ from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF, RelaxedCosts
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
-from .compile import ObservationMode
+from .compile import ObservationMode, Observed, ObservedLike, observed_sets
 
 MAX_SEARCH_SECONDS = 3600.0
 """The largest time limit one search may be given."""
@@ -88,15 +88,23 @@ class SearchResult:
 
 @dataclass(frozen=True, slots=True)
 class Query:
-    """A search left after the trivial cases: goal masks, mode and θ as operators."""
+    """A search left after the trivial cases: goal masks, mode and θ.
+
+    θ is the operators that explain each observation (``compile.Observed``, none empty).
+    """
 
     pos: int
     neg: int
     mode: ObservationMode
-    observed: tuple[Operator, ...]
+    observed: tuple[Observed, ...]
+
+    @property
+    def operators(self) -> tuple[Operator, ...]:
+        """Every operator that explains an observation (each once)."""
+        return tuple(dict.fromkeys(op for ops in self.observed for op in ops))
 
 
-def compile_query(task: GroundTask, goal: Goal, observed: Sequence[Operator | None],
+def compile_query(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike],
                   mode: ObservationMode) -> Query | SearchResult:
     """The search to run for (G, θ, mode), or its result when none is needed.
 
@@ -105,17 +113,16 @@ def compile_query(task: GroundTask, goal: Goal, observed: Sequence[Operator | No
     the task lacks is plain G (θ can never be embedded: avoiding it is free).
     """
     masks = task.goal_masks(goal)
-    n = len(observed) if mode is not ObservationMode.ANY else 0
+    sets = observed_sets(observed) if mode is not ObservationMode.ANY else ()
     if masks is None:
         return SearchResult(INF, (), 0)
-    if mode is ObservationMode.AVOID and n == 0:
+    if mode is ObservationMode.AVOID and not sets:
         return SearchResult(INF, (), 0)
-    if n and any(o is None for o in observed):
+    if sets and not all(sets):
         if mode is ObservationMode.EMBED:
             return SearchResult(INF, (), 0)
-        mode, n = ObservationMode.ANY, 0
-    obs_ops = tuple(o for o in observed if o is not None) if n else ()
-    return Query(masks[0], masks[1], mode if n else ObservationMode.ANY, obs_ops)
+        sets = ()
+    return Query(masks[0], masks[1], mode if sets else ObservationMode.ANY, sets)
 
 
 class HmaxCache(RelaxedCosts):
@@ -190,29 +197,30 @@ def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space
                   [op.cost for op in ops], buckets, free)
 
 
-def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = (),
+def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
           mode: ObservationMode = ObservationMode.ANY, *, init: State | None = None,
           limits: SearchLimits = DEFAULT_LIMITS, max_plans: int = 1,
           cache: HmaxCache | None = None) -> SearchResult:
     """Optimal plans for ``goal`` from ``init`` (default: the task's), w.r.t. θ and mode.
 
-    ``observed`` is θ as operators (None: an action the task cannot contain). With
+    ``observed`` is θ as operators, or tuples of the variants that explain each
+    observation (None or empty: an action the task cannot contain). With
     ``max_plans`` > 1 the search goes on through the f = C* plateau and returns up to
     that many distinct optimal plans, in a deterministic order.
     """
     query = compile_query(task, goal, observed, mode)
     if isinstance(query, SearchResult):
         return query
-    mode, obs_ops, pos, neg = query.mode, query.observed, query.pos, query.neg
-    n = len(obs_ops)
-    space = project(task, pos | neg, obs_ops)
+    mode, pos, neg = query.mode, query.pos, query.neg
+    n = len(query.observed)
+    space = project(task, pos | neg, query.operators)
     cache = cache if cache is not None else HmaxCache(task)
     index = {op: j for j, op in enumerate(space.ops)}
-    obs_idx = [index[o] for o in obs_ops]
+    obs_idx = [frozenset(index[o] for o in ops) for ops in query.observed]
     remaining = [0.0] * (n + 1)
     for k in range(n - 1, -1, -1):
-        remaining[k] = remaining[k + 1] + space.cost[obs_idx[k]]
-    obs_pre = [tuple(space.ops[j].pre) for j in obs_idx]
+        remaining[k] = remaining[k + 1] + min(space.cost[j] for j in obs_idx[k])
+    obs_pre = [[tuple(space.ops[j].pre) for j in js] for js in obs_idx]
     goal_lits = [(i, True) for i in indices(pos)] + [(i, False) for i in indices(neg)]
     embed = mode is ObservationMode.EMBED
     avoid = mode is ObservationMode.AVOID
@@ -228,7 +236,8 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
             if c > h:
                 h = c
         if embed and k < n:
-            c = remaining[k] + max((table[i] for i in obs_pre[k]), default=0.0)
+            c = remaining[k] + min(max((table[i] for i in pre), default=0.0)
+                                   for pre in obs_pre[k])
             if c > h:
                 h = c
         return h
@@ -289,7 +298,7 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[Operator | None] = ()
             if s & p != p or s & neg_l[j]:
                 continue
             t = (s & ~del_l[j]) | add_l[j]
-            kk = k + 1 if k < n and obs_idx[k] == j else k
+            kk = k + 1 if k < n and j in obs_idx[k] else k
             if avoid and kk == n:
                 continue  # θ fully embedded: no plan through here avoids it
             child = t | kk << shift
