@@ -11,6 +11,16 @@ observations at once.
     ./cohab python bench/recognition.py                       # the table
     ./cohab python bench/recognition.py --psi 11 --obs 5 --median-ms
     ./cohab python bench/recognition.py --compare             # exact vs fast ranking
+    ./cohab python bench/recognition.py --world building [--rooms R --resources K
+        --humans H --steps N --method M --jobs J]
+
+``--world building`` generates a building (``cohab_core.building``, seed 0) and times what
+the recognition node does: *configure* (load the scenario, ground every human's task,
+build the pipelines) and the *first recognition* of every human (no observation yet), then
+*updates*: each human in turn does the next step of his optimal plan for his believed
+goal (``building.plan``) and his pipeline runs on the belief after it (his observations so
+far, his believed state, the step), for ``--steps`` steps each. The method is the
+scenario's (``parameters.method``) unless ``--method`` is given.
 """
 
 from __future__ import annotations
@@ -27,6 +37,7 @@ from cohab_core.scenario import ResourceSpec, resolve
 from cohab_core.task import GroundTask, goal_name
 from cohab_recognition.benchmark import Generated, generate, triage_goals
 from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
+from cohab_recognition.recognizer import METHODS
 
 WORLD = resolve('usar').parent.parent / 'usar_gr'
 
@@ -103,18 +114,77 @@ def compare(task: GroundTask, repeats: int, seed: int) -> None:
           f'fast {statistics.median(r[5] for r in rows):.1f}')
 
 
+def building_bench(rooms: int, resources: int, humans: int, steps: int, method: str | None,
+                   jobs: int) -> None:
+    """``--world building`` (module docstring): configure, first recognition, updates."""
+    import tempfile
+    from pathlib import Path
+
+    from cohab_belief.belief import load_beliefs
+    from cohab_core.building import BuildingSpec, generate, plan, write
+    from cohab_core.scenario import load_scenario
+    from cohab_recognition.pipeline import scenario_pipelines
+
+    building = generate(BuildingSpec(rooms=rooms, resources=resources, humans=humans))
+    with tempfile.TemporaryDirectory(prefix='cohab_building_') as folder:
+        path = write(building, Path(folder) / 'building')
+        start = time.perf_counter()
+        scenario = load_scenario(path)
+        beliefs = load_beliefs(scenario)
+        overrides = {'jobs': jobs} | ({'method': method} if method else {})
+        settings = RecognitionSettings.of_scenario(scenario, **overrides)
+        pipelines = scenario_pipelines(scenario, settings, beliefs)
+        configure = time.perf_counter() - start
+    firsts, updates = [], []
+    for human in building.humans:
+        belief, pipe = beliefs[human.name], pipelines[human.name]
+        task = belief.task
+        t = time.perf_counter()
+        pipe.run(belief.hypotheses, [], task.facts_of(task.init), 0)
+        firsts.append(time.perf_counter() - t)
+        state, seen = task.init, []
+        for k, step in enumerate(plan(building, human.name, human.start, human.goals)[:steps],
+                                 start=1):
+            obs = Observation.parse(human.name, step.action, k)
+            state = task.operator(obs.action, obs.args, state).apply(state)
+            seen.append(obs)
+            t = time.perf_counter()
+            pipe.run(belief.hypotheses, seen, task.facts_of(state), k)
+            updates.append(time.perf_counter() - t)
+    for pipe in pipelines.values():
+        pipe.close()
+    print(f'building: {len(building.locations)} locations, {resources} resources, '
+          f'{humans} humans; method {settings.method}, planner {settings.planner}, jobs {jobs}')
+    print(f'configure (load, ground, pipelines): {configure:.2f} s')
+    print(f'first recognition per human: {", ".join(f"{x:.2f}" for x in firsts)} s '
+          f'(configure + first: {configure + sum(firsts):.2f} s)')
+    updates.sort()
+    print(f'{len(updates)} updates: median {statistics.median(updates):.3f} s, p90 '
+          f'{updates[int(0.9 * (len(updates) - 1))]:.3f} s, max {updates[-1]:.3f} s')
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Print the table, one case's median, or the exact/fast comparison."""
+    """Print the table, one case's median, the exact/fast comparison, or a building's."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--psi', type=int, help='|Ψ| of a single case (2..11)')
     parser.add_argument('--obs', type=int, help='observations of a single case (1..5)')
     parser.add_argument('--median-ms', action='store_true',
                         help='print only the median update time in ms (last line)')
     parser.add_argument('--repeats', type=int, default=9, help='instances per case')
-    parser.add_argument('--method', choices=('exact', 'fast'), default='exact')
+    parser.add_argument('--method', choices=METHODS, default='exact')
     parser.add_argument('--seed', type=int, default=2016)
     parser.add_argument('--compare', action='store_true', help='exact vs fast ranking')
+    parser.add_argument('--world', choices=('usar', 'building'), default='usar')
+    parser.add_argument('--rooms', type=int, default=200)
+    parser.add_argument('--resources', type=int, default=20)
+    parser.add_argument('--humans', type=int, default=3)
+    parser.add_argument('--steps', type=int, default=15, help='updates per human (building)')
+    parser.add_argument('--jobs', type=int, default=1, help='goals in parallel (building)')
     args = parser.parse_args(argv)
+    if args.world == 'building':
+        method = args.method if '--method' in (argv or sys.argv) else None
+        building_bench(args.rooms, args.resources, args.humans, args.steps, method, args.jobs)
+        return 0
     task = load_task(WORLD / 'domain.pddl', WORLD / 'commander.pddl')
     if args.compare:
         compare(task, max(1, args.repeats // 3), args.seed)

@@ -431,7 +431,8 @@ def scenario_text(building: Building) -> str:
               '  in_use: ["(has ?agent {resource})", "(at ?agent {resource})"]',
               'parameters:',
               '  beta: 1.0',
-              '  method: exact',
+              '  method: landmarks  # exact takes seconds an update in large buildings '
+              '(README)',
               f'  horizon: {building.horizon}',
               '  behaviour: compromise',
               'layout:']

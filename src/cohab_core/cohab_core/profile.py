@@ -46,19 +46,28 @@ class ResourceProfile:
     zero_conflict: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, 'values', tuple(float(v) for v in self.values))
-        where = f'profile of {self.resource!r}' + (f' fluent {self.fluent}' if self.fluent else '')
+        values = self.values
+        if type(values) is not tuple or not all(type(v) is float for v in values):
+            values = tuple(map(float, values))
+            object.__setattr__(self, 'values', values)
         if not self.resource:
             raise ProfileError('profile without a resource name')
-        if not self.values:
-            raise ProfileError(f'{where}: no values')
-        for i, v in enumerate(self.values):
-            if math.isnan(v) or not 0.0 <= v <= 1.0:
-                raise ProfileError(f'{where}: value {v!r} at step {i} is not in [0, 1]')
+        if not values:
+            raise ProfileError(f'{self._where()}: no values')
+        if not (0.0 <= min(values) and max(values) <= 1.0) or math.isnan(math.fsum(values)):
+            for i, v in enumerate(values):
+                if math.isnan(v) or not 0.0 <= v <= 1.0:
+                    raise ProfileError(f'{self._where()}: value {v!r} at step {i} is not in '
+                                       '[0, 1]')
         if (self.kind is ProfileKind.FLUENT) != (self.fluent is not None):
-            raise ProfileError(f'{where}: a fluent profile needs a fluent, a usage profile none')
+            raise ProfileError(f'{self._where()}: a fluent profile needs a fluent, a usage '
+                               'profile none')
         if math.isnan(self.priority) or not 0.0 <= self.priority <= 1.0:
-            raise ProfileError(f'{where}: priority {self.priority!r} is not in [0, 1]')
+            raise ProfileError(f'{self._where()}: priority {self.priority!r} is not in [0, 1]')
+
+    def _where(self) -> str:
+        return f'profile of {self.resource!r}' + (f' fluent {self.fluent}' if self.fluent
+                                                  else '')
 
     def at(self, t: int) -> float:
         """Value at step t >= 0 (relative to the origin); the last value past the end."""

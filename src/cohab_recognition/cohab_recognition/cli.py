@@ -2,9 +2,10 @@
 
 ::
 
-    recognize DIR [--method exact|fast] [--beta B] [--json]
+    recognize DIR [--method exact|fast|landmarks] [--beta B] [--json]
                   [--max-plans N] [--likelihood spread|goal|length] [--plot FILE.png]
-                  [--strict] [--planner auto|internal|fd] [--jobs N] [--search-seconds S]
+                  [--strict] [--planner auto|internal|fd|fd-pdb] [--jobs N]
+                  [--search-seconds S] [--time-limit S] [--tolerance E]
 
 DIR holds domain.pddl, template.pddl (``<HYPOTHESIS>`` in the goal), hyps.dat, obs.dat
 and optionally real_hyp.dat and resources.yaml (see ``benchmark``). The text output
@@ -15,6 +16,11 @@ rank; ``--json`` prints one object with ``goals`` (each ``goal``, ``posterior``,
 ``"unknown": true`` and ``lower_bounds`` for its unknown costs (``unknown_goals`` counts
 them); the text report marks it ``?`` and its costs ``>=N``. ``--planner`` chooses the
 search backend of the exact method, ``--jobs`` how many goals are searched in parallel.
+``--time-limit S`` bounds the whole command: reading and grounding run to their end, the
+searches get what is left (past it their goals are unknown, their predictions empty).
+``--tolerance E`` caps the exact method's G+θ searches (``costs.ExactCosts``): a goal
+left at a bound is ``"bounded": true`` and marked ``<``. Long work prints its stages on
+stderr (``progress``).
 ``--plot FILE.png`` also draws the posterior (bars, the real goal in its own colour) and
 the profiles (heat strips) into a PNG (``cohab_viz.plots.recognition_figure``).
 Bad input: a ``file:line:`` message on stderr and exit code 2; so is a ``--plot`` whose folder
@@ -38,18 +44,22 @@ from cohab_core.task import goal_name
 from cohab_viz.plots import plot_path_problem, recognition_figure
 
 from .benchmark import load_instance
-from .costs import DEFAULT_PLANNER, MAX_JOBS, PLANNERS
+from .costs import DEFAULT_PLANNER, DEFAULT_TOLERANCE, MAX_JOBS, PLANNERS
 from .pipeline import (
     DEFAULT_MAX_PLANS,
+    MAX_EXACT_OBSERVATIONS,
     RecognitionOutput,
     RecognitionPipeline,
     RecognitionSettings,
 )
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
+from .progress import Progress
 from .recognizer import METHODS, GoalPosterior
 from .search import DEFAULT_LIMITS
 
 EXIT_INPUT = 2
+MAX_TIME_LIMIT = 86400.0
+"""The largest --time-limit (a day)."""
 
 
 def _number(value: float) -> float | None:
@@ -72,7 +82,7 @@ def to_json(out: RecognitionOutput, real_rank: int | None, real_name: str | None
     ranked = out.ranked()
     return {
         'goals': [goal_json(g) for g in ranked],
-        'unknown_goals': sum(1 for g in ranked if not g.complete),
+        'unknown_goals': sum(1 for g in ranked if g.unknown),
         'real_goal': real_name,
         'real_goal_rank': real_rank,
         'predictions': [{'goal': p.name, 'posterior': p.posterior,
@@ -88,12 +98,19 @@ def to_json(out: RecognitionOutput, real_rank: int | None, real_name: str | None
 
 
 def goal_json(g: GoalPosterior) -> dict:
-    """One goal of the ``--json`` ranking; unknown costs are null, their bounds aside."""
+    """One goal of the ``--json`` ranking; unknown costs are null, their bounds aside.
+
+    A goal the tolerance capped has ``"bounded": true`` (its posterior is an upper bound);
+    the landmarks method adds ``completion`` and ``uniqueness`` and has null costs.
+    """
     out = {'goal': g.name, 'posterior': g.posterior, 'prior': g.prior,
            'likelihood': g.likelihood,
            'cost_plus': _number(g.cost_plus) if g.plus_known else None,
            'cost_minus': _number(g.cost_minus) if g.minus_known else None,
-           'complete': g.complete, 'unknown': not g.complete}
+           'complete': g.complete, 'unknown': g.unknown, 'bounded': g.capped}
+    if g.completion is not None:
+        out['completion'] = g.completion
+        out['uniqueness'] = g.uniqueness
     if not g.complete:
         out['lower_bounds'] = {k: v for k, v, known in (('cost_plus', g.cost_plus, g.plus_known),
                                                         ('cost_minus', g.cost_minus,
@@ -110,16 +127,26 @@ def _cost(value: float, known: bool = True) -> str:
 def to_text(out: RecognitionOutput, real_rank: int | None, real_name: str | None,
             seconds: float) -> str:
     """The human-readable report."""
+    landmarks = out.method == 'landmarks'
+    head = '  h_uniq    h_gc' if landmarks else '   C(G+θ)  C(G−θ)'
     lines = [f'{out.observation_count} observation(s), method {out.method}, '
-             f'beta {out.beta:g}', '', 'rank  posterior   C(G+θ)  C(G−θ)  goal']
+             f'beta {out.beta:g}', '', f'rank  posterior{head}  goal']
     for i, g in enumerate(out.ranked(), start=1):
-        mark = ' ' if g.complete else '?'
-        lines.append(f'{i:>4}{mark} {g.posterior:9.4f}  {_cost(g.cost_plus, g.plus_known):>7}  '
-                     f'{_cost(g.cost_minus, g.minus_known):>6}  {g.name}')
-    unknown = sum(1 for g in out.posterior if not g.complete)
+        mark = '?' if g.unknown else '<' if g.capped else ' '
+        if landmarks:
+            columns = f'{g.uniqueness or 0.0:>8.3f}  {g.completion or 0.0:>6.3f}'
+        else:
+            columns = (f'{_cost(g.cost_plus, g.plus_known):>7}  '
+                       f'{_cost(g.cost_minus, g.minus_known):>6}')
+        lines.append(f'{i:>4}{mark} {g.posterior:9.4f}  {columns}  {g.name}')
+    unknown = sum(1 for g in out.posterior if g.unknown)
     if unknown:
         lines.append(f'  ? {unknown} goal(s) unknown: a search hit its time limit; their '
                      'P(θ|G) takes Δ = 0 within the proven bounds')
+    capped = sum(1 for g in out.posterior if g.capped)
+    if capped:
+        lines.append(f'  < {capped} goal(s) bounded: C(G+θ) searched up to the tolerance; '
+                     'their posterior is an upper bound, below the tolerance of the best')
     lines += ['', 'predicted plans (from now; weight l(π)):']
     for p in sorted(out.predictions, key=lambda p: -p.posterior):
         for pl in p.plans:
@@ -163,7 +190,17 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         help=f'goals searched in parallel, 1..{MAX_JOBS} (default 1)')
     parser.add_argument('--search-seconds', type=float, default=DEFAULT_LIMITS.max_seconds,
                         help='time limit of one search (default %(default)g)')
-    return parser.parse_args(argv)
+    parser.add_argument('--time-limit', type=float, default=None, metavar='S',
+                        help='time limit of the whole command, loading included (0 < S <= '
+                             f'{MAX_TIME_LIMIT:g}; default none): searches still to run '
+                             'then leave their goals unknown')
+    parser.add_argument('--tolerance', type=float, default=DEFAULT_TOLERANCE,
+                        help='posterior tolerance of the exact method, [0, 0.5) (default '
+                             '%(default)g; 0: every search to the end)')
+    args = parser.parse_args(argv)
+    if args.time_limit is not None and not 0 < args.time_limit <= MAX_TIME_LIMIT:
+        parser.error(f'--time-limit {args.time_limit:g}: must be in (0, {MAX_TIME_LIMIT:g}] s')
+    return args
 
 
 def plot(out: RecognitionOutput, path: str, instance: str, real_rank: int | None,
@@ -185,21 +222,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'recognize: --plot {args.plot}: {problem}', file=sys.stderr)
         return EXIT_INPUT
     start = time.perf_counter()
+    deadline = None if args.time_limit is None else time.monotonic() + args.time_limit
     try:
-        with reading(args.strict, report=lambda w: print(w, file=sys.stderr)):
-            inst = load_instance(args.dir)
-        settings = RecognitionSettings(method=args.method, beta=args.beta,
-                                       max_plans_per_goal=args.max_plans,
-                                       likelihood=args.likelihood, planner=args.planner,
-                                       jobs=args.jobs, search_seconds=args.search_seconds)
-        pipeline = RecognitionPipeline(inst.task, inst.resources, inst.agent, settings)
-        try:
-            out = pipeline.run(inst.hypotheses, inst.observations)
-        finally:
-            pipeline.close()
+        with Progress('recognize') as progress:
+            progress(f'loading {args.dir}')
+            with reading(args.strict, report=lambda w: print(w, file=sys.stderr)):
+                inst = load_instance(args.dir)
+            settings = RecognitionSettings(method=args.method, beta=args.beta,
+                                           max_plans_per_goal=args.max_plans,
+                                           likelihood=args.likelihood, planner=args.planner,
+                                           jobs=args.jobs, search_seconds=args.search_seconds,
+                                           tolerance=args.tolerance)
+            pipeline = RecognitionPipeline(inst.task, inst.resources, inst.agent, settings)
+            try:
+                out = pipeline.run(inst.hypotheses, inst.observations, deadline=deadline,
+                                   progress=progress)
+            finally:
+                pipeline.close()
     except (RecognitionError, BeliefModelError, ProfileError) as err:
         print(f'recognize: {err}', file=sys.stderr)
         return EXIT_INPUT
+    if out.method != args.method:
+        print(f'recognize: {out.observation_count} observations, more than the {args.method} '
+              f'method takes ({MAX_EXACT_OBSERVATIONS}): the posterior is the {out.method} '
+              "method's", file=sys.stderr)
     seconds = time.perf_counter() - start
     real_name = None if inst.real_goal is None else goal_name(inst.real_goal)
     rank = out.rank_of(real_name) if real_name is not None else None

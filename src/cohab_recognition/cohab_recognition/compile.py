@@ -93,18 +93,20 @@ def matched_positions(plan: Sequence[Operator], observed: Sequence[ObservedLike]
 
 
 def follow(task: GroundTask, observed: Sequence[ObservedLike],
-           state: State | None = None) -> list[State] | None:
+           state: State | None = None, skip: bool = False) -> list[State] | None:
     """States along θ from ``state`` (default: the initial state); None if θ does not apply.
 
     Each observation is taken by the first of its variants applicable where it is taken.
     Greedy: variants that all apply but differ in their effects are not branched over.
+    ``skip``: an observation that does not apply is passed over (its state repeated).
     """
     s = task.init if state is None else state
     states = [s]
     for ops in observed_sets(observed):
         op = next((o for o in ops if o.applicable(s)), None)
-        if op is None:
+        if op is not None:
+            s = op.apply(s)
+        elif not skip:
             return None
-        s = op.apply(s)
         states.append(s)
     return states

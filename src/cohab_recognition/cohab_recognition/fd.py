@@ -15,11 +15,12 @@ once per problem (``cohab_core.pddl.ground``), never per search:
   does not exist (no plan embeds θ).
   Operators (copies) that change nothing after the projection are left out (FD refuses
   them, and they are never of use);
-- ``astar(lmcut())`` is admissible, so the plan found is optimal. Exit code 0 (plan) and
-  11 (proven unsolvable) are complete answers; a limit (``max_time`` reached, the
-  wall-clock limit, out of memory: 12, 22-24, a signal) ends with ``complete=False`` and
-  the last ``f = N`` layer FD reported as the lower bound; any other exit code (FD
-  refusing its input, a crash) is a RecognitionError with FD's last line.
+- A* with LM-cut (or iPDB, ``HEURISTICS``) is admissible, so the plan found is optimal.
+  Exit code 0 (plan) and 11 (proven unsolvable) are complete answers; a limit
+  (``max_time`` reached, the wall-clock limit, out of memory: 12, 22-24, a signal) ends
+  with ``complete=False`` and the last ``f = N`` layer FD reported as the lower bound; so
+  does a cost cap, FD being stopped as soon as it reports a layer at the cap; any other
+  exit code (FD refusing its input, a crash) is a RecognitionError with FD's last line.
 
 Each call is one subprocess (about 30 ms of start-up on top of the search), so per-goal
 parallelism needs only threads.
@@ -27,13 +28,16 @@ parallelism needs only threads.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib.util
 import os
 import re
+import signal
 import subprocess
 import tempfile
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,10 +46,33 @@ from cohab_core.relaxed import INF
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode, ObservedLike
-from .search import DEFAULT_LIMITS, Query, SearchLimits, SearchResult, compile_query, project
+from .search import (
+    DEFAULT_LIMITS,
+    Query,
+    SearchLimits,
+    SearchResult,
+    Space,
+    compile_query,
+    project,
+)
 
-FD_SEARCH = 'astar(lmcut(), max_time={seconds:g})'
-"""The search configuration: A* with the admissible LM-cut heuristic, time-limited."""
+HEURISTICS = {
+    'lmcut': 'lmcut()',
+    'pdb': 'ipdb(max_time={build:g})',
+    'hmax': 'hmax()',
+}
+"""FD's admissible heuristics offered: LM-cut, iPDB (pattern databases grown by hill
+climbing for at most ``PDB_SECONDS``, or a fifth of the search's limit if less), h_max."""
+
+DEFAULT_HEURISTIC = 'lmcut'
+LARGE_TASK = 5000
+"""Operators past which a task is *large*: the ``auto`` planner searches it with FD's h_max
+(LM-cut's cost per state grows with them: a building of 200 rooms, 12,000 operators,
+10-40 ms a state, 0.5-3.2 s a search against h_max's 0.2-0.6 s; iPDB finds no useful
+pattern among as many binary variables, its initial estimate there 1 after 30 s)."""
+PDB_SECONDS = 0.3
+FD_SEARCH = 'astar({heuristic}, max_time={seconds:g})'
+"""The search configuration: A* with an admissible heuristic, time-limited."""
 
 FD_MEMORY_MB = 4096
 """Address-space limit of one ``downward`` process (it ends with exit code 22 past it)."""
@@ -97,35 +124,72 @@ def _value_name(task: GroundTask, i: int) -> str:
     return f'{fact.predicate}({", ".join(fact.args)})'
 
 
-def sas_task(task: GroundTask, query: Query, init: State | None = None) -> SasTask:
-    """The query's compiled task as SAS+ text (module docstring)."""
+def sas_task(task: GroundTask, query: Query, init: State | None = None,
+             alternatives: Sequence[tuple[int, int]] = ()) -> SasTask:
+    """The query's compiled task as SAS+ text (module docstring).
+
+    ``alternatives``: (positive, negative) goal masks of several goals, any of which will
+    do (a disjunctive goal: a variable ``reached`` set by one zero-cost operator ``g<i>``
+    per goal); the query's masks then only choose the relevant facts. The variables and
+    operators of a projection, θ and mode are kept for the next search (``_body``).
+    """
     n = len(query.observed)
     space = project(task, query.pos | query.neg, query.operators)
-    facts = indices(space.mask)
-    var = {i: v for v, i in enumerate(facts)}
     embed = query.mode is ObservationMode.EMBED
+    variables, operators, var = _body(task, space, query, tuple(alternatives))
+    facts = indices(space.mask)
     counter = len(facts) if n else None
-    top = n if embed else n - 1  # the counter's largest value
-    out = ['begin_version', '3', 'end_version', 'begin_metric', '1', 'end_metric',
-           str(len(facts) + (1 if n else 0))]
-    for i in facts:
-        name = _value_name(task, i)
-        out += ['begin_variable', f'var{var[i]}', '-1', '2', f'Atom {name}',
-                f'NegatedAtom {name}', 'end_variable']
-    if n:
-        out += ['begin_variable', 'explained', '-1', str(top + 1),
-                *(f'Atom explained({k})' for k in range(top + 1)), 'end_variable']
-    out.append('0')  # no mutex groups
     start = (task.init if init is None else init) & space.mask
-    out.append('begin_state')
+    out = [variables, 'begin_state']
     out += ['0' if start >> i & 1 else '1' for i in facts]
     if n:
         out.append('0')
+    if alternatives:
+        out.append('1')
     out.append('end_state')
     goal = [(var[i], 0) for i in indices(query.pos)] + [(var[i], 1) for i in indices(query.neg)]
     if embed:
         goal.append((counter, n))
-    out += ['begin_goal', str(len(goal)), *(f'{v} {x}' for v, x in goal), 'end_goal']
+    if alternatives:
+        goal = [(len(facts) + (1 if n else 0), 0)]
+    out += ['begin_goal', str(len(goal)), *(f'{v} {x}' for v, x in goal), 'end_goal',
+            operators]
+    return SasTask('\n'.join(out) + '\n', tuple(space.ops))
+
+
+_BODIES: dict[tuple, tuple[Space, str, str, dict[int, int]]] = {}
+BODIES_KEPT = 16
+_BODIES_LOCK = threading.Lock()
+
+
+def _body(task: GroundTask, space: Space, query: Query,
+          alternatives: tuple[tuple[int, int], ...]) -> tuple[str, str, dict[int, int]]:
+    """(the variables, the operators and axioms, fact -> variable) of a SAS+ task, cached."""
+    key = (id(space), tuple(tuple(id(op) for op in ops) for ops in query.observed),
+           query.mode, alternatives)
+    found = _BODIES.get(key)
+    if found is not None and found[0] is space:
+        return found[1:]
+    n = len(query.observed)
+    facts = indices(space.mask)
+    var = {i: v for v, i in enumerate(facts)}
+    embed = query.mode is ObservationMode.EMBED
+    counter = len(facts) if n else None
+    reached = len(facts) + (1 if n else 0)
+    top = n if embed else n - 1  # the counter's largest value
+    head = ['begin_version', '3', 'end_version', 'begin_metric', '1', 'end_metric',
+            str(len(facts) + (1 if n else 0) + (1 if alternatives else 0))]
+    for i in facts:
+        name = _value_name(task, i)
+        head += ['begin_variable', f'var{var[i]}', '-1', '2', f'Atom {name}',
+                 f'NegatedAtom {name}', 'end_variable']
+    if n:
+        head += ['begin_variable', 'explained', '-1', str(top + 1),
+                 *(f'Atom explained({k})' for k in range(top + 1)), 'end_variable']
+    if alternatives:
+        head += ['begin_variable', 'reached', '-1', '2', 'Atom reached()',
+                 'NegatedAtom reached()', 'end_variable']
+    head.append('0')  # no mutex groups
     index = {op: j for j, op in enumerate(space.ops)}
     advances: dict[int, set[int]] = {}
     for k, ops in enumerate(query.observed):
@@ -152,10 +216,18 @@ def sas_task(task: GroundTask, query: Query, init: State | None = None) -> SasTa
             else:
                 continue
             count += 1
-    out.append(str(count))
-    out += body
-    out.append('0')  # no axioms
-    return SasTask('\n'.join(out) + '\n', tuple(space.ops))
+    for g, (pos, neg) in enumerate(alternatives):
+        prevail = [f'{var[i]} 0' for i in indices(pos)] + [f'{var[i]} 1' for i in indices(neg)]
+        if embed:
+            prevail.append(f'{counter} {n}')
+        body += _operator(f'g{g}', prevail, [f'0 {reached} 1 0'], 0)
+        count += 1
+    operators = '\n'.join([str(count), *body, '0'])  # no axioms
+    with _BODIES_LOCK:
+        while len(_BODIES) >= BODIES_KEPT:
+            del _BODIES[next(iter(_BODIES))]
+        _BODIES[key] = (space, '\n'.join(head), operators, var)
+    return '\n'.join(head), operators, var
 
 
 def _conditions(op: Operator, var: dict[int, int], mask: int) -> tuple[list[str], list[str]]:
@@ -180,68 +252,162 @@ def _operator(name: str, prevail: list[str], effects: list[str], cost: int) -> l
             str(cost), 'end_operator']
 
 
+def fd_search_any(task: GroundTask, goals: Sequence[Goal], observed: Sequence[ObservedLike],
+                  mode: ObservationMode, *, init: State | None = None,
+                  limits: SearchLimits = DEFAULT_LIMITS, heuristic: str = DEFAULT_HEURISTIC,
+                  cap: float = INF) -> SearchResult:
+    """One optimal plan reaching any of ``goals`` w.r.t. θ and mode (a disjunctive goal).
+
+    Its cost is the least of the goals' optimal costs, and that of every goal its final
+    state satisfies; unsolvable: none of them can be reached so. Goals that need no
+    search (``compile_query``) are left out; none left: an unsolvable result.
+    """
+    queries = [q for q in (compile_query(task, g, observed, mode) for g in goals)
+               if not isinstance(q, SearchResult)]
+    if not queries:
+        return SearchResult(INF, (), 0)
+    union = Query(_union(q.pos for q in queries), _union(q.neg for q in queries),
+                  queries[0].mode, queries[0].observed)
+    if len(queries) == 1:
+        sas = sas_task(task, queries[0], init)
+    else:
+        sas = sas_task(task, union, init, [(q.pos, q.neg) for q in queries])
+    return run_downward(sas, limits.max_seconds, heuristic, cap)
+
+
+def _union(masks: Iterable[int]) -> int:
+    out = 0
+    for mask in masks:
+        out |= mask
+    return out
+
+
+def check_heuristic(heuristic: str) -> str:
+    """The heuristic must be one of HEURISTICS."""
+    if heuristic not in HEURISTICS:
+        raise RecognitionError(f'unknown Fast Downward heuristic {heuristic!r} '
+                               f'(known: {", ".join(HEURISTICS)})')
+    return heuristic
+
+
 def fd_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
               mode: ObservationMode = ObservationMode.ANY, *, init: State | None = None,
-              limits: SearchLimits = DEFAULT_LIMITS) -> SearchResult:
+              limits: SearchLimits = DEFAULT_LIMITS,
+              heuristic: str = DEFAULT_HEURISTIC, cap: float = INF) -> SearchResult:
     """One optimal plan for ``goal`` w.r.t. θ and mode, by Fast Downward (as ``astar``).
 
     ``limits.max_seconds`` bounds the search (FD's ``max_time``, and the wall clock plus
-    GRACE_SECONDS); ``limits.max_nodes`` does not apply.
+    GRACE_SECONDS); ``limits.max_nodes`` does not apply. ``heuristic``: a key of HEURISTICS;
+    ``cap``: as ``astar``'s.
     """
+    check_heuristic(heuristic)
     query = compile_query(task, goal, observed, mode)
     if isinstance(query, SearchResult):
         return query
     sas = sas_task(task, query, init)
-    return run_downward(sas, limits.max_seconds)
+    return run_downward(sas, limits.max_seconds, heuristic, cap)
 
 
-def run_downward(sas: SasTask, max_seconds: float) -> SearchResult:
-    """Run ``downward`` on a SAS+ task; the plan, a proof of unsolvability, or a bound."""
+def run_downward(sas: SasTask, max_seconds: float, heuristic: str = DEFAULT_HEURISTIC,
+                 cap: float = INF) -> SearchResult:
+    """Run ``downward`` on a SAS+ task; the plan, a proof of unsolvability, or a bound.
+
+    FD's progress lines are read as it runs: once an ``f = N`` layer with N >= ``cap``
+    is reported, the cost is proven to be at least N and the search is stopped there
+    (``capped``).
+    """
     binary = downward_binary()
     with tempfile.TemporaryDirectory(prefix='cohab-fd-') as tmp:
         plan_file = Path(tmp) / 'plan'
-        search = FD_SEARCH.format(seconds=max_seconds)
+        task_file = Path(tmp) / 'output.sas'
+        task_file.write_text(sas.text)
+        build = min(PDB_SECONDS, max_seconds / 5)
+        search = FD_SEARCH.format(heuristic=HEURISTICS[check_heuristic(heuristic)].format(
+            build=build), seconds=max_seconds)
         script = (f'ulimit -v {FD_MEMORY_MB * 1024} 2>/dev/null; '
-                  f'exec "$0" --internal-plan-file "$1" --search "$2"')
-        command = ['sh', '-c', script, str(binary), str(plan_file), search]
-        try:
-            done = subprocess.run(command, input=sas.text.encode(), capture_output=True,
-                                  cwd=tmp, timeout=max_seconds + GRACE_SECONDS, check=False)
-        except subprocess.TimeoutExpired as err:
-            return SearchResult(INF, (), 0, complete=False, bound=_bound(err.stdout or b''))
+                  f'exec "$0" --internal-plan-file "$1" --search "$2" < "$3" 2> "$4"')
+        command = ['sh', '-c', script, str(binary), str(plan_file), search, str(task_file),
+                   str(Path(tmp) / 'stderr')]
+        done = _watched(command, tmp, max_seconds + GRACE_SECONDS, cap)
         expanded = _expanded(done.stdout)
+        if done.capped:
+            return SearchResult(INF, (), expanded, complete=False, bound=done.bound,
+                                capped=True)
+        if done.returncode in _EXIT_LIMITS or done.returncode < 0:
+            return SearchResult(INF, (), expanded, complete=False, bound=done.bound)
         if done.returncode == _EXIT_UNSOLVABLE:
             return SearchResult(INF, (), expanded)
-        if done.returncode in _EXIT_LIMITS or done.returncode < 0:
-            return SearchResult(INF, (), expanded, complete=False, bound=_bound(done.stdout))
         if done.returncode != _EXIT_PLAN or not plan_file.is_file():
+            stderr = (Path(tmp) / 'stderr').read_bytes()
             raise RecognitionError(f'planner fd: Fast Downward failed (exit code '
-                                   f'{done.returncode}): {_complaint(done)}')
+                                   f'{done.returncode}): {_complaint(done.stdout, stderr)}')
         plan = _read_plan(plan_file.read_text(), sas.ops)
     return SearchResult(float(sum(op.cost for op in plan)), (plan,), expanded)
+
+
+@dataclass
+class _Run:
+    """What a watched FD process did."""
+
+    returncode: int
+    stdout: bytes
+    bound: float
+    capped: bool = False
+
+
+def _watched(command: list[str], cwd: str, wall_seconds: float, cap: float) -> _Run:
+    """Run FD, reading its progress; killed past ``wall_seconds`` or once f >= ``cap``."""
+    proc = subprocess.Popen(command, cwd=cwd, stdin=subprocess.DEVNULL,
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    timer = threading.Timer(wall_seconds, _kill, (proc,))
+    timer.daemon = True
+    timer.start()
+    lines: list[bytes] = []
+    bound, capped = 0.0, False
+    try:
+        for line in proc.stdout:  # type: ignore[union-attr]
+            lines.append(line)
+            layer = _F_LAYER.search(line)
+            if layer is not None:
+                bound = max(bound, float(layer.group(1)))
+                if bound >= cap:
+                    capped = True
+                    _kill(proc)
+                    break
+        proc.wait()
+    finally:
+        timer.cancel()
+        _kill(proc)
+        if proc.stdout is not None:
+            proc.stdout.close()
+    return _Run(proc.returncode, b''.join(lines), bound, capped)
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """Kill FD (and the shell that started it) if it still runs."""
+    if proc.poll() is None:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
 
 
 def _read_plan(text: str, ops: Sequence[Operator]) -> tuple[Operator, ...]:
     plan = []
     for line in text.splitlines():
         line = line.strip()
-        if line.startswith('(') and line.endswith(')'):
+        if line.startswith('(o') and line.endswith(')'):  # (g<i>) reaches an alternative
             name = line[1:-1].split()[0]
             plan.append(ops[int(name[1:])])
     return tuple(plan)
 
 
-def _complaint(done: subprocess.CompletedProcess) -> str:
+def _complaint(stdout: bytes, stderr: bytes) -> str:
     """FD's last two lines of explanation (progress and memory lines left out)."""
-    text = (done.stdout + b'\n' + done.stderr).decode(errors='replace')
+    text = (stdout + b'\n' + stderr).decode(errors='replace')
     lines = [line.strip() for line in text.splitlines()
              if line.strip() and not line.startswith('[t=') and 'Peak memory' not in line]
     return '; '.join(lines[-2:]) or 'no output'
-
-
-def _bound(stdout: bytes) -> float:
-    layers = _F_LAYER.findall(stdout)
-    return float(layers[-1]) if layers else 0.0
 
 
 def _expanded(stdout: bytes) -> int:
@@ -249,5 +415,6 @@ def _expanded(stdout: bytes) -> int:
     return int(found[-1]) if found else 0
 
 
-__all__ = ['FD_SEARCH', 'SasTask', 'available', 'downward_binary', 'fd_search', 'run_downward',
+__all__ = ['DEFAULT_HEURISTIC', 'FD_SEARCH', 'HEURISTICS', 'SasTask', 'available',
+           'check_heuristic', 'downward_binary', 'fd_search', 'fd_search_any', 'run_downward',
            'sas_task']

@@ -17,6 +17,7 @@ from __future__ import annotations
 import atexit
 import dataclasses
 import io
+import math
 import multiprocessing
 import pickle
 import threading
@@ -29,7 +30,7 @@ from cohab_core.task import Goal, GroundTask, Operator
 from .compile import ObservationMode, Observed, ObservedLike
 from .search import SearchLimits, SearchResult
 
-Search = Callable[[Goal, Sequence[ObservedLike], ObservationMode], SearchResult]
+Search = Callable[..., SearchResult]
 
 _POOLS: dict[int, ProcessPoolExecutor] = {}
 _WORKER: dict[str, object] = {}
@@ -87,28 +88,36 @@ class GoalPool:
             self._threads.shutdown(wait=True, cancel_futures=True)
             self._threads = None
 
-    def run(self, work: Sequence[tuple[Goal, SearchResult | None, object]],
-            observed: tuple[Observed, ...]) -> list[tuple[SearchResult, object, int]]:
-        """(C*, entry, searches) for each (goal, known C* or None, entry for θ' or None)."""
+    def run(self, work: Sequence[tuple[Goal, SearchResult | None, object, float, object]],
+            observed: tuple[Observed, ...], deadline: float | None = None,
+            ) -> list[tuple[SearchResult, object, int, bool]]:
+        """(C*, entry, searches, shortened) for each unit of work.
+
+        A unit is (goal, C* or None, θ' entry or None, gap, C(G−θ) found or None), the
+        arguments of ``costs.goal_work``; the searches run within ``deadline``
+        (``costs.Searcher``).
+        """
         from .costs import goal_work
 
         if self._threads is not None:
-            futures = [self._threads.submit(goal_work, self._search, goal, observed, opt, prev)
-                       for goal, opt, prev in work]
-            return [(*f.result(), 0) for f in futures]  # the caller's search counts itself
+            futures = [self._threads.submit(goal_work, self._search, goal, observed, opt, prev,
+                                            gap, minus)
+                       for goal, opt, prev, gap, minus in work]
+            # the caller's search counts itself and records whether it was shortened
+            return [(*f.result(), 0, False) for f in futures]
         pool = _process_pool(self.jobs)
         numbers = self._numbers
         key = tuple(_numbers(numbers, ops) for ops in observed)
         futures = [pool.submit(_worker_goal, self._token, self._blob, self.planner, self.limits,
                                goal, key,
                                _encode(numbers, opt, None) if opt is not None else None,
-                               _encode_entry(numbers, prev))
-                   for goal, opt, prev in work]
+                               _encode_entry(numbers, prev), gap, minus, deadline)
+                   for goal, opt, prev, gap, minus in work]
         out = []
         try:
             for future in futures:
-                coded, count = future.result()
-                out.append((*_decode(self.task, coded), count))
+                coded, count, shortened = future.result()
+                out.append((*_decode(self.task, coded), count, shortened))
         except BrokenExecutor:
             drop_pool(self.jobs)
             raise
@@ -176,28 +185,31 @@ def _decode(task: GroundTask, coded: tuple) -> tuple[SearchResult, object]:
 # -- in a worker process ----------------------------------------------------------------
 def _worker_goal(token: str, blob: bytes, planner: str, limits: SearchLimits, goal: Goal,
                  observed: tuple[tuple[int, ...], ...], opt: tuple | None,
-                 prev: tuple | None) -> tuple[tuple, int]:
-    """``goal_work`` in a worker process; the encoded result and the searches it ran."""
-    from .costs import goal_work, searcher
+                 prev: tuple | None, gap: float, minus: tuple[float, bool] | None,
+                 deadline: float | None) -> tuple[tuple, int, bool]:
+    """``goal_work`` in a worker process: the encoded result, its searches, shortened."""
+    from .costs import Searcher, goal_work
 
     if _WORKER.get('token') != (token, planner, limits):
         task = pickle.loads(blob)
         _WORKER.update(token=(token, planner, limits), task=task,
-                       search=searcher(task, planner, limits), numbers=operator_numbers(task))
+                       search=Searcher(task, planner, limits), numbers=operator_numbers(task))
     task: GroundTask = _WORKER['task']  # type: ignore[no-redef]
-    search: Search = _WORKER['search']  # type: ignore[assignment]
+    search: Searcher = _WORKER['search']  # type: ignore[assignment]
+    search.deadline, search.shortened = deadline, False  # a monotonic time, shared by processes
     count = 0
 
-    def counted(g: Goal, o: Sequence[ObservedLike], mode: ObservationMode) -> SearchResult:
+    def counted(g: Goal, o: Sequence[ObservedLike], mode: ObservationMode,
+                cap: float = math.inf) -> SearchResult:
         nonlocal count
         count += 1
-        return search(g, o, mode)
+        return search(g, o, mode, cap)
 
     ops = tuple(_ops(task, o) for o in observed)
     have = None if opt is None else _decode(task, opt)[0]
     before = _decode_entry(task, prev)
-    found, entry = goal_work(counted, goal, ops, have, before)
-    return _encode(_WORKER['numbers'], found, entry), count
+    found, entry = goal_work(counted, goal, ops, have, before, gap, minus)
+    return _encode(_WORKER['numbers'], found, entry), count, search.shortened
 
 
 __all__ = ['BrokenExecutor', 'GoalPool', 'drop_pool', 'shutdown_pools']

@@ -35,22 +35,35 @@ from cohab_core.errors import BeliefModelError, RecognitionError
 from cohab_core.human import Hypothesis, Observation
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import ResourceSpec, Scenario
-from cohab_core.task import Fact, GroundTask, State
+from cohab_core.task import Fact, Goal, GroundTask, State
 
-from .costs import DEFAULT_PLANNER, check_jobs, check_planner
+from .compile import follow, observation_operators
+from .costs import (
+    DEFAULT_PLANNER,
+    DEFAULT_TOLERANCE,
+    FD_HEURISTIC,
+    ExactCosts,
+    Probing,
+    check_jobs,
+    check_planner,
+    check_tolerance,
+)
 from .prediction import (
     DEFAULT_LIKELIHOOD,
     Continuations,
     GoalPrediction,
+    Progress,
     check_likelihood,
     check_max_plans,
     predict,
 )
 from .profiles import resource_profiles
 from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
+from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
 
 DEFAULT_MAX_PLANS = 8
+MAX_EXACT_OBSERVATIONS = 1000
+"""Most observations the exact method takes (``RecognitionPipeline.run``)."""
 SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood', 'planner', 'jobs',
             'search_seconds')
 """The recognition settings a scenario's ``parameters`` or the node's parameters name."""
@@ -62,7 +75,9 @@ class RecognitionSettings:
 
     ``planner``: the search backend of the exact method (``costs.PLANNERS``); ``jobs``:
     goals worked on in parallel (1..``costs.MAX_JOBS``); ``search_seconds``: the time limit
-    of one search, past which its cost is unknown (``recognizer``).
+    of one search, past which its cost is unknown (``recognizer``); ``tolerance``: the
+    exact method's posterior tolerance (``costs.ExactCosts.costs_many``; 0: none; not a
+    node or scenario parameter).
     """
 
     method: str = 'exact'
@@ -72,9 +87,11 @@ class RecognitionSettings:
     planner: str = DEFAULT_PLANNER
     jobs: int = 1
     search_seconds: float = DEFAULT_LIMITS.max_seconds
+    tolerance: float = DEFAULT_TOLERANCE
 
     def __post_init__(self) -> None:
         check_method(self.method)
+        check_tolerance(self.tolerance)
         check_likelihood(self.likelihood)
         check_planner(self.planner)
         check_jobs(self.jobs)
@@ -150,24 +167,34 @@ class RecognitionPipeline:
         self.zero_conflict = bool(zero_conflict)
         self._cache = HmaxCache(task)
         self._memo: dict[tuple, Continuations] = {}
-        self._recognizer: Recognizer | None = None
-        self._last: list[tuple[str, tuple[str, ...]]] = []
+        self._probing = Probing()  # what ``auto`` learns of the prediction searches
+        self._previous: dict[Goal, Continuations] = {}  # each goal's latest prediction
+        self._recognizers: dict[str, Recognizer] = {}
+        self._last: dict[str, list[tuple[str, tuple[str, ...]]]] = {}
 
     def close(self) -> None:
         """Stop the worker processes of parallel searches, if any (``jobs`` > 1)."""
-        if self._recognizer is not None:
-            self._recognizer.close()
+        for rec in self._recognizers.values():
+            rec.close()
 
     def run(self, hypotheses: Sequence[Hypothesis], observations: Sequence[Observation],
             state: Iterable[Fact] | None = None, step: int | None = None,
-            idle: int = 0) -> RecognitionOutput:
+            idle: int = 0, deadline: float | None = None,
+            progress: Progress | None = None) -> RecognitionOutput:
         """Posterior over Ψ after θ = ``observations``; plans and profiles from ``state``.
 
         ``state``: the believed current state as facts (default: θ applied from the
         initial state); ``step``: its clock step (default: the number of observations);
         ``idle``: clock steps the human has since been seen waiting (``Recognizer.posterior``).
         The profiles' origin is ``step + idle``: the predicted plans start now, from the
-        believed state.
+        believed state. ``deadline`` (``time.monotonic()`` seconds): searches still to
+        run then leave their goals unknown and their predictions empty. ``progress`` is
+        told of each stage (one line each).
+
+        The exact method takes at most MAX_EXACT_OBSERVATIONS observations: past them the
+        posterior is the landmarks method's (``RecognitionOutput.method`` says so), and
+        without a believed state the predictions start where θ leads when each
+        observation is applied where it applies (the others skipped).
         """
         if idle < 0:
             raise RecognitionError(f'idle = {idle} must be >= 0')
@@ -180,40 +207,70 @@ class RecognitionPipeline:
             if obs.agent and obs.agent != self.agent:
                 raise RecognitionError(f'observation {obs.label} is of {obs.agent!r}, '
                                        f'this pipeline recognises {self.agent!r}')
-        labels = [(o.action, o.args) for o in observations]
         settings = self.settings
-        rec = self._recognizer
-        if rec is None:
-            rec = self._recognizer = Recognizer(self.task, hypotheses, beta=settings.beta,
-                                                method=settings.method, limits=settings.limits,
-                                                cache=self._cache, planner=settings.planner,
-                                                jobs=settings.jobs)
-            rec.reset(observations)
-        else:
-            if rec.hypotheses != hypotheses:
-                rec.with_hypotheses(hypotheses)
-            if labels[:len(self._last)] == self._last:
-                for obs in observations[len(self._last):]:
-                    rec.extend(obs)
-            else:
-                rec.reset(observations)
-        self._last = labels
-        posterior = rec.posterior(idle, believed)
+        method = settings.method
+        if method == 'exact' and len(observations) > MAX_EXACT_OBSERVATIONS:
+            method = 'landmarks'
+            if believed is None:
+                believed = follow(self.task, observation_operators(self.task, observations),
+                                  skip=True)[-1]
+        say = progress if progress is not None else (lambda _: None)
+        say(f'{self.agent}: recognising {len(hypotheses)} goal(s) from '
+            f'{len(observations)} observation(s), method {method}')
+        rec = self._recognizer_for(method, hypotheses, observations)
+        posterior = rec.posterior(idle, believed, deadline)
         if len(self._memo) > 10_000:
             self._memo.clear()
+        follow_on = settings.planner in FD_HEURISTIC or not self._probing.on
+        say(f'{self.agent}: predicting the plans of {len(posterior)} goal(s)')
         predictions = predict(self.task, [g.goal for g in posterior],
                               [g.posterior for g in posterior], rec.observed,
                               max_plans=settings.max_plans_per_goal,
                               likelihood=settings.likelihood, limits=settings.limits,
                               cache=self._cache, memo=self._memo, state=believed,
-                              planner=settings.planner)
+                              planner=settings.planner, deadline=deadline,
+                              progress=None if progress is None else
+                              (lambda text: say(f'{self.agent}: {text}')),
+                              probing=self._probing, previous=self._previous,
+                              follow=follow_on, known=self._known(rec) if follow_on else None,
+                              jobs=settings.jobs if follow_on else 1)
         origin = (len(observations) if step is None else int(step)) + idle
         profiles = resource_profiles(self.task, self.resources, self.agent, predictions,
                                      origin, priority=self.priority,
                                      zero_conflict=self.zero_conflict)
         return RecognitionOutput(self.agent, posterior, predictions, profiles,
-                                 len(observations), settings.method, settings.beta,
+                                 len(observations), method, settings.beta,
                                  time.perf_counter() - start)
+
+    @staticmethod
+    def _known(rec: Recognizer) -> Mapping[Goal, SearchResult] | None:
+        """The exact method's optimal searches from the initial state (C*), if any."""
+        oracle = rec.oracle
+        return oracle.optimal_found if isinstance(oracle, ExactCosts) else None
+
+    def _recognizer_for(self, method: str, hypotheses: tuple[Hypothesis, ...],
+                        observations: Sequence[Observation]) -> Recognizer:
+        """The recognizer of ``method``, brought to θ = ``observations`` (incrementally)."""
+        labels = [(o.action, o.args) for o in observations]
+        rec = self._recognizers.get(method)
+        settings = self.settings
+        if rec is None:
+            rec = self._recognizers[method] = Recognizer(
+                self.task, hypotheses, beta=settings.beta, method=method,
+                limits=settings.limits, cache=self._cache, planner=settings.planner,
+                jobs=settings.jobs, tolerance=settings.tolerance)
+            rec.reset(observations)
+        else:
+            if rec.hypotheses != hypotheses:
+                rec.with_hypotheses(hypotheses)
+            last = self._last.get(method, [])
+            if labels[:len(last)] == last:
+                for obs in observations[len(last):]:
+                    rec.extend(obs)
+            else:
+                rec.reset(observations)
+        self._last[method] = labels
+        return rec
 
 
 def task_state(task: GroundTask, facts: Iterable[Fact]) -> State:

@@ -30,15 +30,19 @@ and ambiguously so. Readings offered (``likelihood=``):
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 from cohab_core.errors import RecognitionError
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
 from .compile import ObservationMode, ObservedLike, follow, matched_positions, observed_sets
-from .costs import plan_search
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
+from .costs import Probing, plan_search, time_left
+from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
+
+Progress = Callable[[str], None]
+"""Told what long work is under way (one line, no newline)."""
 
 LIKELIHOODS = ('spread', 'goal', 'length')
 DEFAULT_LIKELIHOOD = 'spread'
@@ -94,29 +98,54 @@ class Continuations:
 def continuations(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike], *,
                   max_plans: int, limits: SearchLimits = DEFAULT_LIMITS,
                   cache: HmaxCache | None = None, state: State | None = None,
-                  planner: str = 'internal') -> Continuations:
+                  planner: str = 'internal', deadline: float | None = None,
+                  probing: Probing | None = None) -> Continuations:
     """Up to ``max_plans`` optimal continuations of G from ``state`` (module docstring).
 
     ``state``: the believed current state; default s_θ, with the fallbacks. ``planner``:
     the backend (``costs.plan_search``; past the in-process budget, FD gives one plan).
+    ``deadline`` (``time.monotonic()`` seconds) shortens the searches; past it none runs
+    and the prediction is incomplete (no plans).
     """
     believed = state is not None
     if not believed:
         state = current_state(task, observed)
     if state is not None:
-        found = plan_search(task, goal, init=state, limits=limits, max_plans=max_plans,
-                            cache=cache, planner=planner)
+        left = time_left(limits, deadline)
+        if left is None:
+            return Continuations((), False)
+        found = plan_search(task, goal, init=state, limits=left, max_plans=max_plans,
+                            cache=cache, planner=planner, probing=probing)
         if found.solved:
             return Continuations(tuple((state, plan) for plan in found.plans))
         if believed or not found.complete:
             return Continuations((), found.complete)
-    found = plan_search(task, goal, observed, ObservationMode.EMBED, limits=limits,
-                        max_plans=max_plans, cache=cache, planner=planner)
+    left = time_left(limits, deadline)
+    if left is None:
+        return Continuations((), False)
+    found = plan_search(task, goal, observed, ObservationMode.EMBED, limits=left,
+                        max_plans=max_plans, cache=cache, planner=planner, probing=probing)
     out = []
     for plan in found.plans:
         cut = matched_positions(plan, observed)[-1] + 1 if observed else 0
         out.append((task.simulate(plan[:cut])[-1], plan[cut:]))
     return Continuations(tuple(dict.fromkeys(out)), found.complete)
+
+
+def followed(before: Continuations | None, state: State) -> Continuations | None:
+    """The rests of the plans whose first action led to ``state``; None if none did.
+
+    The rest of an optimal plan is optimal from the state its first action leads to, so
+    these are optimal continuations from ``state`` (of the plans predicted before: when
+    there were more optimal ones than ``max_plans``, not necessarily those a new search
+    would enumerate first).
+    """
+    if before is None or not before.complete:
+        return None
+    rests = tuple((state, actions[1:]) for start, actions in before.plans
+                  if actions and actions[0].applicable(start)
+                  and actions[0].apply(start) == state)
+    return Continuations(rests) if rests else None
 
 
 def check_likelihood(likelihood: str) -> str:
@@ -159,10 +188,23 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
             cache: HmaxCache | None = None,
             memo: dict[tuple[Goal, object], Continuations] | None = None,
             state: State | None = None, planner: str = 'internal',
+            deadline: float | None = None, progress: Progress | None = None,
+            probing: Probing | None = None,
+            previous: dict[Goal, Continuations] | None = None, follow: bool = True,
+            known: Mapping[Goal, SearchResult] | None = None, jobs: int = 1,
             ) -> tuple[GoalPrediction, ...]:
     """Ψ_α^P with l(π): predicted plans of every goal with a non-zero posterior.
 
-    From the believed ``state`` (default: s_θ), as ``continuations``.
+    From the believed ``state`` (default: s_θ), as ``continuations`` (with ``deadline``;
+    what it cut short is not memoised). ``progress`` is told of each goal searched;
+    ``probing``: the ``auto`` planner's record of the task (``costs.Probing``).
+    ``previous``: each goal's latest continuations from a believed state, kept here; with
+    ``follow``, when the human has since done the first action of some of them (the new
+    state is that action applied to theirs), their rests are the prediction, with no
+    search (``followed``). ``known``: optimal searches already done from the task's
+    initial state (the exact method's C*), which serve when "now" is that state.
+    ``jobs`` > 1: the goals left are searched that many at once (threads: for searches
+    that run Fast Downward, a subprocess each).
     """
     check_max_plans(max_plans)
     believed = state is not None
@@ -170,21 +212,41 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
         state = current_state(task, observed)
     key_obs: object = (believed, state) if state is not None else tuple(
         ops[0].label if ops else None for ops in observed_sets(observed))
-    found: list[Continuations] = []
+    found: list[Continuations | None] = []
     for goal, p in zip(goals, posteriors, strict=True):
-        if p <= 0.0:
-            found.append(Continuations(()))
-            continue
-        key = (goal, key_obs, max_plans)
-        cont = memo.get(key) if memo is not None else None
-        if cont is None:
-            cont = continuations(task, goal, observed, max_plans=max_plans, limits=limits,
-                                 cache=cache, state=state if believed else None,
-                                 planner=planner)
-            if memo is not None:
-                memo[key] = cont
+        cont = Continuations(()) if p <= 0.0 else None
+        if cont is None and memo is not None:
+            cont = memo.get((goal, key_obs, max_plans))
+        if cont is None and follow and previous is not None and believed:
+            cont = followed(previous.get(goal), state)
+        if cont is None and known is not None and state == task.init:
+            opt = known.get(goal)
+            if opt is not None and opt.complete:
+                cont = Continuations(tuple((state, plan) for plan in opt.plans[:max_plans]))
         found.append(cont)
+    todo = [i for i, cont in enumerate(found) if cont is None]
+
+    def search(i: int) -> Continuations:
+        if progress is not None:
+            progress(f'predicting the plans of goal {i + 1} of {len(goals)}')
+        return continuations(task, goals[i], observed, max_plans=max_plans, limits=limits,
+                             cache=cache, state=state if believed else None,
+                             planner=planner, deadline=deadline, probing=probing)
+
+    if jobs > 1 and len(todo) > 1:
+        with ThreadPoolExecutor(min(jobs, len(todo)), thread_name_prefix='cohab-plan') as pool:
+            results = list(pool.map(search, todo))
+    else:
+        results = [search(i) for i in todo]
+    for i, cont in zip(todo, results, strict=True):
+        found[i] = cont
+        if memo is not None and (cont.complete or deadline is None):
+            memo[(goals[i], key_obs, max_plans)] = cont
+    if previous is not None and believed:
+        previous.update((g, c) for g, c, p in zip(goals, found, posteriors, strict=True)
+                        if c is not None and c.complete and p > 0.0)
     n = len(observed)
+    found = [c if c is not None else Continuations(()) for c in found]
     lengths = [[n + len(actions) for _, actions in c.plans] for c in found]
     weights = plan_weights(posteriors, lengths, likelihood)
     return tuple(

@@ -74,16 +74,42 @@ def step_values(states: Sequence[State], mask: int, length: int, usage: bool,
 def resource_facts(task: GroundTask, resources: ResourceSpec, resource: str,
                    agent: str) -> tuple[int, list[Fact]]:
     """(mask of the "in use" atoms of λ for ``agent``, ground fluents of Γ(λ)) in the task."""
-    usage = resources.usage_patterns(resource, agent)
-    fluents = resources.fluent_patterns(resource)
-    mask = 0
-    facts = []
+    return _resource_table(task, resources, agent)[resource]
+
+
+_TABLES: dict[tuple[int, ResourceSpec, str], tuple[GroundTask, dict]] = {}
+TABLES_KEPT = 32
+
+
+def _resource_table(task: GroundTask, resources: ResourceSpec,
+                    agent: str) -> dict[str, tuple[int, list[Fact]]]:
+    """``resource_facts`` of every λ, in one pass over the facts (cached per task)."""
+    key = (id(task), resources, agent)
+    found = _TABLES.get(key)
+    if found is not None and found[0] is task:
+        return found[1]
+    patterns = {r: (resources.usage_patterns(r, agent), resources.fluent_patterns(r))
+                for r in resources.objects}
+    by_predicate: dict[str, list[tuple[str, bool, Fact]]] = {}
+    for r, (usage, fluents) in patterns.items():
+        for pattern in usage:
+            by_predicate.setdefault(pattern.predicate, []).append((r, True, pattern))
+        for pattern in fluents:
+            by_predicate.setdefault(pattern.predicate, []).append((r, False, pattern))
+    table: dict[str, tuple[int, list[Fact]]] = {r: (0, []) for r in resources.objects}
     for i, fact in enumerate(task.facts):
-        if any(matches(p, fact) for p in usage):
-            mask |= 1 << i
-        if any(matches(p, fact) for p in fluents):
-            facts.append(fact)
-    return mask, facts
+        hits = {}
+        for r, is_usage, pattern in by_predicate.get(fact.predicate, ()):
+            if matches(pattern, fact):
+                hits.setdefault(r, set()).add(is_usage)
+        for r, kinds in hits.items():
+            mask, facts = table[r]
+            table[r] = (mask | (1 << i) if True in kinds else mask,
+                        [*facts, fact] if False in kinds else facts)
+    while len(_TABLES) >= TABLES_KEPT:
+        del _TABLES[next(iter(_TABLES))]
+    _TABLES[key] = (task, table)
+    return table
 
 
 def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
@@ -112,18 +138,65 @@ def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
             raise RecognitionError(f'predicted plan {" ".join(p.labels)} does not apply')
         trajectories.append((states, p.weight))
     out: list[ResourceProfile] = []
+    table = _resource_table(task, resources, agent)
+    fluents = None if paper else _FluentSteps(trajectories, length)
     for resource in resources.objects:
-        mask, facts = resource_facts(task, resources, resource, agent)
+        mask, facts = table[resource]
         out.append(ResourceProfile(resource, ProfileKind.USAGE,
                                    _expect(trajectories, mask, length, True, convention),
                                    None, agent, priority, zero_conflict))
         for fact in facts:
-            carried = (mask, _carrier_mask(task, fact, resource, agent)) if paper else (0, 0)
-            out.append(ResourceProfile(resource, ProfileKind.FLUENT,
-                                       _expect(trajectories, 1 << task.index[fact], length,
-                                               False, convention, carried),
-                                       fact, agent, priority, zero_conflict))
+            if fluents is not None:
+                values = fluents.values(task.index[fact])
+            else:
+                carried = (mask, _carrier_mask(task, fact, resource, agent))
+                values = _expect(trajectories, 1 << task.index[fact], length, False,
+                                 convention, carried)
+            out.append(ResourceProfile(resource, ProfileKind.FLUENT, values, fact, agent,
+                                       priority, zero_conflict))
     return ProfileSet(origin_step, tuple(out))
+
+
+class _FluentSteps:
+    """Fluent profiles (``live``) of every fact from one pass over the trajectories.
+
+    G^f_π(t) reads f in s_{t−1} & s_t (s_0 at t = 0): those bit sets are formed once per
+    plan and step; a fact in none of them has the zero profile, a fact in all of them
+    the one profile, and only the others are summed (``_expect``'s values, faster).
+    """
+
+    def __init__(self, trajectories: Sequence[tuple[list[State], float]], length: int) -> None:
+        self.length = length
+        self.steps: list[tuple[list[int], float]] = []
+        some, every = 0, -1
+        for states, weight in trajectories:
+            last = len(states) - 1
+            held = [states[min(t, last)] for t in range(length)]
+            both = [held[0]] + [held[t - 1] & held[t] for t in range(1, length)]
+            self.steps.append((both, weight))
+            for b in both:
+                some |= b
+                every &= b
+        self.some, self.every = some, every if trajectories else 0
+        self.zeros = (0.0,) * length
+        self.ones = (1.0,) * length
+
+    def values(self, i: int) -> tuple[float, ...]:
+        """Σ_π G_π(t) l(π) of fact ``i``; exactly 1 where every plan has it."""
+        if not self.some >> i & 1:
+            return self.zeros
+        if self.every >> i & 1:
+            return self.ones
+        sums = [0.0] * self.length
+        all_plans = [True] * self.length
+        for both, weight in self.steps:
+            for t, b in enumerate(both):
+                if b >> i & 1:
+                    sums[t] += weight
+                else:
+                    all_plans[t] = False
+        return tuple(1.0 if a else min(1.0, max(0.0, v)) for v, a in zip(sums, all_plans,
+                                                                          strict=True))
 
 
 def _carrier_mask(task: GroundTask, fact: Fact, resource: str, agent: str) -> int:

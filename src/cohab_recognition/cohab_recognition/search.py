@@ -30,6 +30,7 @@ on Fast Downward instead.
 from __future__ import annotations
 
 import heapq
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -66,8 +67,9 @@ DEFAULT_LIMITS = SearchLimits()
 class SearchResult:
     """Optimal cost (``math.inf``: no plan), up to ``max_plans`` optimal plans, effort.
 
-    ``complete`` False: a limit ended the search, ``cost`` is inf and ``bound`` a proven
-    lower bound on the optimal cost (0 if none); complete results have ``bound`` = cost.
+    ``complete`` False: a limit (or the cost cap: ``capped``) ended the search, ``cost``
+    is inf and ``bound`` a proven lower bound on the optimal cost (0 if none); complete
+    results have ``bound`` = cost.
     """
 
     cost: float
@@ -75,6 +77,8 @@ class SearchResult:
     expanded: int
     complete: bool = True
     bound: float | None = None
+    capped: bool = False
+    """True: incomplete because the search proved ``bound`` >= its cost cap (not a limit)."""
 
     def __post_init__(self) -> None:
         if self.bound is None:
@@ -174,8 +178,30 @@ class Space:
     free: list[int]
 
 
+_SPACES: dict[tuple[int, int, frozenset[int]], tuple[GroundTask, Space]] = {}
+SPACES_KEPT = 64
+_SPACES_LOCK = threading.Lock()
+"""Projections kept (the newest): searches of one goal from other states share theirs."""
+
+
 def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
-    """The task on the facts relevant to ``goal_mask`` and ``keep``, and their operators."""
+    """The task on the facts relevant to ``goal_mask`` and ``keep``, and their operators.
+
+    Cached (the newest SPACES_KEPT): a large task's projection takes a second in Python.
+    """
+    key = (id(task), goal_mask, frozenset(id(op) for op in keep))
+    found = _SPACES.get(key)
+    if found is not None and found[0] is task:
+        return found[1]
+    space = _project(task, goal_mask, keep)
+    with _SPACES_LOCK:
+        while len(_SPACES) >= SPACES_KEPT:
+            del _SPACES[next(iter(_SPACES))]
+        _SPACES[key] = (task, space)
+    return space
+
+
+def _project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
     mask = relevant_facts(task, goal_mask, keep)
     kept = set(keep)
     ops = [op for op in task.operators
@@ -200,13 +226,14 @@ def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space
 def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
           mode: ObservationMode = ObservationMode.ANY, *, init: State | None = None,
           limits: SearchLimits = DEFAULT_LIMITS, max_plans: int = 1,
-          cache: HmaxCache | None = None) -> SearchResult:
+          cache: HmaxCache | None = None, cap: float = INF) -> SearchResult:
     """Optimal plans for ``goal`` from ``init`` (default: the task's), w.r.t. θ and mode.
 
     ``observed`` is θ as operators, or tuples of the variants that explain each
     observation (None or empty: an action the task cannot contain). With
     ``max_plans`` > 1 the search goes on through the f = C* plateau and returns up to
-    that many distinct optimal plans, in a deterministic order.
+    that many distinct optimal plans, in a deterministic order. ``cap``: the search may
+    stop (``capped``) once it has proved that the cost is at least ``cap``.
     """
     query = compile_query(task, goal, observed, mode)
     if isinstance(query, SearchResult):
@@ -272,6 +299,8 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
             continue
         s, k = key & full, key >> shift
         gs = g[key]
+        if f >= cap and best == INF and not is_goal(s, k):
+            return SearchResult(INF, (), expanded, complete=False, bound=f, capped=True)
         if is_goal(s, k):
             if gs < best:
                 best = gs
@@ -282,8 +311,7 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
             continue
         closed.add(key)
         expanded += 1
-        if expanded >= limits.max_nodes or (not expanded & 63
-                                            and time.monotonic() > deadline):
+        if expanded >= limits.max_nodes or time.monotonic() > deadline:
             return SearchResult(INF, (), expanded, complete=False, bound=reached)
         candidates: list[int] = list(free)
         m = s

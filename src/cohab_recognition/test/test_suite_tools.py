@@ -56,7 +56,7 @@ def test_suite_bench_reads_folders_and_archives(gr_dir, tmp_path):
     usar = next(line for line in lines if line.startswith('usar '))
     total = next(line for line in lines if line.startswith('all '))
     assert usar.split()[1] == '2' and total.split()[1] == '2'
-    assert total.split()[-2:] == ['0', '0'], done.stderr  # no failure, no unknown goal
+    assert total.split()[-3:] == ['0', '0', '0'], done.stderr  # no failure, unknown, bounded
     assert any(line.strip().startswith('5 %') for line in lines)
     empty = run('bench/recognition_suite.py', str(tmp_path / 'nothing'))
     assert empty.returncode == 2 and 'no benchmark instance' in empty.stderr
