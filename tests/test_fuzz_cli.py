@@ -176,7 +176,7 @@ def test_belief_cli(files, scenario, rest):
 
 
 # -- recognize --------------------------------------------------------------------------------
-RECOGNIZE = options({'--method': st.one_of(st.sampled_from(['exact', 'fast']), ANY),
+RECOGNIZE = options({'--method': st.one_of(st.sampled_from(['exact', 'fast', 'landmarks']), ANY),
                      '--beta': NUMBER, '--max-plans': NUMBER, '--json': None,
                      '--likelihood': st.one_of(st.sampled_from(['spread', 'goal', 'length']),
                                                ANY),

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import bisect
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from cohab_core.errors import BeliefModelError, clipped
@@ -355,10 +355,16 @@ def human_belief(domain: Domain, problem: Problem, spec: AgentSpec | None = None
                        spec.priority if spec else 1.0, spec.zero_conflict if spec else False)
 
 
-def load_beliefs(scenario: Scenario) -> dict[str, HumanBelief]:
-    """One HumanBelief per human of a scenario, keyed by agent name."""
+def load_beliefs(scenario: Scenario,
+                 progress: Callable[[str], None] | None = None) -> dict[str, HumanBelief]:
+    """One HumanBelief per human of a scenario, keyed by agent name.
+
+    ``progress`` is told of each human's task as it is read and grounded.
+    """
     beliefs = {}
     for spec in scenario.humans:
+        if progress is not None:
+            progress(f'{spec.agent}: reading and grounding his task')
         domain = load_domain(spec.domain)
         problem = load_problem(spec.problem, domain)
         check_agent_problem(scenario, spec, problem)

@@ -15,7 +15,7 @@
 /**/recognition_node:
   ros__parameters:
     beta: 1.0                  # rationality beta > 0 (section 2.2.2)
-    method: exact              # exact | fast
+    method: exact              # exact | fast | landmarks
     max_plans_per_goal: 8      # predicted plans per goal behind the profiles, 1..1000
     likelihood: spread         # spread | goal | length: weight of a goal's predicted plans
 

@@ -89,6 +89,7 @@ def test_recognition_node(make) -> None:
     assert refused(node, 'max_plans_per_goal', 0)
     accepted(node, 'beta', 2.5)
     accepted(node, 'method', 'fast')
+    accepted(node, 'method', 'landmarks')
     assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
     assert 'configured' in refused(node, 'scenario', USAR)
     accepted(node, 'beta', 1.0)  # re-runs the latest beliefs, if any

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from cohab_core.errors import CohabError, EvaluationError
 from cohab_core.quirks import reading
+from cohab_recognition.recognizer import METHODS
 
 from .configs import CLOSED_CONFIGS, OPEN_LOOP, PROTOCOLS
 from .instances import (
@@ -86,6 +87,9 @@ def parser() -> argparse.ArgumentParser:
                      metavar='N', help=f'worker processes, 1..{MAX_JOBS} (default: CPUs)')
     run.add_argument('--seed', type=int, default=0, metavar='S')
     run.add_argument('--strict', action='store_true', help='PDDL quirks are errors, not warnings')
+    run.add_argument('--method', choices=METHODS, default=None,
+                     help="recognition method of the live and closed protocols (default: the "
+                          "robot scenario's)")
     return p
 
 
@@ -128,7 +132,8 @@ def _run(args: argparse.Namespace) -> int:
     robot = args.robot if args.robot is not None else robot_dir(args.instances)
     with reading(args.strict, report=lambda w: print(w, file=sys.stderr)):
         return int(run_eval(instances=args.instances, out=args.out, protocols=tuple(protocols),
-                            robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed))
+                            robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed,
+                            method=args.method))
 
 
 def _fail(message: str) -> int:

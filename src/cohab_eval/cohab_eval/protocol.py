@@ -52,9 +52,11 @@ class RobotSide:
     agent: str
     problem: Path
     resources: ResourceSpec
+    method: str | None = None
+    """The recognition method of the live protocols (None: the scenario's)."""
 
 
-def robot_side(path: str | Path) -> RobotSide:
+def robot_side(path: str | Path, method: str | None = None) -> RobotSide:
     """The robot side from a scenario (file, folder or bundled name) that has a robot."""
     scenario = load_scenario(path)
     if scenario.robot is None:
@@ -62,7 +64,7 @@ def robot_side(path: str | Path) -> RobotSide:
     if not scenario.resources.objects:
         raise EvaluationError(f'{scenario.path}: the scenario declares no resources')
     return RobotSide(scenario, scenario.robot.agent, Path(scenario.robot.problem),
-                     scenario.resources)
+                     scenario.resources, method)
 
 
 _TASKS: dict[tuple[str, Path], GroundTask] = {}
@@ -156,7 +158,8 @@ def settings_for(protocol: str, robot: RobotSide) -> RecognitionSettings:
     """Recognition settings: the scenario's (live) or fast with one plan per goal (paper)."""
     if protocol == 'paper':
         return RecognitionSettings(method='fast', beta=1.0, max_plans_per_goal=1)
-    return RecognitionSettings.of_scenario(robot.scenario)
+    return RecognitionSettings.of_scenario(robot.scenario, **(
+        {'method': robot.method} if robot.method else {}))
 
 
 def prepare(instance: Instance, robot: RobotSide, protocol: str) -> Case:

@@ -42,6 +42,7 @@ from .protocol import (
     planning_problem,
     prepare,
     robot_side,
+    settings_for,
     world_of,
 )
 from .report import summary, write_report
@@ -68,10 +69,11 @@ class Task:
     robot: Path
     protocols: tuple[str, ...]
     medkits: int = 2
+    method: str | None = None
 
 
 _PLANNER: Planner | None = None
-_ROBOTS: dict[Path, RobotSide] = {}
+_ROBOTS: dict[tuple[Path, str | None], RobotSide] = {}
 
 
 def _planner() -> Planner:
@@ -81,10 +83,10 @@ def _planner() -> Planner:
     return _PLANNER
 
 
-def _robot(path: Path) -> RobotSide:
-    side = _ROBOTS.get(path)
+def _robot(path: Path, method: str | None = None) -> RobotSide:
+    side = _ROBOTS.get((path, method))
     if side is None:
-        side = _ROBOTS[path] = robot_side(path)
+        side = _ROBOTS[(path, method)] = robot_side(path, method)
     return side
 
 
@@ -125,7 +127,7 @@ def instance_rows(case: Case, robot: RobotSide, world: Any,
 def _work(task: Task) -> tuple[str, list[dict[str, Any]], str]:
     """(kind, rows, error) of one task; an error names the folder and what was wrong."""
     try:
-        robot = _robot(task.robot)
+        robot = _robot(task.robot, task.method)
         instance = load_instance(task.folder)
         world = world_of(instance, robot)
         rows: list[dict[str, Any]] = []
@@ -181,15 +183,20 @@ def _progress(results: Iterator, total: int) -> Iterator:
 
 def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live',),
              robot: Path | None = None, quick: bool = False, jobs: int = 1,
-             seed: int = 0) -> int:
-    """Run the evaluation and write the report; 0 when at least one instance ran."""
+             seed: int = 0, method: str | None = None) -> int:
+    """Run the evaluation and write the report; 0 when at least one instance ran.
+
+    ``method``: the recognition method of the live and closed protocols (None: the robot
+    scenario's ``parameters.method``).
+    """
     start = time.perf_counter()
     for protocol in protocols:
         if protocol not in PROTOCOLS:
             raise EvaluationError(f'unknown protocol {protocol!r} (known: {", ".join(PROTOCOLS)})')
     instances = Path(instances)
     robot_path = Path(robot) if robot else instance_sets.robot_dir(instances)
-    side = robot_side(robot_path)  # a bad robot side fails here, once
+    side = robot_side(robot_path, method)  # a bad robot side fails here, once
+    settings_for('live', side)  # so does a bad method
     folders = instance_folders(instances)
     if not folders:
         raise EvaluationError('no instance folders', str(instances))
@@ -198,10 +205,10 @@ def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live'
     full = 0 if not quick else 1
     rng = random.Random(seed)
     curve = sorted(rng.sample(folders, min(CURVE_INSTANCES[full], len(folders))))
-    tasks = [Task('instance', f, robot_path, protocols) for f in folders]
+    tasks = [Task('instance', f, robot_path, protocols, method=method) for f in folders]
     # the closed loop's first solve is live's: the curves time the open-loop protocols only
     timed = tuple(p for p in protocols if p != 'closed')
-    tasks += [Task('horizon', f, robot_path, timed) for f in curve if timed]
+    tasks += [Task('horizon', f, robot_path, timed, method=method) for f in curve if timed]
     with tempfile.TemporaryDirectory(prefix='cohab-eval-') as tmp:
         # figure 4b varies the medkits of the paper's world: not for another scenario's set
         for medkits in MEDKITS if timed and instance_sets.is_paper_world(side.scenario) else ():
@@ -209,7 +216,7 @@ def run_eval(*, instances: Path, out: Path, protocols: tuple[str, ...] = ('live'
                                               sizes=(4,), observations=(3,),
                                               per_cell=MEDKIT_INSTANCES[full])
             mk_robot = instance_sets.robot_dir(Path(tmp) / f'm{medkits}')
-            tasks += [Task('medkits', f, mk_robot, timed, medkits) for f in made]
+            tasks += [Task('medkits', f, mk_robot, timed, medkits, method) for f in made]
         rows, timing, skipped = _run(tasks, jobs)
     if not rows:
         for line in skipped:

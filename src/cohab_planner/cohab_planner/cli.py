@@ -6,6 +6,13 @@ objective terms, the status and the solve time, and in negotiation the request s
 see :mod:`cohab_planner.profiles_io`) or else from the recognition pipeline with each
 human's believed goal as the singleton Ψ (as section 3 does). Exit codes: 0 a plan,
 1 no plan (INFEASIBLE / UNKNOWN, with the reason), 2 bad input (one line on stderr).
+
+``--time-limit S`` bounds the whole command: reading and grounding the tasks (which cannot
+be interrupted), the recognition and plan prediction of every human (until half of the
+time left after grounding has passed, shared equally among the humans not yet done: a
+goal whose optimal search is cut short is predicted by a greedy plan, or without plans
+if even that fails, said on stderr), and the solve (the rest, at least 0.01 s). Long
+work prints its stages on stderr (``cohab_recognition.progress``).
 """
 
 from __future__ import annotations
@@ -13,18 +20,20 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from cohab_core.errors import CohabError, PlanningError
 from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
+from cohab_recognition.progress import Progress
 
 from .problem import PRESETS, WEIGHTS, PlanningProblem, preset, scenario_horizon
 from .profiles_io import read_profiles
 from .result import PlanResult
-from .solve import ENCODINGS, solve
+from .solve import ENCODINGS, MAX_TIME_LIMIT, solve
 
 PROG = 'plan'
 
@@ -41,7 +50,9 @@ def parser() -> argparse.ArgumentParser:
                         "--behaviour is not given, else the preset's)")
     p.add_argument('--profiles', metavar='FILE', help='profiles YAML instead of recognition')
     p.add_argument('--encoding', choices=ENCODINGS, default='auto')
-    p.add_argument('--time-limit', type=float, default=10.0, metavar='S')
+    p.add_argument('--time-limit', type=float, default=30.0, metavar='S',
+                   help='time limit of the whole command, seconds (loading, recognition and '
+                        'prediction, solve; default %(default)g)')
     p.add_argument('--workers', type=int, default=2)
     for name in WEIGHTS:
         p.add_argument(f'--{name}', type=float, help=f'override the preset weight {name}')
@@ -53,18 +64,31 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``plan`` executable."""
     args = parser().parse_args(argv)
+    if not 0 < args.time_limit <= MAX_TIME_LIMIT:
+        return _fail(f'time limit {args.time_limit!r} must be in (0, {MAX_TIME_LIMIT:g}] '
+                     'seconds')
+    deadline = time.monotonic() + args.time_limit
     try:
-        problem = build_problem(args)
-        result = solve(problem, encoding=args.encoding, time_limit=args.time_limit,
-                       workers=args.workers)
+        with Progress(PROG) as progress:
+            problem = build_problem(args, deadline, progress)
+            progress('solving')
+            result = solve(problem, encoding=args.encoding, workers=args.workers,
+                           time_limit=max(0.01, deadline - time.monotonic()))
     except (CohabError, OSError) as err:
         return _fail(str(err))
     print(json.dumps(as_json(result)) if args.json else '\n'.join(as_text(result)))
     return 0 if result.solved else 1
 
 
-def build_problem(args: argparse.Namespace) -> PlanningProblem:
-    """Build the planning problem for parsed arguments."""
+def build_problem(args: argparse.Namespace, deadline: float | None = None,
+                  progress: Callable[[str], None] | None = None) -> PlanningProblem:
+    """Build the planning problem for parsed arguments.
+
+    ``deadline`` (``time.monotonic()`` seconds): recognition stops at half the time left
+    after loading (module docstring); ``progress`` is told of each stage.
+    """
+    say = progress if progress is not None else (lambda _: None)
+    say(f'loading {args.scenario}')
     scenario = load_scenario(args.scenario, strict=args.strict)
     for warning in scenario.warnings:
         print(warning, file=sys.stderr)
@@ -81,23 +105,48 @@ def build_problem(args: argparse.Namespace) -> PlanningProblem:
             raise PlanningError(f'parameters.behaviour: {err.reason}',
                                 str(scenario.path)) from None
         raise
+    say(f'{scenario.robot.agent}: reading and grounding his task')
     task = load_agent_task(scenario, scenario.robot)
-    profiles = read_profiles(args.profiles) if args.profiles else recognised(scenario)
+    profiles = (read_profiles(args.profiles) if args.profiles
+                else recognised(scenario, deadline, say))
+    say('building the planning problem')
     return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
                            weights, behaviour)
 
 
-def recognised(scenario: Scenario) -> ProfileSet:
-    """Profiles of every human's predicted plans for his believed goal (section 3)."""
+def recognised(scenario: Scenario, deadline: float | None = None,
+               progress: Callable[[str], None] | None = None) -> ProfileSet:
+    """Profiles of every human's predicted plans for his believed goal (section 3).
+
+    Prediction stops at half the time left before ``deadline`` once the tasks are
+    grounded; a goal left without plans is said on stderr.
+    """
     from cohab_belief.belief import load_beliefs
     from cohab_core.human import Hypothesis
     from cohab_recognition.pipeline import RecognitionSettings, scenario_pipelines
     from cohab_recognition.profiles import merge
 
-    beliefs = load_beliefs(scenario)
+    beliefs = load_beliefs(scenario, progress)
     pipelines = scenario_pipelines(scenario, RecognitionSettings.of_scenario(scenario), beliefs)
-    return merge([pipelines[agent].run([Hypothesis(belief.task.goal, 1.0)], []).profiles
-                  for agent, belief in beliefs.items()])
+    stop = None if deadline is None else time.monotonic() + (deadline - time.monotonic()) / 2
+    sets = []
+    try:
+        for left, (agent, belief) in zip(range(len(beliefs), 0, -1), beliefs.items(), strict=True):
+            share = None if stop is None else time.monotonic() + (stop - time.monotonic()) / left
+            out = pipelines[agent].run([Hypothesis(belief.task.goal, 1.0)], [],
+                                       deadline=share, progress=progress)
+            for p in out.predictions:
+                if not p.complete:
+                    print(f'{PROG}: {agent}: no predicted plan for {p.name} within the time '
+                          'limit; his profiles leave it out', file=sys.stderr)
+                elif not p.optimal:
+                    print(f'{PROG}: {agent}: no optimal plan for {p.name} within the time '
+                          'limit; his profiles follow a greedy plan', file=sys.stderr)
+            sets.append(out.profiles)
+    finally:
+        for pipeline in pipelines.values():
+            pipeline.close()
+    return merge(sets)
 
 
 def as_text(result: PlanResult) -> list[str]:

@@ -76,8 +76,16 @@ def load_template(path: Path, domain: Domain) -> Problem:
         raise RecognitionError(err.reason, err.path, err.line) from err
 
 
+MAX_OBSERVATIONS = 100_000
+"""Most observations an obs.dat may hold (the exact method takes far fewer:
+``pipeline.MAX_EXACT_OBSERVATIONS``)."""
+
+
 def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observation, ...]:
-    """θ from obs.dat, each action checked by ``check_action`` (name, arity, object types)."""
+    """θ from obs.dat, each action checked by ``check_action`` (name, arity, object types).
+
+    At most MAX_OBSERVATIONS: the first line past them is an error.
+    """
     try:
         lines = read_text(path).splitlines()
     except OSError as err:
@@ -87,6 +95,9 @@ def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observa
         text = line.strip()
         if not text or text.startswith(';'):
             continue
+        if len(out) >= MAX_OBSERVATIONS:
+            raise RecognitionError(f'more than {MAX_OBSERVATIONS} observations (the most '
+                                   'obs.dat may hold)', str(path), number)
         if not re.fullmatch(r'\(\s*[^()\s]+(\s+[^()\s]+)*\s*\)', text):
             raise RecognitionError(f'expected an action "(name arg ...)", found {text!r}',
                                    str(path), number)

@@ -43,11 +43,11 @@ from cohab_core.quirks import reading
 from cohab_core.task import goal_name
 from cohab_viz.plots import plot_path_problem, recognition_figure
 
+from . import pipeline as pipelines
 from .benchmark import load_instance
 from .costs import DEFAULT_PLANNER, DEFAULT_TOLERANCE, MAX_JOBS, PLANNERS
 from .pipeline import (
     DEFAULT_MAX_PLANS,
-    MAX_EXACT_OBSERVATIONS,
     RecognitionOutput,
     RecognitionPipeline,
     RecognitionSettings,
@@ -244,8 +244,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INPUT
     if out.method != args.method:
         print(f'recognize: {out.observation_count} observations, more than the {args.method} '
-              f'method takes ({MAX_EXACT_OBSERVATIONS}): the posterior is the {out.method} '
-              "method's", file=sys.stderr)
+              f'method takes ({pipelines.MAX_EXACT_OBSERVATIONS}): the posterior is the '
+              f"{out.method} method's", file=sys.stderr)
     seconds = time.perf_counter() - start
     real_name = None if inst.real_goal is None else goal_name(inst.real_goal)
     rank = out.rank_of(real_name) if real_name is not None else None

@@ -526,14 +526,25 @@ class ExactCosts:
 
     def _refine(self, goals: list[Goal], observed: tuple, key: ObsKey,
                 priors: Sequence[float] | None) -> None:
-        """Search capped goals again until each is below ``tolerance`` of the best."""
+        """Search capped goals again until each is below ``tolerance`` of the best.
+
+        With no goal exact yet, the capped goal of the largest bound is searched to the end
+        first (the best is then exact).
+        """
         weight = dict(zip(goals, priors, strict=False)) if priors is not None else {}
-        for _ in range(len(goals)):
+        for _ in range(2 * len(goals)):
             pairs = {g: self._pair(g, key, observed) for g in goals}
             best = max((_log_joint(p, self.beta, weight.get(g, 1.0)) for g, p in pairs.items()
                         if p.complete), default=-INF)
-            if best == -INF:
-                return  # no exact goal to compare with: the capped ones stay
+            if best == -INF:  # nothing exact to compare with: the likeliest capped goal
+                capped = [g for g, p in pairs.items() if p.capped]
+                if not capped:
+                    return
+                top = max(capped, key=lambda g: _log_joint(pairs[g], self.beta,
+                                                           weight.get(g, 1.0)))
+                self._pairs.pop((top, key), None)
+                self._work([(top, INF)], observed, key)
+                continue
             threshold = best + math.log(self.tolerance)
             again = []
             for goal, pair in pairs.items():

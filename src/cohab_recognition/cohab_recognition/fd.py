@@ -73,6 +73,9 @@ pattern among as many binary variables, its initial estimate there 1 after 30 s)
 PDB_SECONDS = 0.3
 FD_SEARCH = 'astar({heuristic}, max_time={seconds:g})'
 """The search configuration: A* with an admissible heuristic, time-limited."""
+FD_GREEDY = 'lazy_greedy([ff()], preferred=[ff()], max_time={seconds:g})'
+"""A satisficing search (greedy best-first with h_FF and preferred operators): a plan, fast,
+not necessarily optimal (``greedy_search``)."""
 
 FD_MEMORY_MB = 4096
 """Address-space limit of one ``downward`` process (it ends with exit code 22 past it)."""
@@ -282,6 +285,21 @@ def _union(masks: Iterable[int]) -> int:
     return out
 
 
+def greedy_search(task: GroundTask, goal: Goal, *, init: State | None = None,
+                  seconds: float = 1.0) -> tuple[Operator, ...] | None:
+    """A plan for ``goal`` from ``init`` by FD's greedy search (FD_GREEDY), or None.
+
+    Not necessarily optimal: what the predictions fall back on when the optimal search ran
+    out of time (``prediction.continuations``). None also when FD finds none in time.
+    """
+    query = compile_query(task, goal, (), ObservationMode.ANY)
+    if isinstance(query, SearchResult):
+        return None
+    found = run_downward(sas_task(task, query, init), seconds,
+                         search=FD_GREEDY.format(seconds=seconds))
+    return found.plans[0] if found.plans else None
+
+
 def check_heuristic(heuristic: str) -> str:
     """The heuristic must be one of HEURISTICS."""
     if heuristic not in HEURISTICS:
@@ -309,12 +327,12 @@ def fd_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (
 
 
 def run_downward(sas: SasTask, max_seconds: float, heuristic: str = DEFAULT_HEURISTIC,
-                 cap: float = INF) -> SearchResult:
+                 cap: float = INF, search: str | None = None) -> SearchResult:
     """Run ``downward`` on a SAS+ task; the plan, a proof of unsolvability, or a bound.
 
     FD's progress lines are read as it runs: once an ``f = N`` layer with N >= ``cap``
     is reported, the cost is proven to be at least N and the search is stopped there
-    (``capped``).
+    (``capped``). ``search``: another FD search configuration (``greedy_search``).
     """
     binary = downward_binary()
     with tempfile.TemporaryDirectory(prefix='cohab-fd-') as tmp:
@@ -322,8 +340,9 @@ def run_downward(sas: SasTask, max_seconds: float, heuristic: str = DEFAULT_HEUR
         task_file = Path(tmp) / 'output.sas'
         task_file.write_text(sas.text)
         build = min(PDB_SECONDS, max_seconds / 5)
-        search = FD_SEARCH.format(heuristic=HEURISTICS[check_heuristic(heuristic)].format(
-            build=build), seconds=max_seconds)
+        if search is None:
+            search = FD_SEARCH.format(heuristic=HEURISTICS[check_heuristic(heuristic)].format(
+                build=build), seconds=max_seconds)
         script = (f'ulimit -v {FD_MEMORY_MB * 1024} 2>/dev/null; '
                   f'exec "$0" --internal-plan-file "$1" --search "$2" < "$3" 2> "$4"')
         command = ['sh', '-c', script, str(binary), str(plan_file), search, str(task_file),
@@ -416,5 +435,5 @@ def _expanded(stdout: bytes) -> int:
 
 
 __all__ = ['DEFAULT_HEURISTIC', 'FD_SEARCH', 'HEURISTICS', 'SasTask', 'available',
-           'check_heuristic', 'downward_binary', 'fd_search', 'fd_search_any', 'run_downward',
-           'sas_task']
+           'check_heuristic', 'downward_binary', 'fd_search', 'fd_search_any', 'greedy_search',
+           'run_downward', 'sas_task']

@@ -112,8 +112,15 @@ class LandmarkScores:
 
     def __init__(self, task: GroundTask) -> None:
         self.task = task
-        self.labels = fact_landmarks(task)
+        self._labels: list[int | None] | None = None
         self._goal_sets: dict[Goal, tuple[int, ...] | None] = {}
+
+    @property
+    def labels(self) -> list[int | None]:
+        """L(p) of every fact (``fact_landmarks``), propagated on first use."""
+        if self._labels is None:
+            self._labels = fact_landmarks(self.task)
+        return self._labels
 
     def subgoal_landmarks(self, goal: Goal) -> tuple[int, ...] | None:
         """L(g) of each positive sub-goal not static (None: a sub-goal is unreachable)."""

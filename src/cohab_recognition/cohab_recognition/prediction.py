@@ -30,6 +30,7 @@ and ambiguously so. Readings offered (``likelihood=``):
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -37,8 +38,9 @@ from dataclasses import dataclass
 from cohab_core.errors import RecognitionError
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
+from . import fd
 from .compile import ObservationMode, ObservedLike, follow, matched_positions, observed_sets
-from .costs import Probing, plan_search, time_left
+from .costs import OUT_OF_TIME, Probing, plan_search, time_left
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
 
 Progress = Callable[[str], None]
@@ -65,12 +67,17 @@ class PredictedPlan:
 
 @dataclass(frozen=True, slots=True)
 class GoalPrediction:
-    """The predicted plans of one goal of Ψ and the goal's posterior."""
+    """The predicted plans of one goal of Ψ and the goal's posterior.
+
+    ``complete`` False: no plan was found within the limits; ``optimal`` False: the plan is
+    a greedy search's (``continuations``).
+    """
 
     goal: Goal
     posterior: float
     plans: tuple[PredictedPlan, ...]
     complete: bool = True
+    optimal: bool = True
 
     @property
     def name(self) -> str:
@@ -89,10 +96,15 @@ def current_state(task: GroundTask, observed: Sequence[ObservedLike]) -> State |
 
 @dataclass(frozen=True, slots=True)
 class Continuations:
-    """Optimal continuations of one goal from now: (start state, actions) pairs."""
+    """Optimal continuations of one goal from now: (start state, actions) pairs.
+
+    ``complete`` False: the search hit a limit and found none; ``optimal`` False: the one
+    plan is the greedy fallback's (``continuations``), not necessarily optimal.
+    """
 
     plans: tuple[tuple[State, tuple[Operator, ...]], ...]
     complete: bool = True
+    optimal: bool = True
 
 
 def continuations(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike], *,
@@ -105,19 +117,29 @@ def continuations(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike]
     ``state``: the believed current state; default s_θ, with the fallbacks. ``planner``:
     the backend (``costs.plan_search``; past the in-process budget, FD gives one plan).
     ``deadline`` (``time.monotonic()`` seconds) shortens the searches; past it none runs
-    and the prediction is incomplete (no plans).
+    and the prediction is incomplete (no plans). From a state, an optimal search that
+    runs out of time (or gets none) falls back on FD's greedy search (``optimal`` False;
+    not with the ``internal`` planner).
     """
     believed = state is not None
     if not believed:
         state = current_state(task, observed)
     if state is not None:
-        left = time_left(limits, deadline)
-        if left is None:
-            return Continuations((), False)
-        found = plan_search(task, goal, init=state, limits=left, max_plans=max_plans,
-                            cache=cache, planner=planner, probing=probing)
+        greedy = planner != 'internal' and fd.available()
+        exact = deadline if deadline is None or not greedy else (
+            time.monotonic() + (deadline - time.monotonic()) / 2)
+        left = time_left(limits, exact)
+        found = OUT_OF_TIME if left is None else plan_search(
+            task, goal, init=state, limits=left, max_plans=max_plans, cache=cache,
+            planner=planner, probing=probing)
         if found.solved:
             return Continuations(tuple((state, plan) for plan in found.plans))
+        seconds = GREEDY_SECONDS if deadline is None else min(
+            GREEDY_SECONDS, deadline - time.monotonic())
+        if not found.complete and greedy and seconds >= 0.01:
+            plan = fd.greedy_search(task, goal, init=state, seconds=seconds)
+            if plan is not None:
+                return Continuations(((state, plan),), True, False)
         if believed or not found.complete:
             return Continuations((), found.complete)
     left = time_left(limits, deadline)
@@ -130,6 +152,12 @@ def continuations(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike]
         cut = matched_positions(plan, observed)[-1] + 1 if observed else 0
         out.append((task.simulate(plan[:cut])[-1], plan[cut:]))
     return Continuations(tuple(dict.fromkeys(out)), found.complete)
+
+
+GREEDY_SECONDS = 2.0
+"""Most time of the greedy fallback of a prediction whose optimal search ran out of time
+(about 0.1 s on a building of 200 rooms, where an optimal search can take a minute). With
+a deadline the optimal search gets half of the time left, the fallback the rest."""
 
 
 def followed(before: Continuations | None, state: State) -> Continuations | None:
@@ -145,7 +173,7 @@ def followed(before: Continuations | None, state: State) -> Continuations | None
     rests = tuple((state, actions[1:]) for start, actions in before.plans
                   if actions and actions[0].applicable(start)
                   and actions[0].apply(start) == state)
-    return Continuations(rests) if rests else None
+    return Continuations(rests, optimal=before.optimal) if rests else None
 
 
 def check_likelihood(likelihood: str) -> str:
@@ -252,5 +280,5 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
     return tuple(
         GoalPrediction(goal, p, tuple(PredictedPlan(actions, start, w, n)
                                       for (start, actions), w in zip(c.plans, ws, strict=True)),
-                       c.complete)
+                       c.complete, c.optimal)
         for goal, p, c, ws in zip(goals, posteriors, found, weights, strict=True))

@@ -90,8 +90,9 @@ class RecognitionNode(WorkerLifecycleNode):
             description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1000.0)]))
         self.declare_parameter('method', 'exact', choice_descriptor(
-            METHODS, 'cost computation: exact (optimal plans with and without the '
-            'observations) or fast (approximation)'))
+            METHODS, 'goal posterior: exact (optimal plans with and without the '
+            'observations), fast (plan-graph cost estimates) or landmarks (fact landmarks, '
+            'Pereira et al. 2017)'))
         self.declare_parameter('max_plans_per_goal', DEFAULT_MAX_PLANS, ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
             description='most predicted plans per goal that the profiles average over',

@@ -238,10 +238,10 @@ class Recognizer:
         so C(G+θ) of such a goal grows by ``idle``; a goal achieved in ``state`` needs no
         further action and waiting costs it nothing. ``deadline``: as ``costs``'.
         """
-        if isinstance(self.oracle, LandmarkScores):
-            return self._landmark_posterior(idle, state)
         if len(self.hypotheses) == 1 and not self._observed and idle <= 0:
             return self._certain()
+        if isinstance(self.oracle, LandmarkScores):
+            return self._landmark_posterior(idle, state)
         costs = self.costs(deadline)
         if idle > 0:
             state = self.task.init if state is None else state

@@ -128,3 +128,67 @@ def test_console_exit_code_and_no_traceback(inst):
                           capture_output=True, text=True, env=env, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.startswith('recognize: ') and 'Traceback' not in proc.stderr
+
+
+def test_landmarks_method_report(inst, capsys):
+    """--method landmarks: the two heuristics in place of the costs; JSON adds them."""
+    assert main([str(inst), '--method', 'landmarks']) == 0
+    out = capsys.readouterr().out
+    assert 'method landmarks' in out and 'h_uniq    h_gc' in out
+    assert main([str(inst), '--method', 'landmarks', '--json']) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data['method'] == 'landmarks'
+    assert all(0 <= g['completion'] <= 1 and g['cost_plus'] is None for g in data['goals'])
+
+
+def test_time_limit_covers_the_searches(inst, capsys, monkeypatch):
+    """--time-limit: every search gets at most what is left of the command's limit."""
+    from cohab_recognition import costs
+
+    seen = []
+    real = costs.plan_search
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs['limits'].max_seconds)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(costs, 'plan_search', spy)
+    assert main([str(inst), '--time-limit', '5', '--json']) == 0
+    assert seen and max(seen) <= 5
+    capsys.readouterr()
+    for bad in ('0', '-1', '1e9', 'nan'):
+        with pytest.raises(SystemExit):
+            main([str(inst), '--time-limit', bad])
+        assert '--time-limit' in capsys.readouterr().err
+
+
+def test_past_the_time_limit_goals_are_unknown(inst, capsys, monkeypatch):
+    """A limit spent before recognition starts: no search runs, every goal is unknown."""
+    from cohab_recognition import cli
+
+    clock = iter([0.0] + [1e6] * 10_000)
+    monkeypatch.setattr(cli.time, 'monotonic', lambda: next(clock))
+    assert main([str(inst), '--time-limit', '1', '--json']) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data['unknown_goals'] == 6
+
+
+def test_observations_past_the_exact_method_bound(inst, capsys, monkeypatch):
+    """More observations than MAX_EXACT_OBSERVATIONS: the landmarks posterior, said once."""
+    from cohab_recognition import pipeline
+
+    monkeypatch.setattr(pipeline, 'MAX_EXACT_OBSERVATIONS', 3)
+    assert main([str(inst), '--json']) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)['method'] == 'landmarks'
+    assert 'more than the exact method takes (3)' in captured.err
+
+
+def test_obs_dat_is_bounded(inst, capsys, monkeypatch):
+    from cohab_recognition import benchmark
+
+    monkeypatch.setattr(benchmark, 'MAX_OBSERVATIONS', 4)
+    assert main([str(inst)]) == 2
+    err = capsys.readouterr().err
+    assert err == (f'recognize: {inst / "obs.dat"}:5: more than 4 observations (the most '
+                   'obs.dat may hold)\n')
