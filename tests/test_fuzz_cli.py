@@ -181,7 +181,10 @@ RECOGNIZE = options({'--method': st.one_of(st.sampled_from(['exact', 'fast', 'la
                      '--likelihood': st.one_of(st.sampled_from(['spread', 'goal', 'length']),
                                                ANY),
                      '--plot': st.one_of(st.sampled_from(['{plot}', '{folder}', '{long}.png',
-                                                          '{nul}.png']), ANY)})
+                                                          '{nul}.png']), ANY),
+                     '--time-limit': st.sampled_from(['0.05', '1', '0', '-1', 'nan', 'inf',
+                                                      '1e9', 'x']),
+                     '--tolerance': st.sampled_from(['0', '1e-3', '0.5', '-1', 'nan', 'x'])})
 
 
 def no_valid_plot(argv: list[str]) -> bool:

@@ -390,7 +390,12 @@ def initial_gap(tolerance: float, beta: float) -> float:
     """
     if tolerance <= 0 or beta <= 0:
         return INF
-    return math.ceil(math.log(2 / tolerance) / beta)
+    return _ceil(math.log(2 / tolerance) / beta)
+
+
+def _ceil(x: float) -> float:
+    """⌈x⌉, or inf where x is (a tiny β makes the gaps unbounded)."""
+    return math.ceil(x) if math.isfinite(x) else INF
 
 
 class ExactCosts:
@@ -550,7 +555,7 @@ class ExactCosts:
             for goal, pair in pairs.items():
                 if pair.capped and _log_joint(pair, self.beta, weight.get(goal, 1.0)) > threshold:
                     prior = weight.get(goal, 1.0)
-                    gap = math.ceil((math.log(prior) - threshold) / self.beta) if prior > 0 \
+                    gap = _ceil((math.log(prior) - threshold) / self.beta) if prior > 0 \
                         else INF
                     again.append((goal, max(gap, pair.plus - pair.minus + 1)))
             if not again:
