@@ -6,7 +6,8 @@ ships, on a SAS+ task written straight from the ground task, so the PDDL is tran
 once per problem (``cohab_core.pddl.ground``), never per search:
 
 - the task is first projected on the facts relevant to the goal and θ (``search.project``),
-  as the in-process A* does; each kept fact is a binary variable (value 0: it holds);
+  as the in-process A* does: the operators that affect none of them are left out; each fact
+  of the task is a binary variable (value 0: it holds; the ones left out never change);
 - θ = <o_1, ..., o_n> is the counter of ``compile``, here one variable with values 0..n:
   an operator that explains some o_{k+1} (it, or one of its variants) gets one copy per
   counter value v, ``v -> v+1`` where it explains o_{v+1} and ``v`` kept otherwise, so
@@ -133,59 +134,91 @@ def sas_task(task: GroundTask, query: Query, init: State | None = None,
 
     ``alternatives``: (positive, negative) goal masks of several goals, any of which will
     do (a disjunctive goal: a variable ``reached`` set by one zero-cost operator ``g<i>``
-    per goal); the query's masks then only choose the relevant facts. The variables and
-    operators of a projection, θ and mode are kept for the next search (``_body``).
+    per goal); the query's masks then only choose the relevant facts. Every fact of the
+    task is a variable (the projection chooses the operators), so the text of a fact or an
+    operator is written once per task and serves every search (``_Texts``); the body of a
+    projection, θ and mode is kept for the next search.
     """
     n = len(query.observed)
     space = project(task, query.pos | query.neg, query.operators)
     embed = query.mode is ObservationMode.EMBED
-    variables, operators, var = _body(task, space, query, tuple(alternatives))
-    facts = indices(space.mask)
-    counter = len(facts) if n else None
-    start = (task.init if init is None else init) & space.mask
+    facts = len(task.facts)
+    variables, operators = _body(task, space, query, tuple(alternatives))
+    start = task.init if init is None else init
     out = [variables, 'begin_state']
-    out += ['0' if start >> i & 1 else '1' for i in facts]
+    out += ['0' if start >> i & 1 else '1' for i in range(facts)]
     if n:
         out.append('0')
     if alternatives:
         out.append('1')
     out.append('end_state')
-    goal = [(var[i], 0) for i in indices(query.pos)] + [(var[i], 1) for i in indices(query.neg)]
+    goal = [(i, 0) for i in indices(query.pos)] + [(i, 1) for i in indices(query.neg)]
     if embed:
-        goal.append((counter, n))
+        goal.append((facts, n))
     if alternatives:
-        goal = [(len(facts) + (1 if n else 0), 0)]
+        goal = [(facts + (1 if n else 0), 0)]
     out += ['begin_goal', str(len(goal)), *(f'{v} {x}' for v, x in goal), 'end_goal',
             operators]
-    return SasTask('\n'.join(out) + '\n', tuple(space.ops))
+    return SasTask('\n'.join(out) + '\n', task.operators)
 
 
-_BODIES: dict[tuple, tuple[Space, str, str, dict[int, int]]] = {}
+class _Texts:
+    """The SAS+ text of a task's fact variables and of each operator (``o<index>``)."""
+
+    def __init__(self, task: GroundTask) -> None:
+        self.task = task
+        self.index = {op: j for j, op in enumerate(task.operators)}
+        self.facts: list[str] = []
+        for i in range(len(task.facts)):
+            name = _value_name(task, i)
+            self.facts += ['begin_variable', f'var{i}', '-1', '2', f'Atom {name}',
+                           f'NegatedAtom {name}', 'end_variable']
+        self._ops: dict[int, str | None] = {}
+
+    def operator(self, j: int) -> str | None:
+        """Operator ``j``'s text (None: it changes nothing, which FD refuses)."""
+        if j not in self._ops:
+            prevail, effects = _conditions(self.task.operators[j])
+            self._ops[j] = ('\n'.join(_operator(f'o{j}', prevail, effects,
+                                                 self.task.operators[j].cost))
+                            if effects else None)
+        return self._ops[j]
+
+
+_TEXTS: dict[int, _Texts] = {}
+_BODIES: dict[tuple, tuple[Space, str, str]] = {}
 BODIES_KEPT = 16
+TEXTS_KEPT = 8
 _BODIES_LOCK = threading.Lock()
 
 
+def _texts(task: GroundTask) -> _Texts:
+    with _BODIES_LOCK:
+        found = _TEXTS.get(id(task))
+        if found is None or found.task is not task:
+            while len(_TEXTS) >= TEXTS_KEPT:
+                del _TEXTS[next(iter(_TEXTS))]
+            found = _TEXTS[id(task)] = _Texts(task)
+        return found
+
+
 def _body(task: GroundTask, space: Space, query: Query,
-          alternatives: tuple[tuple[int, int], ...]) -> tuple[str, str, dict[int, int]]:
-    """(the variables, the operators and axioms, fact -> variable) of a SAS+ task, cached."""
+          alternatives: tuple[tuple[int, int], ...]) -> tuple[str, str]:
+    """(the variables, the operators and axioms) of a SAS+ task, cached."""
     key = (id(space), tuple(tuple(id(op) for op in ops) for ops in query.observed),
            query.mode, alternatives)
     found = _BODIES.get(key)
     if found is not None and found[0] is space:
         return found[1:]
+    texts = _texts(task)
     n = len(query.observed)
-    facts = indices(space.mask)
-    var = {i: v for v, i in enumerate(facts)}
+    facts = len(task.facts)
     embed = query.mode is ObservationMode.EMBED
-    counter = len(facts) if n else None
-    reached = len(facts) + (1 if n else 0)
+    counter = facts
+    reached = facts + (1 if n else 0)
     top = n if embed else n - 1  # the counter's largest value
     head = ['begin_version', '3', 'end_version', 'begin_metric', '1', 'end_metric',
-            str(len(facts) + (1 if n else 0) + (1 if alternatives else 0))]
-    for i in facts:
-        name = _value_name(task, i)
-        head += ['begin_variable', f'var{var[i]}', '-1', '2', f'Atom {name}',
-                 f'NegatedAtom {name}', 'end_variable']
+            str(facts + (1 if n else 0) + (1 if alternatives else 0)), *texts.facts]
     if n:
         head += ['begin_variable', 'explained', '-1', str(top + 1),
                  *(f'Atom explained({k})' for k in range(top + 1)), 'end_variable']
@@ -193,21 +226,22 @@ def _body(task: GroundTask, space: Space, query: Query,
         head += ['begin_variable', 'reached', '-1', '2', 'Atom reached()',
                  'NegatedAtom reached()', 'end_variable']
     head.append('0')  # no mutex groups
-    index = {op: j for j, op in enumerate(space.ops)}
     advances: dict[int, set[int]] = {}
     for k, ops in enumerate(query.observed):
         for op in ops:
-            advances.setdefault(index[op], set()).add(k)
+            advances.setdefault(texts.index[op], set()).add(k)
     body: list[str] = []
     count = 0
-    for j, op in enumerate(space.ops):
-        prevail, effects = _conditions(op, var, space.mask)
+    for op in space.ops:
+        j = texts.index[op]
         ks = advances.get(j)
         if not ks:
-            if effects:  # an operator changing nothing is never of use (FD refuses it)
-                body += _operator(f'o{j}', prevail, effects, op.cost)
+            text = texts.operator(j)
+            if text is not None:
+                body.append(text)
                 count += 1
             continue
+        prevail, effects = _conditions(op)
         for v in range(top + 1):
             if v in ks:
                 if v == n - 1 and not embed:
@@ -220,7 +254,7 @@ def _body(task: GroundTask, space: Space, query: Query,
                 continue
             count += 1
     for g, (pos, neg) in enumerate(alternatives):
-        prevail = [f'{var[i]} 0' for i in indices(pos)] + [f'{var[i]} 1' for i in indices(neg)]
+        prevail = [f'{i} 0' for i in indices(pos)] + [f'{i} 1' for i in indices(neg)]
         if embed:
             prevail.append(f'{counter} {n}')
         body += _operator(f'g{g}', prevail, [f'0 {reached} 1 0'], 0)
@@ -229,24 +263,24 @@ def _body(task: GroundTask, space: Space, query: Query,
     with _BODIES_LOCK:
         while len(_BODIES) >= BODIES_KEPT:
             del _BODIES[next(iter(_BODIES))]
-        _BODIES[key] = (space, '\n'.join(head), operators, var)
-    return '\n'.join(head), operators, var
+        _BODIES[key] = (space, '\n'.join(head), operators)
+    return '\n'.join(head), operators
 
 
-def _conditions(op: Operator, var: dict[int, int], mask: int) -> tuple[list[str], list[str]]:
-    """Prevail conditions and effects (``0 var pre post``) of an operator, projected."""
+def _conditions(op: Operator) -> tuple[list[str], list[str]]:
+    """Prevail conditions and effects (``0 var pre post``) of an operator (var = fact)."""
     pre = {i: 0 for i in op.pre}
     pre.update({i: 1 for i in op.pre_neg})
-    post = {i: 1 for i in op.delete if mask >> i & 1}
-    post.update({i: 0 for i in op.add if mask >> i & 1})
+    post = {i: 1 for i in op.delete}
+    post.update({i: 0 for i in op.add})
     effects = []
     for i, value in sorted(post.items()):
         before = pre.get(i, -1)
         if before == value:
             continue  # a no-op effect stays a prevail condition
         pre.pop(i, None)
-        effects.append(f'0 {var[i]} {before} {value}')
-    prevail = [f'{var[i]} {value}' for i, value in sorted(pre.items())]
+        effects.append(f'0 {i} {before} {value}')
+    prevail = [f'{i} {value}' for i, value in sorted(pre.items())]
     return prevail, effects
 
 

@@ -90,16 +90,25 @@ def _resource_table(task: GroundTask, resources: ResourceSpec,
         return found[1]
     patterns = {r: (resources.usage_patterns(r, agent), resources.fluent_patterns(r))
                 for r in resources.objects}
-    by_predicate: dict[str, list[tuple[str, bool, Fact]]] = {}
+    # each pattern filed under its predicate and its first argument that is not a variable
+    filed: dict[tuple, list[tuple[str, bool, Fact]]] = {}
     for r, (usage, fluents) in patterns.items():
-        for pattern in usage:
-            by_predicate.setdefault(pattern.predicate, []).append((r, True, pattern))
-        for pattern in fluents:
-            by_predicate.setdefault(pattern.predicate, []).append((r, False, pattern))
+        for is_usage, group in ((True, usage), (False, fluents)):
+            for pattern in group:
+                fixed = next(((k, a) for k, a in enumerate(pattern.args)
+                              if not a.startswith('?')), None)
+                filed.setdefault((pattern.predicate, fixed), []).append((r, is_usage, pattern))
+    positions: dict[str, set[int]] = {}
+    for predicate, fixed in filed:
+        if fixed is not None:
+            positions.setdefault(predicate, set()).add(fixed[0])
     table: dict[str, tuple[int, list[Fact]]] = {r: (0, []) for r in resources.objects}
     for i, fact in enumerate(task.facts):
         hits = {}
-        for r, is_usage, pattern in by_predicate.get(fact.predicate, ()):
+        keys = [(fact.predicate, None)] + [(fact.predicate, (k, fact.args[k]))
+                                            for k in positions.get(fact.predicate, ())
+                                            if k < len(fact.args)]
+        for r, is_usage, pattern in (c for key in keys for c in filed.get(key, ())):
             if matches(pattern, fact):
                 hits.setdefault(r, set()).add(is_usage)
         for r, kinds in hits.items():
