@@ -36,6 +36,9 @@ from .result import PlanResult
 from .solve import ENCODINGS, MAX_TIME_LIMIT, solve
 
 PROG = 'plan'
+TIME_LIMIT = 25.0
+"""Default --time-limit: a cold plan of a 200-room building ends within 30 s (its grounding
+takes 6-20 s; the solve gets what recognition leaves)."""
 
 
 def parser() -> argparse.ArgumentParser:
@@ -50,7 +53,7 @@ def parser() -> argparse.ArgumentParser:
                         "--behaviour is not given, else the preset's)")
     p.add_argument('--profiles', metavar='FILE', help='profiles YAML instead of recognition')
     p.add_argument('--encoding', choices=ENCODINGS, default='auto')
-    p.add_argument('--time-limit', type=float, default=30.0, metavar='S',
+    p.add_argument('--time-limit', type=float, default=TIME_LIMIT, metavar='S',
                    help='time limit of the whole command, seconds (loading, recognition and '
                         'prediction, solve; default %(default)g)')
     p.add_argument('--workers', type=int, default=2)

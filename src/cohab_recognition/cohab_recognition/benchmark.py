@@ -90,14 +90,19 @@ def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observa
         lines = read_text(path).splitlines()
     except OSError as err:
         raise RecognitionError(f'cannot read observations: {err.strerror}', str(path)) from err
+    if len(lines) > MAX_OBSERVATIONS:  # counted before any is parsed
+        count = 0
+        for number, line in enumerate(lines, start=1):
+            text = line.strip()
+            count += bool(text) and not text.startswith(';')
+            if count > MAX_OBSERVATIONS:
+                raise RecognitionError(f'more than {MAX_OBSERVATIONS} observations (the most '
+                                       'obs.dat may hold)', str(path), number)
     out = []
     for number, line in enumerate(lines, start=1):
         text = line.strip()
         if not text or text.startswith(';'):
             continue
-        if len(out) >= MAX_OBSERVATIONS:
-            raise RecognitionError(f'more than {MAX_OBSERVATIONS} observations (the most '
-                                   'obs.dat may hold)', str(path), number)
         if not re.fullmatch(r'\(\s*[^()\s]+(\s+[^()\s]+)*\s*\)', text):
             raise RecognitionError(f'expected an action "(name arg ...)", found {text!r}',
                                    str(path), number)
