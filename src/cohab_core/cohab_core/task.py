@@ -99,6 +99,14 @@ def bits(indices: Iterable[int]) -> int:
     return mask
 
 
+def union(masks: Iterable[int]) -> int:
+    """The bit set holding every bit of ``masks``."""
+    out = 0
+    for mask in masks:
+        out |= mask
+    return out
+
+
 def indices(mask: int) -> list[int]:
     """Fact indices set in a bit set, ascending."""
     out = []

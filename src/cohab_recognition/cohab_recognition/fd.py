@@ -38,15 +38,16 @@ import signal
 import subprocess
 import tempfile
 import threading
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF
-from cohab_core.task import Goal, GroundTask, Operator, State, indices
+from cohab_core.task import Goal, GroundTask, Operator, State, indices, union
 
 from .compile import ObservationMode, ObservedLike
+from .newest import Newest
 from .search import (
     DEFAULT_LIMITS,
     Query,
@@ -185,21 +186,15 @@ class _Texts:
         return self._ops[j]
 
 
-_TEXTS: dict[int, _Texts] = {}
-_BODIES: dict[tuple, tuple[Space, str, str]] = {}
 BODIES_KEPT = 16
 TEXTS_KEPT = 8
-_BODIES_LOCK = threading.Lock()
+_TEXTS: Newest[_Texts] = Newest(TEXTS_KEPT)
+_BODIES: Newest[tuple[str, str]] = Newest(BODIES_KEPT)
 
 
 def _texts(task: GroundTask) -> _Texts:
-    with _BODIES_LOCK:
-        found = _TEXTS.get(id(task))
-        if found is None or found.task is not task:
-            while len(_TEXTS) >= TEXTS_KEPT:
-                del _TEXTS[next(iter(_TEXTS))]
-            found = _TEXTS[id(task)] = _Texts(task)
-        return found
+    found = _TEXTS.get(id(task), task)
+    return found if found is not None else _TEXTS.put(id(task), task, _Texts(task))
 
 
 def _body(task: GroundTask, space: Space, query: Query,
@@ -207,9 +202,9 @@ def _body(task: GroundTask, space: Space, query: Query,
     """(the variables, the operators and axioms) of a SAS+ task, cached."""
     key = (id(space), tuple(tuple(id(op) for op in ops) for ops in query.observed),
            query.mode, alternatives)
-    found = _BODIES.get(key)
-    if found is not None and found[0] is space:
-        return found[1:]
+    found = _BODIES.get(key, space)
+    if found is not None:
+        return found
     texts = _texts(task)
     n = len(query.observed)
     facts = len(task.facts)
@@ -260,11 +255,7 @@ def _body(task: GroundTask, space: Space, query: Query,
         body += _operator(f'g{g}', prevail, [f'0 {reached} 1 0'], 0)
         count += 1
     operators = '\n'.join([str(count), *body, '0'])  # no axioms
-    with _BODIES_LOCK:
-        while len(_BODIES) >= BODIES_KEPT:
-            del _BODIES[next(iter(_BODIES))]
-        _BODIES[key] = (space, '\n'.join(head), operators)
-    return '\n'.join(head), operators
+    return _BODIES.put(key, space, ('\n'.join(head), operators))
 
 
 def _conditions(op: Operator) -> tuple[list[str], list[str]]:
@@ -303,20 +294,13 @@ def fd_search_any(task: GroundTask, goals: Sequence[Goal], observed: Sequence[Ob
                if not isinstance(q, SearchResult)]
     if not queries:
         return SearchResult(INF, (), 0)
-    union = Query(_union(q.pos for q in queries), _union(q.neg for q in queries),
+    joint = Query(union(q.pos for q in queries), union(q.neg for q in queries),
                   queries[0].mode, queries[0].observed)
     if len(queries) == 1:
         sas = sas_task(task, queries[0], init)
     else:
-        sas = sas_task(task, union, init, [(q.pos, q.neg) for q in queries])
+        sas = sas_task(task, joint, init, [(q.pos, q.neg) for q in queries])
     return run_downward(sas, limits.max_seconds, heuristic, cap)
-
-
-def _union(masks: Iterable[int]) -> int:
-    out = 0
-    for mask in masks:
-        out |= mask
-    return out
 
 
 def greedy_search(task: GroundTask, goal: Goal, *, init: State | None = None,

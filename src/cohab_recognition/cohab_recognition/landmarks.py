@@ -46,7 +46,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from cohab_core.task import Goal, GroundTask, State, indices
+from cohab_core.task import Goal, GroundTask, State, indices, union
 
 from .compile import ObservedLike, observed_sets
 
@@ -156,14 +156,14 @@ class LandmarkScores:
                observed: Sequence[ObservedLike]) -> list[LandmarkScore]:
         """h_gc and h_uniq of each goal (module docstring), uniqueness over ``goals``."""
         sets = [self.subgoal_landmarks(g) for g in goals]
-        unions = [0 if s is None else _union(s) for s in sets]
+        unions = [0 if s is None else union(s) for s in sets]
         count: dict[int, int] = {}
-        for union in unions:
-            for i in indices(union):
+        for every in unions:
+            for i in indices(every):
                 count[i] = count.get(i, 0) + 1
         done = self.achieved(observed)
         out = []
-        for subgoals, union in zip(sets, unions, strict=True):
+        for subgoals, every in zip(sets, unions, strict=True):
             if subgoals is None:
                 out.append(LandmarkScore(0.0, 0.0, False))
                 continue
@@ -172,17 +172,10 @@ class LandmarkScores:
                 continue
             completion = math.fsum(bin(s & done).count('1') / bin(s).count('1')
                                    for s in subgoals) / len(subgoals)
-            weight = math.fsum(1.0 / count[i] for i in indices(union))
-            seen = math.fsum(1.0 / count[i] for i in indices(union & done))
+            weight = math.fsum(1.0 / count[i] for i in indices(every))
+            seen = math.fsum(1.0 / count[i] for i in indices(every & done))
             out.append(LandmarkScore(completion, seen / weight))
         return out
-
-
-def _union(sets: Sequence[int]) -> int:
-    out = 0
-    for s in sets:
-        out |= s
-    return out
 
 
 def landmark_log_likelihoods(scores: Sequence[LandmarkScore], observations: int, beta: float,

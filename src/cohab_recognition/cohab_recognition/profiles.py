@@ -46,6 +46,7 @@ from cohab_core.profile import (
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Fact, GroundTask, State, matches
 
+from .newest import Newest
 from .prediction import GoalPrediction
 
 CONVENTIONS = ('live', 'paper')
@@ -77,17 +78,17 @@ def resource_facts(task: GroundTask, resources: ResourceSpec, resource: str,
     return _resource_table(task, resources, agent)[resource]
 
 
-_TABLES: dict[tuple[int, ResourceSpec, str], tuple[GroundTask, dict]] = {}
 TABLES_KEPT = 32
+_TABLES: Newest[dict[str, tuple[int, list[Fact]]]] = Newest(TABLES_KEPT)
 
 
 def _resource_table(task: GroundTask, resources: ResourceSpec,
                     agent: str) -> dict[str, tuple[int, list[Fact]]]:
     """``resource_facts`` of every λ, in one pass over the facts (cached per task)."""
     key = (id(task), resources, agent)
-    found = _TABLES.get(key)
-    if found is not None and found[0] is task:
-        return found[1]
+    found = _TABLES.get(key, task)
+    if found is not None:
+        return found
     patterns = {r: (resources.usage_patterns(r, agent), resources.fluent_patterns(r))
                 for r in resources.objects}
     # each pattern filed under its predicate and its first argument that is not a variable
@@ -115,10 +116,7 @@ def _resource_table(task: GroundTask, resources: ResourceSpec,
             mask, facts = table[r]
             table[r] = (mask | (1 << i) if True in kinds else mask,
                         [*facts, fact] if False in kinds else facts)
-    while len(_TABLES) >= TABLES_KEPT:
-        del _TABLES[next(iter(_TABLES))]
-    _TABLES[key] = (task, table)
-    return table
+    return _TABLES.put(key, task, table)
 
 
 def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,

@@ -30,7 +30,6 @@ on Fast Downward instead.
 from __future__ import annotations
 
 import heapq
-import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,6 +39,7 @@ from cohab_core.relaxed import INF, RelaxedCosts
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode, Observed, ObservedLike, observed_sets
+from .newest import Newest
 
 MAX_SEARCH_SECONDS = 3600.0
 """The largest time limit one search may be given."""
@@ -178,10 +178,9 @@ class Space:
     free: list[int]
 
 
-_SPACES: dict[tuple[int, int, frozenset[int]], tuple[GroundTask, Space]] = {}
 SPACES_KEPT = 64
-_SPACES_LOCK = threading.Lock()
 """Projections kept (the newest): searches of one goal from other states share theirs."""
+_SPACES: Newest[Space] = Newest(SPACES_KEPT)
 
 
 def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
@@ -190,15 +189,9 @@ def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space
     Cached (the newest SPACES_KEPT): a large task's projection takes a second in Python.
     """
     key = (id(task), goal_mask, frozenset(id(op) for op in keep))
-    found = _SPACES.get(key)
-    if found is not None and found[0] is task:
-        return found[1]
-    space = _project(task, goal_mask, keep)
-    with _SPACES_LOCK:
-        while len(_SPACES) >= SPACES_KEPT:
-            del _SPACES[next(iter(_SPACES))]
-        _SPACES[key] = (task, space)
-    return space
+    found = _SPACES.get(key, task)
+    return found if found is not None else _SPACES.put(key, task, _project(task, goal_mask,
+                                                                            keep))
 
 
 def _project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
