@@ -382,11 +382,14 @@ def services() -> dict[str, dict]:
 
 
 def node_executables() -> dict[str, str]:
-    """Lifecycle node executable -> package: every ``*_node`` console script and cohab_sim's."""
+    """Lifecycle node executable -> package: ``*_node`` scripts, cohab_sim's, plan_executive.
+
+    ``pose_server`` is an example server for a robot, not a node of the deployed graph.
+    """
     found = {}
     for package in src_packages():
         for name in console_scripts(package):
-            if name.endswith('_node') or package == 'cohab_sim':
+            if name.endswith('_node') or package == 'cohab_sim' or name == 'plan_executive':
                 found[name] = package
     return found
 
@@ -429,7 +432,7 @@ def test_compose_parses_with_the_expected_keys() -> None:
 def test_one_service_per_node() -> None:
     """Every lifecycle node executable has a service of its name; viz and the sim included."""
     assert set(node_services()) == set(node_executables())
-    assert {'belief_node', 'recognition_node', 'planner_node', 'world_node', 'robot_executor',
+    assert {'belief_node', 'recognition_node', 'planner_node', 'world_node', 'plan_executive',
             'human_sim'} <= set(node_services())
 
 
@@ -656,6 +659,7 @@ def lifecycle_run(domain: int, *args: str, timeout: float = 60.0) -> tuple[int, 
         proc.stop()
 
 
+@pytest.mark.ros
 def test_lifecycle_manager_keeps_a_node_active_across_a_crash() -> None:
     """In order, never past a missing node; a crashed node's successor is brought back up."""
     from cohab_bringup.testing import free_domain, spawn
@@ -703,6 +707,7 @@ def test_lifecycle_manager_keeps_a_node_active_across_a_crash() -> None:
             node.stop()
 
 
+@pytest.mark.ros
 def test_lifecycle_once_gives_up_on_a_missing_node() -> None:
     """With --once, bringup exits 1 after --wait when a node never comes up; check exits 1."""
     from cohab_bringup.testing import free_domain

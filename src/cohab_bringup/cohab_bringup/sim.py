@@ -8,13 +8,26 @@ signal handling), configured and activated in this order:
 - ``recognition_node``;
 - ``planner_node`` with ``behaviour`` = ``--behaviour`` (default: a ``-p behaviour:=``,
   else the scenario's ``parameters.behaviour``, else compromise);
-- ``robot_executor``;
+- ``plan_executive`` (cohab_executive), whose goals the world serves (its default server
+  ``/robot/execute_step``);
 - one ``human_sim`` per human (``/human_sim`` for a scenario with one human, else
   ``/<agent>/human_sim``), with ``agent``, ``accept`` = ``--accept``, ``seed`` = ``--seed``,
   and for the first human ``real_goal`` = ``--real-goal``;
 - ``world_node`` last (its activation publishes step 0, which starts the agents), with
   ``step_period`` = ``--step-period`` (0.5 s), ``seed``, ``max_steps`` = ``--steps`` (30) and
   ``faults`` = the ``--faults`` texts (e.g. ``take mk1 by intruder at 4``).
+
+``--clock lockstep`` (default ``wall``) gives world_node, recognition_node, planner_node and
+plan_executive ``clock`` = lockstep: the world applies a step as soon as the planner has
+answered everything of the step before and every agent has acted (docs/closed_loop.md), so
+the episode does not depend on the machine's speed and ``--step-period`` is not used; the
+planner then solves with one CP-SAT worker (``workers`` = 1, deterministic). The episode is
+the one ``cohab_eval.episode`` runs in-process.
+
+Before any node starts: ``--faults`` texts are parsed (a bad one is a usage error), a
+``--real-goal`` the first human cannot pursue (unknown words, or no plan of his own actions
+reaches it from his initial state, found within REAL_GOAL_SECONDS) is refused with one line,
+status 2, and every node's parameters are checked as ``graph`` does (``preflight``).
 
 The runner records ``/world/steps`` (WorldStep), ``/robot/plan`` (RobotPlan),
 ``/robot/negotiation`` (NegotiationRequest) and ``/human/negotiation_response``
@@ -30,14 +43,20 @@ Bookkeeping:
   (those before step 1, the initial plan among them, count for step 1); the summary's
   ``re-plans`` counts every plan after the first one;
 - *executed plan cost* sums, over the robot's successful non-NOOP actions, the cost of the
-  action in the plan that was current when it was submitted: the robot executor submits its
-  action for step t from the latest plan it has after WorldStep t-1 (and re-submits when a
-  plan arrives before step t), so that is the latest plan received before WorldStep t; the
+  action in the plan that was current when it was submitted: the plan executive sends its
+  goal for step t from the latest plan it has once step t-1 is done (and cancels it for the
+  new action when a plan changes it before step t), so that is the latest plan received
+  before WorldStep t; the
   plan step with the same action and arguments gives the cost (the one at index
   t - origin_step first); if that plan has no such step an earlier plan's is used, else 0;
 - *actual conflicts* are the WorldSteps' conflicts (section 4.2's F);
 - *negotiation*: every request with the answer of its agent (the first response for the
-  same agent and resource after it), or ``no answer``.
+  same agent and resource after it), or ``no answer``;
+- *regret* against the clairvoyant robot (``cohab_planner.clairvoyant``): the robot's best
+  plan given what the humans actually did (their actions of the timeline replayed without
+  the robot, ``cohab_sim.actual``), the cheapest conflict-free one within the planner's T and
+  the earliest goal among those; ``regret_steps`` = the robot's goal step minus its goal
+  step, ``regret_cost`` = the executed plan cost minus its cost (both None on a miss).
 
 Output: one line per step, as it happens, then a summary block; with ``--json`` nothing but one
 JSON object at the end (``scenario``, ``behaviour``, ``summary``, ``timeline``). The nodes'
@@ -58,7 +77,12 @@ import sys
 from dataclasses import dataclass, field
 from typing import Any
 
+from cohab_core.errors import CohabError, SimulationError
 from cohab_core.profile import ProfileKind, ProfileSet
+from cohab_core.scenario import Scenario, load_scenario
+from cohab_recognition.search import SearchLimits, astar
+from cohab_sim.human_model import HumanModel
+from cohab_sim.world import World, parse_fault
 from cohab_sim.world_node import MAX_STEPS
 from cohab_viz.plots import (
     AgentAction,
@@ -81,8 +105,13 @@ from .graph import (
 from .humans import belief_nodes
 
 BEHAVIOURS = ('compromise', 'opportunism', 'negotiation', 'custom')
+CLOCKS = ('wall', 'lockstep')
 DEFAULT_STEPS = 30
 DEFAULT_PERIOD = 0.5
+LOCKSTEP_SECONDS = 10.0
+"""The default ``--timeout`` of a lockstep episode allows this much per step (plus 60 s)."""
+INT64 = 2**63
+"""Integer node parameters are 64-bit: --seed is in [-INT64, INT64)."""
 
 
 # -- the episode record (no rclpy) ------------------------------------------------------------
@@ -94,6 +123,7 @@ class Plan:
     status: str
     origin_step: int
     steps: list[tuple[int, str, tuple[str, ...], float]]  # index, action, arguments, cost
+    awaiting: int = 0  # negotiation requests still unanswered when it was published
 
     def cost_of(self, action: str, arguments: tuple[str, ...], step: int) -> float | None:
         """The cost of the action in this plan (index step - origin first); None if absent."""
@@ -194,7 +224,7 @@ class Episode:
         """A RobotPlan: a re-plan of the coming step."""
         plan = Plan(float(msg.solve_time), msg.status, int(msg.origin_step),
                     [(int(s.index), s.action, tuple(s.arguments), float(s.cost))
-                     for s in msg.steps])
+                     for s in msg.steps], int(msg.awaiting_answers))
         self.plans.append(plan)
         self.pending.append(plan)
 
@@ -282,6 +312,21 @@ class Episode:
             usage={k: [s.usage.get(k) for s in self.timeline] for k in keys},
             goals_reached=dict(self.reached), title=title)
 
+    def settle_costs(self) -> None:
+        """Lockstep: each robot action's cost from the settled plan it was taken from.
+
+        On the lockstep clock the action of step t comes from the settled plan of origin
+        t - 1, whichever order the runner received the plan and the WorldStep in.
+        """
+        for step in self.timeline:
+            if step.robot_cost is None:
+                continue
+            robot = step.actions[self.robot]
+            settled = [p for p in self.plans if p.origin_step == step.step - 1 and not p.awaiting]
+            if settled:
+                cost = settled[-1].cost_of(robot['action'], tuple(robot['arguments']), step.step)
+                step.robot_cost = step.robot_cost if cost is None else cost
+
     def summary(self, stop_reason: str) -> dict[str, Any]:
         """The summary of ``--json`` (and of the text block)."""
         conflicts = [c for s in self.timeline for c in s.conflicts]
@@ -298,7 +343,14 @@ class Episode:
             'solve_time_total': sum(p.solve_time for p in self.plans),
             'negotiation': [n.as_dict() for n in self.negotiations],
             'stop_reason': stop_reason,
+            'regret_steps': None, 'regret_cost': None, 'clairvoyant': None,
         }
+
+    def human_actions(self) -> list[dict[str, tuple[str, tuple[str, ...]] | None]]:
+        """Per step, each human's action that succeeded (None: NOOP or failed)."""
+        return [{a: (d['action'], tuple(d['arguments'])) if d['succeeded']
+                 and d['action'] != 'noop' else None
+                 for a, d in s.actions.items() if a in self.humans} for s in self.timeline]
 
 
 # -- text output ----------------------------------------------------------------------------
@@ -343,6 +395,12 @@ def format_summary(scenario: str, behaviour: str, summary: dict[str, Any]) -> st
                  + (f' - {conflicts}' if conflicts else ''))
     lines.append(f'  re-plans: {summary["replans"]} ({summary["plans"]} plans, solve time '
                  f'{summary["solve_time_total"]:.3f} s in all)')
+    best = summary.get('clairvoyant')
+    if best is not None:
+        regret = ('none (goal missed)' if summary['regret_steps'] is None else
+                  f'{summary["regret_steps"]} steps, cost {summary["regret_cost"]:g}')
+        lines.append(f'  regret: {regret} (clairvoyant robot: goal at step {best["goal_step"]}, '
+                     f'cost {best["cost"]:g})')
     if not summary['negotiation']:
         lines.append('  negotiation: none')
     for n in summary['negotiation']:
@@ -388,8 +446,10 @@ class SimRunner(Runner):
 
     def announce(self) -> None:
         """Log the start (stdout is the episode's)."""
+        clock = ('on the lockstep clock' if self.args.clock == 'lockstep'
+                 else f'of {self.args.step_period:g} s')
         self.log(f'graph active: episode of {self.args.scenario} ({self.args.behaviour}), '
-                 f'at most {self.args.steps} steps of {self.args.step_period:g} s')
+                 f'at most {self.args.steps} steps {clock}')
 
     def timed_out(self) -> int:
         """A timeout ends the episode; it still ran (status 0)."""
@@ -398,6 +458,8 @@ class SimRunner(Runner):
         return 0
 
     def _on_step(self, msg: Any) -> None:
+        if self.stop_reason:
+            return  # the episode is over; the world may step on until it is shut down
         before = set(self.episode.reached)
         step = self.episode.on_step(msg)
         if step is None:
@@ -445,7 +507,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """Command line of ``sim``."""
     parser = argparse.ArgumentParser(
         prog='sim', description='Run one closed-loop episode of a scenario on the node graph '
-        '(belief, recognition, planner, world, robot executor, simulated humans) and print '
+        '(belief, recognition, planner, plan executive, world, simulated humans) and print '
         "its timeline and summary.")
     parser.add_argument('scenario', help='scenario name (e.g. usar) or path to scenario.yaml')
     parser.add_argument('--behaviour', choices=BEHAVIOURS, default=None,
@@ -459,7 +521,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument('--steps', type=int, default=DEFAULT_STEPS, metavar='N',
                         help=f'world steps at most (default {DEFAULT_STEPS})')
     parser.add_argument('--step-period', type=float, default=DEFAULT_PERIOD, metavar='S',
-                        help=f'seconds per world step (default {DEFAULT_PERIOD:g})')
+                        help=f'seconds per world step on the wall clock (default '
+                        f'{DEFAULT_PERIOD:g})')
+    parser.add_argument('--clock', choices=CLOCKS, default='wall',
+                        help='wall: a step every --step-period; lockstep: a step as soon as '
+                        'the planner has answered and every agent acted (default wall)')
     parser.add_argument('--faults', action='append', default=[], metavar='FAULT',
                         help="a world fault, e.g. 'take mk1 by intruder at 4' (repeatable)")
     parser.add_argument('--json', action='store_true',
@@ -475,10 +541,41 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         parser.error(f'--steps {args.steps}: must be in 1..{MAX_STEPS}')
     if not 0.01 <= args.step_period <= 3600:
         parser.error(f'--step-period {args.step_period:g}: must be in [0.01, 3600] s')
+    if not -INT64 <= args.seed < INT64:
+        parser.error(f'--seed {args.seed}: must be a 64-bit integer (the nodes\' parameter)')
+    for text in args.faults:
+        try:
+            parse_fault(text)
+        except SimulationError as err:
+            parser.error(f'--faults: {err}')
     if not args.timeout:
-        args.timeout = 60.0 + 3 * args.steps * args.step_period
+        args.timeout = 60.0 + (LOCKSTEP_SECONDS * args.steps if args.clock == 'lockstep'
+                               else 3 * args.steps * args.step_period)
     args.agents = None  # graph's belief-node choice: every human
     return args
+
+
+REAL_GOAL_SECONDS = 10.0
+"""How long the up-front search for a plan to ``--real-goal`` may take (past it: no verdict)."""
+
+
+def real_goal_problem(scenario: Scenario, agent: str, text: str) -> str:
+    """Why ``agent`` cannot pursue the goal ``text`` ('' if he can, or if that is not known).
+
+    A goal not over the world's vocabulary, or one that no plan of his own actions reaches
+    from his initial state: the simulated human would do nothing the whole episode.
+    """
+    try:
+        world = World(scenario)
+        model = HumanModel.for_world(world, agent, goal=text)
+    except CohabError as err:
+        return str(err)
+    found = astar(model.task, model.goal, init=world.state,
+                  limits=SearchLimits(max_seconds=REAL_GOAL_SECONDS))
+    if found.complete and not found.solved:
+        return (f'no plan of {agent} reaches it from his initial state (his own actions): '
+                'he would do nothing the whole episode')
+    return ''
 
 
 def _param(args: argparse.Namespace, name: str) -> str | None:
@@ -496,9 +593,6 @@ def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
 
     ValueError if the scenario cannot be read or has no robot or no human.
     """
-    from cohab_core.errors import CohabError
-    from cohab_core.scenario import load_scenario
-
     name = _param(args, 'scenario') or args.scenario
     try:
         scenario = load_scenario(name)
@@ -509,7 +603,10 @@ def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
     humans = [h.agent for h in scenario.humans]
     if not humans:
         raise ValueError(f'scenario {name!r} has no humans')
+    if args.real_goal and (problem := real_goal_problem(scenario, humans[0], args.real_goal)):
+        raise ValueError(f'--real-goal {args.real_goal!r}: ' + problem.replace('\n', '\\n'))
     args.humans, args.robot = humans, scenario.robot.agent
+    args.loaded = scenario
     args.behaviour = (args.behaviour or _param(args, 'behaviour')
                       or scenario.parameters.get('behaviour') or 'compromise')
     if args.behaviour not in BEHAVIOURS:
@@ -517,10 +614,14 @@ def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
     specs = [NodeSpec(b.name, 'cohab_belief', 'belief_node', tuple(b.ros_args()),
                       tuple(b.parameters.items()))
              for b in belief_nodes(humans, None)]
-    specs += [NodeSpec('recognition_node', NODES[1][1], 'recognition_node'),
-              NodeSpec('planner_node', NODES[2][1], 'planner_node',
-                       parameters=(('behaviour', args.behaviour),)),
-              NodeSpec('robot_executor', 'cohab_sim', 'robot_executor')]
+    clock = (('clock', args.clock),)
+    planner: tuple[tuple[str, object], ...] = (('behaviour', args.behaviour), *clock)
+    if args.clock == 'lockstep' and _param(args, 'workers') is None:
+        planner += (('workers', 1),)
+    specs += [NodeSpec('recognition_node', NODES[1][1], 'recognition_node', parameters=clock),
+              NodeSpec('planner_node', NODES[2][1], 'planner_node', parameters=planner),
+              NodeSpec('plan_executive', 'cohab_executive', 'plan_executive',
+                       parameters=clock)]
     for i, human in enumerate(humans):
         params: list[tuple[str, object]] = [('agent', human), ('accept', args.accept),
                                             ('seed', args.seed)]
@@ -533,11 +634,44 @@ def episode_specs(args: argparse.Namespace) -> list[NodeSpec]:
             specs.append(NodeSpec(f'{human}/human_sim', 'cohab_sim', 'human_sim',
                                   ('-r', f'__ns:=/{human}'), tuple(params)))
     world: list[tuple[str, object]] = [('step_period', float(args.step_period)),
-                                       ('seed', args.seed), ('max_steps', args.steps)]
+                                       ('seed', args.seed), ('max_steps', args.steps),
+                                       *clock]
     if args.faults:
         world.append(('faults', list(args.faults)))
     specs.append(NodeSpec('world_node', 'cohab_sim', 'world_node', parameters=tuple(world)))
     return specs
+
+
+def regret_of(args: argparse.Namespace, episode: Episode,
+              summary: dict[str, Any]) -> dict[str, Any]:
+    """The episode's regret against the clairvoyant robot (module docstring)."""
+    from cohab_core.errors import CohabError
+    from cohab_core.names import load_agent_task
+    from cohab_planner.clairvoyant import clairvoyant, regret
+    from cohab_planner.replanning import resolve_settings
+    from cohab_sim.actual import actual_profiles, human_timeline
+    from cohab_sim.world import World, parse_fault
+
+    scenario = args.loaded
+    horizon = _param(args, 'horizon')
+    try:
+        settings = resolve_settings(scenario.parameters, behaviour=args.behaviour,
+                                    horizon=int(horizon) if horizon else None)
+        world = World(scenario, faults=[parse_fault(f) for f in args.faults], seed=args.seed)
+        longest = max(settings.horizon, args.steps)
+        profiles = actual_profiles(world, human_timeline(world, episode.human_actions()), 0,
+                                   longest + 1)
+        best = clairvoyant(load_agent_task(scenario, scenario.robot), scenario.resources,
+                           args.robot, profiles, settings.horizon, max_horizon=longest)
+    except (CohabError, ValueError) as err:
+        print(f'sim: regret not computed: {err}', file=sys.stderr)
+        return {}
+    found = regret(summary['robot_goal_step'], summary['executed_plan_cost'], best)
+    return {'regret_steps': found.steps, 'regret_cost': found.cost,
+            'clairvoyant': None if best is None else {
+                'cost': best.cost, 'goal_step': best.goal_step, 'horizon': best.horizon,
+                'actions': [[op.schema, *op.args] if op else ['noop']
+                            for op in best.result.steps[:best.goal_step]]}}
 
 
 def plot_title(scenario: str, behaviour: str, summary: dict[str, Any]) -> str:
@@ -561,8 +695,11 @@ def main(argv: list[str] | None = None) -> int:
     if status != 0 or not isinstance(runner, SimRunner):
         return status
     episode = runner.episode
+    if args.clock == 'lockstep':
+        episode.settle_costs()
     summary = episode.summary(runner.stop_reason or
                               (runner.stopping[0] if runner.stopping else 'stopped'))
+    summary.update(regret_of(args, episode, summary))
     if args.json:
         print(json.dumps({'scenario': args.scenario, 'behaviour': args.behaviour,
                           'summary': summary,

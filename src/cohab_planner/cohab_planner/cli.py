@@ -5,14 +5,15 @@ objective terms, the status and the solve time, and in negotiation the request s
 ``--json`` prints one JSON object instead. Profiles come from ``--profiles FILE`` (YAML,
 see :mod:`cohab_planner.profiles_io`) or else from the recognition pipeline with each
 human's believed goal as the singleton Ψ (as section 3 does). Exit codes: 0 a plan,
-1 no plan (INFEASIBLE / UNKNOWN, with the reason), 2 bad input (one line on stderr).
+1 no plan (INFEASIBLE / UNKNOWN, with the reason), 2 bad input (one line on stderr), 130
+interrupted (Ctrl-C: ``plan: interrupted``).
 
 ``--time-limit S`` bounds the whole command: reading and grounding the tasks (which cannot
 be interrupted), the recognition and plan prediction of every human (until half of the
 time left after grounding has passed, shared equally among the humans not yet done: a
 goal whose optimal search is cut short is predicted by a greedy plan, or without plans
-if even that fails, said on stderr), and the solve (the rest, at least 0.01 s). Long
-work prints its stages on stderr (``cohab_recognition.progress``).
+if even that fails, said on stderr), and the solve (the rest, at least MIN_TIME_LIMIT).
+Long work prints its stages on stderr (``cohab_recognition.progress``).
 """
 
 from __future__ import annotations
@@ -26,14 +27,15 @@ from typing import Any
 
 from cohab_core.errors import CohabError, PlanningError
 from cohab_core.names import load_agent_task
+from cohab_core.plan import PlanResult
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 from cohab_recognition.progress import Progress
 
-from .problem import PRESETS, WEIGHTS, PlanningProblem, preset, scenario_horizon
+from .problem import PRESETS, WEIGHTS, PlanningProblem
 from .profiles_io import read_profiles
-from .result import PlanResult
-from .solve import ENCODINGS, MAX_TIME_LIMIT, solve
+from .replanning import Replanner, resolve_settings
+from .solve import ENCODINGS, MAX_TIME_LIMIT, MIN_TIME_LIMIT
 
 PROG = 'plan'
 TIME_LIMIT = 25.0
@@ -49,8 +51,8 @@ def parser() -> argparse.ArgumentParser:
                    help="weights preset (default: the scenario's 'behaviour' parameter, "
                         'else compromise)')
     p.add_argument('--horizon', type=int, metavar='T',
-                   help="plan length (default: the scenario's 'horizon' parameter when "
-                        "--behaviour is not given, else the preset's)")
+                   help="plan length (default: the scenario's 'horizon' parameter, else the "
+                        "behaviour preset's: 12, or 20 for opportunism)")
     p.add_argument('--profiles', metavar='FILE', help='profiles YAML instead of recognition')
     p.add_argument('--encoding', choices=ENCODINGS, default='auto')
     p.add_argument('--time-limit', type=float, default=TIME_LIMIT, metavar='S',
@@ -67,29 +69,33 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``plan`` executable."""
     args = parser().parse_args(argv)
-    if not 0 < args.time_limit <= MAX_TIME_LIMIT:
-        return _fail(f'time limit {args.time_limit!r} must be in (0, {MAX_TIME_LIMIT:g}] '
-                     'seconds')
     deadline = time.monotonic() + args.time_limit
     try:
         with Progress(PROG) as progress:
-            problem = build_problem(args, deadline, progress)
+            replanner, profiles = build_replanner(args, deadline, progress)
             progress('solving')
-            result = solve(problem, encoding=args.encoding, workers=args.workers,
-                           time_limit=max(0.01, deadline - time.monotonic()))
+            replanner.time_limit = max(MIN_TIME_LIMIT, deadline - time.monotonic())
+            result = replanner.solve(replanner.problem(profiles))
     except (CohabError, OSError) as err:
         return _fail(str(err))
+    except KeyboardInterrupt:
+        print(f'{PROG}: interrupted', file=sys.stderr)
+        return 130
     print(json.dumps(as_json(result)) if args.json else '\n'.join(as_text(result)))
     return 0 if result.solved else 1
 
 
-def build_problem(args: argparse.Namespace, deadline: float | None = None,
-                  progress: Callable[[str], None] | None = None) -> PlanningProblem:
-    """Build the planning problem for parsed arguments.
+def build_replanner(args: argparse.Namespace, deadline: float | None = None,
+                    progress: Callable[[str], None] | None = None,
+                    ) -> tuple[Replanner, ProfileSet]:
+    """The re-planning core for parsed arguments (the node's rules) and the profiles.
 
     ``deadline`` (``time.monotonic()`` seconds): recognition stops at half the time left
     after loading (module docstring); ``progress`` is told of each stage.
     """
+    if not MIN_TIME_LIMIT <= args.time_limit <= MAX_TIME_LIMIT:  # before any work
+        raise PlanningError(f'time limit {args.time_limit:g} must be in [{MIN_TIME_LIMIT:g}, '
+                            f'{MAX_TIME_LIMIT:g}] seconds')
     say = progress if progress is not None else (lambda _: None)
     say(f'loading {args.scenario}')
     scenario = load_scenario(args.scenario, strict=args.strict)
@@ -97,24 +103,31 @@ def build_problem(args: argparse.Namespace, deadline: float | None = None,
         print(warning, file=sys.stderr)
     if scenario.robot is None:
         raise PlanningError(f'{scenario.path}: the scenario has no robot')
-    behaviour = args.behaviour or str(scenario.parameters.get('behaviour', 'compromise'))
-    horizon = args.horizon
-    if horizon is None and args.behaviour is None:
-        horizon = scenario_horizon(scenario)
+    given = {n: getattr(args, n) for n in WEIGHTS}
     try:
-        weights, horizon = preset(behaviour, horizon, **{n: getattr(args, n) for n in WEIGHTS})
-    except PlanningError as err:
-        if args.behaviour is None and 'behaviour' in scenario.parameters:
-            raise PlanningError(f'parameters.behaviour: {err.reason}',
-                                str(scenario.path)) from None
-        raise
+        settings = resolve_settings(scenario.parameters, where=str(scenario.path),
+                                    behaviour=args.behaviour, horizon=args.horizon, **given)
+    except PlanningError as err:  # a bad weight is the command line's
+        options = [f'--{n} {v:g}' for n, v in given.items() if v is not None]
+        named = [o for o in options if o.split()[0][2:] in err.reason.split()]
+        if not named or err.path:
+            raise
+        raise PlanningError(f'{" ".join(named)}: {err.reason}') from None
     say(f'{scenario.robot.agent}: reading and grounding his task')
     task = load_agent_task(scenario, scenario.robot)
     profiles = (read_profiles(args.profiles) if args.profiles
                 else recognised(scenario, deadline, say))
     say('building the planning problem')
-    return PlanningProblem(task, horizon, profiles, scenario.resources, scenario.robot.agent,
-                           weights, behaviour)
+    replanner = Replanner(task, scenario.resources, scenario.robot.agent, settings,
+                          encoding=args.encoding, time_limit=args.time_limit,
+                          workers=args.workers)
+    return replanner, profiles
+
+
+def build_problem(args: argparse.Namespace) -> PlanningProblem:
+    """The planning problem ``plan`` solves for parsed arguments."""
+    replanner, profiles = build_replanner(args)
+    return replanner.problem(profiles)
 
 
 def recognised(scenario: Scenario, deadline: float | None = None,

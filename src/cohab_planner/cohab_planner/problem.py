@@ -25,6 +25,7 @@ Objective (real-valued; encodings scale it, see ``SCALE``)::
   + k2 Σ_λ Σ_{t=1..T} g_{λ,t} G^λ(t)         conflict   (H^λ(t) instead of G^λ(t) when negotiating)
   - k3 Σ_{f∈ξ} Σ_{t=0..T-1} h_{f,t} G^f(t)   demand
   + c_h Σ_{f∈ξ} Σ_{t=0..T-1} h_{f,t}          demand steps (``demand_cost``; 0 by default)
+  + c_y Σ_{f∈ξ} Σ_{t=0..T} y_{f,t}            robot-placed fluents (``placed_cost``; 0 by default)
   + k4 Σ_λ Σ_{t=0..T} (G^λ(t) - H^λ(t))      deviation  (negotiation only; H ≤ G by (17))
 
 With several humans, G^λ(t) = Σ_i w_i G_i^λ(t) with w_i the normalised priorities
@@ -41,10 +42,10 @@ Ties are broken towards acting early: among optimal plans the one with the small
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
+from cohab_core.cache import IdentityCache
 from cohab_core.errors import PlanningError
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile, priority_mean
 from cohab_core.scenario import ResourceSpec, Scenario
@@ -52,7 +53,7 @@ from cohab_core.task import Fact, GroundTask, Operator, bits, matches
 
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
-WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon', 'demand_cost')
+WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon', 'demand_cost', 'usage_limit')
 MAX_WEIGHT = 1e6
 """The largest weight: SCALE x weight x the tie-break factor must stay far inside int64."""
 """The real-valued weights of :class:`Weights`, settable by name (CLI, node parameters)."""
@@ -67,8 +68,15 @@ def tiebreak_weight(horizon: int) -> int:
 class Weights:
     """k1..k4 and ε of section 2.4 / 3.3, and whether H^λ variables exist.
 
-    ``demand_cost`` c_h is not in the paper's text: the authors' evaluation code charges
-    0.01 per demanded-fluent switch variable h_{f,t} = 1 (docs/evaluation.md); 0 here.
+    ``demand_cost`` c_h and ``placed_cost`` c_y are not in the paper's text (0 here).
+    c_y is the authors' evaluation code's 0.01 per step on each ξ fluent the robot's own
+    state holds, y_{f,t} = 1 (a medkit it has put down): as every λ is locked at most once
+    (9), a ξ fluent a robot action adds at step t holds to T, so it costs c_y (T - t + 1),
+    charged to that action (``PlanningProblem.placed_steps``).
+    ``usage_limit`` δ is a chance constraint on conflicts, the usage counterpart of ε (11):
+    the robot may not hold λ at a step t with G^λ(t) >= δ (0: no limit). It makes
+    compromise (3.1) preserve every use of a resource the human is likely to make, however
+    much the detour costs, and leaves the objective as it is.
     """
 
     k1: float = 1.0
@@ -77,6 +85,8 @@ class Weights:
     k4: float = 0.0
     epsilon: float = 0.01
     demand_cost: float = 0.0
+    placed_cost: float = 0.0
+    usage_limit: float = 0.0
     negotiate: bool = False
 
     def demand_reward(self, value: float) -> float:
@@ -84,7 +94,7 @@ class Weights:
         return self.k3 * value - self.demand_cost
 
     def __post_init__(self) -> None:
-        for name in WEIGHTS:
+        for name in (*WEIGHTS, 'placed_cost'):
             value = getattr(self, name)
             if (not isinstance(value, int | float) or isinstance(value, bool)
                     or not math.isfinite(value) or not 0 <= value <= MAX_WEIGHT):
@@ -92,6 +102,8 @@ class Weights:
                                     f'[0, {MAX_WEIGHT:g}]')
         if self.epsilon > 1:
             raise PlanningError(f'epsilon = {self.epsilon} must be in [0, 1]')
+        if self.usage_limit > 1:
+            raise PlanningError(f'usage_limit = {self.usage_limit} must be in [0, 1] (0: none)')
 
     @property
     def asking_pays(self) -> bool:
@@ -104,13 +116,22 @@ MAX_HORIZON = 200
 larger one would build a model of millions of variables before any solver time limit applies."""
 DEFAULT_HORIZON = 12
 """T of compromise (3.1), negotiation (3.3) and ``custom``."""
+RELIANCE = 0.3
+"""The presets' ε: the robot relies on a fluent the humans' plans make true (a medkit brought
+within reach) only where it holds with probability >= 0.3 (11)."""
+USAGE_LIMIT = 0.4
+"""The presets' δ (compromise, opportunism; negotiation's fall-back): the robot never holds a
+resource at a step where the humans use it with probability >= 0.4."""
 PRESETS: dict[str, tuple[Weights, int]] = {
     # compromise (3.1): conflicts cost more than a detour; default lookahead 12.
-    'compromise': (Weights(k1=1.0, k2=10.0, k3=0.1), DEFAULT_HORIZON),
+    'compromise': (Weights(k1=1.0, k2=10.0, k3=0.1, epsilon=RELIANCE, usage_limit=USAGE_LIMIT),
+                   DEFAULT_HORIZON),
     # opportunism (3.2): the same weights, a longer horizon lets the robot wait.
-    'opportunism': (Weights(k1=1.0, k2=10.0, k3=0.1), 20),
+    'opportunism': (Weights(k1=1.0, k2=10.0, k3=0.1, epsilon=RELIANCE,
+                            usage_limit=USAGE_LIMIT), 20),
     # negotiation (3.3): asking costs less than a conflict but more than nothing.
-    'negotiation': (Weights(k1=1.0, k2=10.0, k3=0.1, k4=1.0, negotiate=True), DEFAULT_HORIZON),
+    'negotiation': (Weights(k1=1.0, k2=10.0, k3=0.1, k4=1.0, epsilon=RELIANCE, negotiate=True),
+                    DEFAULT_HORIZON),
 }
 BEHAVIOURS = (*PRESETS, 'custom')
 """The presets of section 3, and ``custom``: the weights given, negotiating iff k4 > 0."""
@@ -176,7 +197,7 @@ class PlanningProblem:
                                     f'resource (Λ = {sorted(declared)})')
         if self.profiles.profiles and self.profiles.length < 1:
             raise PlanningError('profiles have no values')
-        tables = _task_tables(self.task, self.resources, self.robot)
+        tables = task_tables(self.task, self.resources, self.robot)
         for name in ('xi', 'usage_atom', 'lock', 'free'):
             set_(self, name, getattr(tables, name))
         T = self.horizon
@@ -191,9 +212,11 @@ class PlanningProblem:
         for lam in self.resources.objects:
             sources = usages.get(lam, [])
             usage[lam] = priority_mean(sources, T + 1)
+            limit = self.weights.usage_limit
             forbidden[lam] = frozenset(
                 t for t in range(T + 1)
-                if any(p.zero_conflict and p.at(t) >= self.weights.epsilon for p in sources))
+                if any(p.zero_conflict and p.at(t) >= self.weights.epsilon for p in sources)
+                or (limit > 0 and usage[lam][t] >= limit))
         set_(self, 'usage', usage)
         set_(self, 'forbidden', forbidden)
         never = (0.0,) * (T + 1)
@@ -220,17 +243,24 @@ class PlanningProblem:
         eps = self.weights.epsilon
         return all(self.fluent[i][t - 1] >= eps for i in self.demands(k))
 
+    def placed_steps(self, k: int, t: int) -> int:
+        """Σ_{t'=t..T} y_{f,t'} that operator k at step t adds: its ξ add effects x (T-t+1)."""
+        added = sum(1 for i in self.task.operators[k].add if i in self.xi)
+        return added * (self.horizon - t + 1)
+
     def objective(self, plan: list[int | None]) -> dict[str, float]:
         """The real-valued objective terms of a plan (operator indices, None = NOOP).
 
         The plan is assumed valid; returns {'cost', 'conflict', 'demand', 'demand_steps'
-        (Σ h_{f,t}), 'deviation', 'objective'} with negotiation choosing H optimally (H = 0
-        where the robot holds λ and k4 < k2, else H = G).
+        (Σ h_{f,t}), 'placed' (Σ y_{f,t}, f ∈ ξ), 'deviation', 'objective'} with negotiation
+        choosing H optimally (H = 0 where the robot holds λ and k4 < k2, else H = G).
         """
         w, T = self.weights, self.horizon
         if len(plan) != T:
             raise PlanningError(f'plan has {len(plan)} steps, horizon is {T}')
         cost = sum(self.task.operators[k].cost for k in plan if k is not None)
+        placed = sum(self.placed_steps(k, t) for t, k in enumerate(plan, start=1)
+                     if k is not None)
         demanded = [self.fluent[i][t - 1] for t, k in enumerate(plan, start=1)
                     if k is not None for i in self.demands(k)]
         demand = sum(demanded)
@@ -242,10 +272,10 @@ class PlanningProblem:
                 else:
                     conflict += self.usage[lam][t]
         total = (w.k1 * cost + w.k2 * conflict - w.k3 * demand + w.k4 * deviation
-                 + w.demand_cost * len(demanded))
+                 + w.demand_cost * len(demanded) + w.placed_cost * placed)
         return {'cost': float(cost), 'conflict': conflict, 'demand': demand,
-                'demand_steps': float(len(demanded)), 'deviation': deviation,
-                'objective': total}
+                'demand_steps': float(len(demanded)), 'placed': float(placed),
+                'deviation': deviation, 'objective': total}
 
     def held(self, plan: Sequence[int | None]) -> list[tuple[str, ...]]:
         """Index t = 0..len(plan): the resources λ with g_{λ,t} = 1, by (10) from Ω^±_λ."""
@@ -273,17 +303,16 @@ class _TaskTables:
     free: dict[str, frozenset[int]]
 
 
-_TABLES: dict[tuple, tuple[weakref.ref, _TaskTables]] = {}
 TABLES_KEPT = 16
 """Tasks whose tables are kept (a re-plan on new profiles reuses its task's)."""
+_TABLES: IdentityCache[_TaskTables] = IdentityCache(TABLES_KEPT)
 
 
-def _task_tables(task: GroundTask, resources: ResourceSpec, robot: str) -> _TaskTables:
+def task_tables(task: GroundTask, resources: ResourceSpec, robot: str) -> _TaskTables:
     """ξ, u_λ and Ω^±_λ of a task (checked; memoised per task object, resources and robot)."""
-    key = (id(task), resources, robot)
-    hit = _TABLES.get(key)
-    if hit is not None and hit[0]() is task:
-        return hit[1]
+    hit = _TABLES.get(task, (resources, robot))
+    if hit is not None:
+        return hit
     by_predicate: dict[str, list[int]] = {}
     for i, fact in enumerate(task.facts):
         by_predicate.setdefault(fact.predicate, []).append(i)
@@ -315,11 +344,7 @@ def _task_tables(task: GroundTask, resources: ResourceSpec, robot: str) -> _Task
         if bad:
             raise PlanningError(f'{op.label}: negative precondition on resource fluent '
                                 f'{bad[0]} is not supported')
-    tables = _TaskTables(xi, usage_atom, lock, free)
-    if len(_TABLES) >= TABLES_KEPT:
-        _TABLES.pop(next(iter(_TABLES)))
-    _TABLES[key] = (weakref.ref(task), tables)
-    return tables
+    return _TABLES.put(task, _TaskTables(xi, usage_atom, lock, free), (resources, robot))
 
 
 def scenario_horizon(scenario: Scenario) -> int | None:

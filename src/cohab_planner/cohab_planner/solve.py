@@ -29,24 +29,27 @@ from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
-from cohab_core.errors import PlanningError
+from cohab_core.errors import OutOfTimeError, PlanningError
+from cohab_core.plan import PlanResult
 
 from .cpsat import SolverGroup, solving_in_group
-from .deadline import Deadline, OutOfTimeError
+from .deadline import Deadline
 from .estimate import Choice, choose, edge_budget
 from .factored import solve_factored
 from .negotiation import asked_steps, requests
 from .oracle import plan_violations
 from .problem import PlanningProblem
-from .result import PlanResult
 from .stategraph import OUT_OF_TIME, ModelSize, solve_stategraph, too_large
 from .timegraph import MAX_STATES, GraphCache
 
 ENCODINGS = ('auto', 'factored', 'stategraph')
 
 
+MIN_TIME_LIMIT = 0.01
 MAX_TIME_LIMIT = 86_400.0
-"""The longest time limit of one solve (a day)."""
+"""A user's time limit of one solve is in [MIN_TIME_LIMIT, MAX_TIME_LIMIT] s (up to a day):
+the ``plan --time-limit`` range (``solve``) and the planner node's ``time_limit`` range.
+``Planner.solve`` also takes a shorter one (a deadline passed at once, in tests)."""
 MAX_WORKERS = 64
 """The most CP-SAT search workers of one solve (the node parameter's range)."""
 
@@ -86,9 +89,7 @@ class Planner:
         if encoding not in ENCODINGS:
             raise PlanningError(f'unknown encoding {encoding!r} '
                                 f'(known: {", ".join(ENCODINGS)})')
-        if not 0 < time_limit <= MAX_TIME_LIMIT:
-            raise PlanningError(f'time limit {time_limit!r} must be in (0, {MAX_TIME_LIMIT:g}] '
-                                'seconds')
+        check_time_limit(time_limit, user=False)
         if not isinstance(workers, int) or not 1 <= workers <= MAX_WORKERS:
             raise PlanningError(f'workers = {workers!r} must be an integer in 1..{MAX_WORKERS}')
         deadline = Deadline.after(time_limit)
@@ -126,8 +127,27 @@ class Planner:
 
 
 def solve(problem: PlanningProblem, **options: Any) -> PlanResult:
-    """Solve once with a fresh :class:`Planner` (options: those of ``Planner.solve``)."""
+    """Solve once with a fresh :class:`Planner` (options: those of ``Planner.solve``).
+
+    The ``plan`` CLI's solve: ``time_limit`` (default 10 s) is a user's, in
+    [MIN_TIME_LIMIT, MAX_TIME_LIMIT].
+    """
+    check_time_limit(options.get('time_limit', 10.0))
     return Planner().solve(problem, **options)
+
+
+def check_time_limit(seconds: float, *, user: bool = True) -> None:
+    """PlanningError unless ``seconds`` is a user's time limit, in [MIN, MAX_TIME_LIMIT].
+
+    ``user`` False: any positive one up to ``MAX_TIME_LIMIT`` (``Planner.solve``).
+    """
+    if user:
+        valid, low = MIN_TIME_LIMIT <= seconds <= MAX_TIME_LIMIT, f'[{MIN_TIME_LIMIT:g}'
+    else:
+        valid, low = 0 < seconds <= MAX_TIME_LIMIT, '(0'
+    if not valid:
+        raise PlanningError(f'time limit {seconds!r} must be in {low}, {MAX_TIME_LIMIT:g}] '
+                            'seconds')
 
 
 def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | None] | None:
@@ -153,6 +173,23 @@ def shift_hint(problem: PlanningProblem, hint: PlanResult | None) -> list[int | 
             return None
         out.append(k)
     return out + [None] * (problem.horizon - len(out))
+
+
+def plan_indices(problem: PlanningProblem, steps: Sequence[Any]) -> list[int | None]:
+    """A plan's operators as indices of ``problem``'s operators (None = NOOP)."""
+    index = {op: k for k, op in enumerate(problem.operators)}
+    return [None if op is None else index[op] for op in steps]
+
+
+def with_plan(problem: PlanningProblem, result: PlanResult,
+              plan: Sequence[int | None]) -> PlanResult:
+    """``result`` with another valid plan of ``problem``: its steps, objective and requests."""
+    ops = problem.operators
+    terms = problem.objective(list(plan))
+    requests_ = (requests(problem, asked_steps(problem, plan)) if problem.weights.negotiate
+                 else ())
+    return replace(result, steps=tuple(None if k is None else ops[k] for k in plan),
+                   objective=terms['objective'], terms=terms, requests=requests_)
 
 
 def _fallback(problem: PlanningProblem, result: PlanResult,

@@ -37,11 +37,11 @@ among the operators whose index fact it holds. Every builder checks the solve's
 
 from __future__ import annotations
 
-import weakref
 from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
+from cohab_core.cache import IdentityCache
 from cohab_core.task import indices
 
 from .deadline import Deadline
@@ -135,8 +135,8 @@ class GraphCache:
     """
 
     def __init__(self) -> None:
-        self._graphs: dict[tuple, tuple[weakref.ref, Graph]] = {}
-        self._tracked: dict[tuple, Tracking] = {}
+        self._graphs: IdentityCache[Graph] = IdentityCache(CACHE_SIZE)
+        self._tracked: IdentityCache[Tracking] = IdentityCache(CACHE_SIZE)
 
     def __len__(self) -> int:
         """The number of graphs kept."""
@@ -145,34 +145,31 @@ class GraphCache:
     def graph(self, problem: PlanningProblem, tracking: Tracking,
               deadline: Deadline | None = None) -> Graph:
         """The transition structure for this task and tracking choice, built once."""
-        key = (*_task_key(problem), *tracking)
-        hit = self._graphs.get(key)
-        if hit is not None and hit[0]() is problem.task:
-            return hit[1]
-        graph = _build_graph(problem, *tracking, deadline or Deadline())
-        _bounded_put(self._graphs, key, (weakref.ref(problem.task), graph))
-        return graph
+        return self._graphs.get_or_make(
+            problem.task, lambda: _build_graph(problem, *tracking, deadline or Deadline()),
+            (*_task_key(problem), *tracking))
 
     def cached_graph(self, problem: PlanningProblem, tracking: Tracking) -> Graph | None:
         """The graph for this task and tracking choice if it was built, else None."""
-        hit = self._graphs.get((*_task_key(problem), *tracking))
-        return hit[1] if hit is not None and hit[0]() is problem.task else None
+        return self._graphs.get(problem.task, (*_task_key(problem), *tracking))
 
     def tracked(self, problem: PlanningProblem) -> Tracking:
         """What the last solve of this task had to track (nothing at first)."""
-        return self._tracked.get(_task_key(problem), (frozenset(), frozenset()))
+        found = self._tracked.get(problem.task, _task_key(problem))
+        return (frozenset(), frozenset()) if found is None else found
 
     def remember(self, problem: PlanningProblem, tracking: Tracking) -> None:
         """Start the next solve of this task with ``tracking``."""
-        _bounded_put(self._tracked, _task_key(problem), tracking)
+        self._tracked.put(problem.task, tracking, _task_key(problem))
 
     def forget(self, problem: PlanningProblem) -> None:
         """Start the next solve of this task with nothing tracked."""
-        self._tracked.pop(_task_key(problem), None)
+        self._tracked.pop(problem.task, _task_key(problem))
 
 
 def _task_key(problem: PlanningProblem) -> tuple:
-    return (id(problem.task), problem.robot, problem.resources, problem.weights.negotiate)
+    """What besides the task object tells a graph apart."""
+    return (problem.robot, problem.resources, problem.weights.negotiate)
 
 
 def _bounded_put(cache: dict, key: object, value: object) -> None:
@@ -385,9 +382,10 @@ def _scaled(factor: float, values: np.ndarray) -> np.ndarray:
 
 
 def _op_costs(problem: PlanningProblem, graph: Graph) -> np.ndarray:
-    """(K+1) x T: ``M (k1 C_a - Σ_f (k3 G^f(t-1) - c_h)) + t``, BIG where (11) forbids.
+    """(K+1) x T: ``M (k1 C_a + c_y y_a(t) - Σ_f (k3 G^f(t-1) - c_h)) + t``, BIG if (11) forbids.
 
-    NOOP is the last row; c_h is ``Weights.demand_cost``. The last problem's table is
+    NOOP is the last row; c_h is ``Weights.demand_cost``, c_y y_a(t) the placed-fluent cost
+    (``PlanningProblem.placed_steps``). The last problem's table is
     kept on the graph (a solve reads it twice).
     """
     memo = graph.op_costs
@@ -399,6 +397,10 @@ def _op_costs(problem: PlanningProblem, graph: Graph) -> np.ndarray:
     opc = np.zeros((n_ops + 1, n_steps), dtype=np.int64)  # row K is NOOP (op = -1)
     opc[:n_ops] = np.array([round(SCALE * w.k1 * op.cost) for op in problem.operators],
                            dtype=np.int64)[:, None]
+    if w.placed_cost:  # c_y (T - t + 1) per ξ fluent an action adds (Weights.placed_cost)
+        added = np.array([problem.placed_steps(k, n_steps) for k in range(n_ops)], dtype=float)
+        opc[:n_ops] += _scaled(SCALE * w.placed_cost,
+                               added[:, None] * np.arange(n_steps, 0, -1)[None, :])
     rows, cols, facts = graph.demand_table()
     if facts:
         fl = np.array([problem.fluent[i][:n_steps] for i in facts],
@@ -565,8 +567,11 @@ def infeasible_reason(problem: PlanningProblem, graph: Graph, costs: Costs,
     n_steps = problem.horizon
     if not costs.start_ok:
         return 'the robot holds a resource a zero-conflict profile uses at step 0'
+    limit = problem.weights.usage_limit
+    held = f', usage >= usage_limit {limit:g}' if limit else ''
     under = (f'the goal is not reachable within T = {n_steps} steps under the profiles '
-             '(demanded fluents below epsilon (11), zero-conflict steps, or (5a)/(9))')
+             f'(demanded fluents below epsilon {problem.weights.epsilon:g} (11){held}, '
+             'zero-conflict steps, or (5a)/(9))')
     cap = max(10_000, 4 * len(costs.space.states))
     seen, frontier = {graph.start}, [graph.start]
     for _ in range(n_steps):

@@ -14,11 +14,12 @@ from __future__ import annotations
 import dataclasses
 import random
 
+import pytest
+from cohab_core.plan import PlanResult
 from cohab_planner.factored import solve_factored
 from cohab_planner.oracle import plan_violations, solve_oracle
 from cohab_planner.problem import PlanningProblem
 from cohab_planner.random_tasks import random_problem, rounding_bound
-from cohab_planner.result import PlanResult
 from cohab_planner.stategraph import solve_stategraph
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -27,7 +28,9 @@ from .conftest import indices
 
 
 def _settings(examples: int) -> settings:
-    return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
+    """``examples`` under the ``ci`` profile (conftest.py), five times as many under ``fuzz``."""
+    scale = max(1, settings.default.max_examples // 200)
+    return settings(max_examples=examples * scale, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -77,23 +80,49 @@ def test_rounded_profiles_within_the_scaling_bound(rng: random.Random):
     _check(problem, solve_stategraph(problem, workers=1), rounding_bound(problem))
 
 
-def _with_demand_cost(rng: random.Random) -> PlanningProblem:
-    """A random problem whose every demand h_{f,t} = 1 also costs c_h (authors' code: 0.01)."""
+EXTRA_COSTS = {'demand_cost': (0.01, 1.0, 5.0, 20.0), 'placed_cost': (0.01, 0.5, 2.0)}
+"""Weights outside the paper's text, and the values drawn (the authors' code: c_y = 0.01)."""
+
+
+def _with_extra_cost(rng: random.Random, weight: str) -> PlanningProblem:
+    """A random problem that also charges ``weight`` (c_h per demand, or c_y per placed step)."""
     problem = random_problem(rng)
-    cost = rng.choice((0.01, 1.0, 5.0, 20.0))
+    cost = rng.choice(EXTRA_COSTS[weight])
     return dataclasses.replace(problem, weights=dataclasses.replace(problem.weights,
-                                                                    demand_cost=cost))
+                                                                    **{weight: cost}))
 
 
+@pytest.mark.parametrize('weight', EXTRA_COSTS)
 @_settings(100)
-@given(st.randoms(use_true_random=False))
-def test_demand_cost_stategraph_equals_oracle(rng: random.Random):
-    problem = _with_demand_cost(rng)
+@given(rng=st.randoms(use_true_random=False))
+def test_extra_cost_stategraph_equals_oracle(weight: str, rng: random.Random):
+    problem = _with_extra_cost(rng, weight)
     _check(problem, solve_stategraph(problem, workers=1))
 
 
+@pytest.mark.parametrize('weight', EXTRA_COSTS)
 @_settings(100)
-@given(st.randoms(use_true_random=False))
-def test_demand_cost_factored_equals_oracle(rng: random.Random):
-    problem = _with_demand_cost(rng)
+@given(rng=st.randoms(use_true_random=False))
+def test_extra_cost_factored_equals_oracle(weight: str, rng: random.Random):
+    problem = _with_extra_cost(rng, weight)
     _check(problem, solve_factored(problem, time_limit=30.0, workers=2))
+
+
+@_settings(60)
+@given(st.randoms(use_true_random=False))
+def test_placed_steps_are_the_robot_states_placed_fluents(rng: random.Random):
+    # The per-action form equals the authors' Σ_t Σ_{f ∈ ξ} y_{f,t} (y_{f,0} = 0 for f ∈ ξ)
+    # on every optimal plan: (9) keeps a placed fluent placed to T.
+    problem = _with_extra_cost(rng, 'placed_cost')
+    result = solve_stategraph(problem, workers=1)
+    if not result.solved:
+        return
+    plan = indices(problem, result.steps)
+    y = problem.task.init & ~problem.xi_mask
+    held = 0
+    for k in plan:
+        if k is not None:
+            op = problem.operators[k]
+            y = (y & ~op.del_mask) | op.add_mask
+        held += bin(y & problem.xi_mask).count('1')
+    assert problem.objective(plan)['placed'] == held

@@ -107,7 +107,7 @@ class FastCosts:
         sets = observed_sets(observed)
         if not all(sets):
             return CostPair(INF, base)
-        key = tuple(id(ops[0]) for ops in sets)
+        key = tuple((ops[0].schema, ops[0].args) for ops in sets)  # by content: never a stale id
         state = self._states.get(key)
         if state is None:
             forget_oldest(self._states, 256)  # one θ per update, shared by its goals

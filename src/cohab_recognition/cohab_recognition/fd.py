@@ -21,7 +21,9 @@ once per problem (``cohab_core.pddl.ground``), never per search:
   (``max_time`` reached, the wall-clock limit, out of memory: 12, 22-24, a signal) ends
   with ``complete=False`` and the last ``f = N`` layer FD reported as the lower bound; so
   does a cost cap, FD being stopped as soon as it reports a layer at the cap; any other
-  exit code (FD refusing its input, a crash) is a RecognitionError with FD's last line.
+  exit code (FD refusing its input, a crash) is a RecognitionError with FD's last line;
+- ``SearchLimits.stop`` set while FD runs kills its process (checked every POLL_SECONDS)
+  and raises SearchInterruptedError.
 
 Each call is one subprocess (about 30 ms of start-up on top of the search), so per-goal
 parallelism needs only threads.
@@ -38,19 +40,21 @@ import signal
 import subprocess
 import tempfile
 import threading
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from cohab_core.cache import IdentityCache
 from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF
 from cohab_core.task import Goal, GroundTask, Operator, State, indices, union
 
 from .compile import ObservationMode, ObservedLike
-from .newest import Newest
 from .search import (
     DEFAULT_LIMITS,
     Query,
+    SearchInterruptedError,
     SearchLimits,
     SearchResult,
     Space,
@@ -84,6 +88,9 @@ FD_MEMORY_MB = 4096
 
 GRACE_SECONDS = 2.0
 """Wall-clock time past ``max_seconds`` before a search that did not stop is killed."""
+
+POLL_SECONDS = 0.05
+"""How often a running FD search looks at its ``stop`` event."""
 
 _EXIT_PLAN, _EXIT_UNSOLVABLE = 0, 11
 _EXIT_LIMITS = frozenset({12, 22, 23, 24})  # incomplete, out of memory / time
@@ -188,21 +195,20 @@ class _Texts:
 
 BODIES_KEPT = 16
 TEXTS_KEPT = 8
-_TEXTS: Newest[_Texts] = Newest(TEXTS_KEPT)
-_BODIES: Newest[tuple[str, str]] = Newest(BODIES_KEPT)
+_TEXTS: IdentityCache[_Texts] = IdentityCache(TEXTS_KEPT)
+_BODIES: IdentityCache[tuple[str, str]] = IdentityCache(BODIES_KEPT)
 
 
 def _texts(task: GroundTask) -> _Texts:
-    found = _TEXTS.get(id(task), task)
-    return found if found is not None else _TEXTS.put(id(task), task, _Texts(task))
+    return _TEXTS.get_or_make(task, lambda: _Texts(task))
 
 
 def _body(task: GroundTask, space: Space, query: Query,
           alternatives: tuple[tuple[int, int], ...]) -> tuple[str, str]:
     """(the variables, the operators and axioms) of a SAS+ task, cached."""
-    key = (id(space), tuple(tuple(id(op) for op in ops) for ops in query.observed),
-           query.mode, alternatives)
-    found = _BODIES.get(key, space)
+    key = (tuple(tuple(id(op) for op in ops) for ops in query.observed), query.mode,
+           alternatives)  # the operators are the space's task's own
+    found = _BODIES.get(space, key)
     if found is not None:
         return found
     texts = _texts(task)
@@ -255,7 +261,7 @@ def _body(task: GroundTask, space: Space, query: Query,
         body += _operator(f'g{g}', prevail, [f'0 {reached} 1 0'], 0)
         count += 1
     operators = '\n'.join([str(count), *body, '0'])  # no axioms
-    return _BODIES.put(key, space, ('\n'.join(head), operators))
+    return _BODIES.put(space, ('\n'.join(head), operators), key)
 
 
 def _conditions(op: Operator) -> tuple[list[str], list[str]]:
@@ -300,7 +306,7 @@ def fd_search_any(task: GroundTask, goals: Sequence[Goal], observed: Sequence[Ob
         sas = sas_task(task, queries[0], init)
     else:
         sas = sas_task(task, joint, init, [(q.pos, q.neg) for q in queries])
-    return run_downward(sas, limits.max_seconds, heuristic, cap)
+    return run_downward(sas, limits.max_seconds, heuristic, cap, stop=limits.stop)
 
 
 def greedy_search(task: GroundTask, goal: Goal, *, init: State | None = None,
@@ -333,24 +339,27 @@ def fd_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (
     """One optimal plan for ``goal`` w.r.t. θ and mode, by Fast Downward (as ``astar``).
 
     ``limits.max_seconds`` bounds the search (FD's ``max_time``, and the wall clock plus
-    GRACE_SECONDS); ``limits.max_nodes`` does not apply. ``heuristic``: a key of HEURISTICS;
-    ``cap``: as ``astar``'s.
+    GRACE_SECONDS); ``limits.max_nodes`` does not apply; ``limits.stop`` interrupts it.
+    ``heuristic``: a key of HEURISTICS; ``cap``: as ``astar``'s.
     """
     check_heuristic(heuristic)
+    limits.check_stop()
     query = compile_query(task, goal, observed, mode)
     if isinstance(query, SearchResult):
         return query
     sas = sas_task(task, query, init)
-    return run_downward(sas, limits.max_seconds, heuristic, cap)
+    return run_downward(sas, limits.max_seconds, heuristic, cap, stop=limits.stop)
 
 
 def run_downward(sas: SasTask, max_seconds: float, heuristic: str = DEFAULT_HEURISTIC,
-                 cap: float = INF, search: str | None = None) -> SearchResult:
+                 cap: float = INF, search: str | None = None,
+                 stop: threading.Event | None = None) -> SearchResult:
     """Run ``downward`` on a SAS+ task; the plan, a proof of unsolvability, or a bound.
 
     FD's progress lines are read as it runs: once an ``f = N`` layer with N >= ``cap``
     is reported, the cost is proven to be at least N and the search is stopped there
-    (``capped``). ``search``: another FD search configuration (``greedy_search``).
+    (``capped``). ``search``: another FD search configuration (``greedy_search``);
+    ``stop`` set while it runs: the process is killed, SearchInterruptedError.
     """
     binary = downward_binary()
     with tempfile.TemporaryDirectory(prefix='cohab-fd-') as tmp:
@@ -365,7 +374,7 @@ def run_downward(sas: SasTask, max_seconds: float, heuristic: str = DEFAULT_HEUR
                   f'exec "$0" --internal-plan-file "$1" --search "$2" < "$3" 2> "$4"')
         command = ['sh', '-c', script, str(binary), str(plan_file), search, str(task_file),
                    str(Path(tmp) / 'stderr')]
-        done = _watched(command, tmp, max_seconds + GRACE_SECONDS, cap)
+        done = _watched(command, tmp, max_seconds + GRACE_SECONDS, cap, stop)
         expanded = _expanded(done.stdout)
         if done.capped:
             return SearchResult(INF, (), expanded, complete=False, bound=done.bound,
@@ -392,14 +401,31 @@ class _Run:
     capped: bool = False
 
 
-def _watched(command: list[str], cwd: str, wall_seconds: float, cap: float) -> _Run:
-    """Run FD, reading its progress; killed past ``wall_seconds`` or once f >= ``cap``."""
+def _watched(command: list[str], cwd: str, wall_seconds: float, cap: float,
+             stop: threading.Event | None = None) -> _Run:
+    """Run FD, reading its progress; killed past ``wall_seconds`` or once f >= ``cap``.
+
+    A watcher checks ``stop`` and the wall clock every POLL_SECONDS; ``stop`` set kills
+    the process and raises SearchInterruptedError. The process is killed (and reaped)
+    whatever ends the run.
+    """
     proc = subprocess.Popen(command, cwd=cwd, stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                             start_new_session=True)
-    timer = threading.Timer(wall_seconds, _kill, (proc,))
-    timer.daemon = True
-    timer.start()
+    ended = threading.Event()
+    stopped = threading.Event()
+
+    def watch() -> None:
+        deadline = time.monotonic() + wall_seconds
+        while not ended.wait(POLL_SECONDS):
+            if stop is not None and stop.is_set():
+                stopped.set()
+            if stopped.is_set() or time.monotonic() > deadline:
+                _kill(proc)
+                return
+
+    watcher = threading.Thread(target=watch, name='cohab-fd-watch', daemon=True)
+    watcher.start()
     lines: list[bytes] = []
     bound, capped = 0.0, False
     try:
@@ -414,10 +440,12 @@ def _watched(command: list[str], cwd: str, wall_seconds: float, cap: float) -> _
                     break
         proc.wait()
     finally:
-        timer.cancel()
+        ended.set()
         _kill(proc)
         if proc.stdout is not None:
             proc.stdout.close()
+    if stopped.is_set():
+        raise SearchInterruptedError
     return _Run(proc.returncode, b''.join(lines), bound, capped)
 
 

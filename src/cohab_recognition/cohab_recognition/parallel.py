@@ -10,6 +10,10 @@ unit carries the task pickled once per ``GoalPool``; a worker unpickles it only 
 changes and keeps its h_max cache for the following units of the same task. Plans and
 observations travel as operator numbers (indices in ``task.operators``: a label may name
 several variants) and come back as the caller's own operators.
+
+``SearchLimits.stop`` cannot reach a worker process: the caller waits on the units in
+steps of POLL_SECONDS and, once it is set, kills the pool's processes (a new pool starts on
+the next use) and raises SearchInterruptedError. Threads see it themselves.
 """
 
 from __future__ import annotations
@@ -23,17 +27,26 @@ import pickle
 import threading
 import uuid
 from collections.abc import Callable, Sequence
-from concurrent.futures import BrokenExecutor, Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import (
+    BrokenExecutor,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 
 from cohab_core.task import Goal, GroundTask, Operator
 
 from .compile import ObservationMode, Observed, ObservedLike
-from .search import SearchLimits, SearchResult
+from .search import SearchInterruptedError, SearchLimits, SearchResult
 
 Search = Callable[..., SearchResult]
 
 _POOLS: dict[int, ProcessPoolExecutor] = {}
 _WORKER: dict[str, object] = {}
+POLL_SECONDS = 0.05
+"""How often the caller of worker processes looks at its ``stop`` event."""
 
 
 def _process_pool(jobs: int) -> ProcessPoolExecutor:
@@ -45,11 +58,19 @@ def _process_pool(jobs: int) -> ProcessPoolExecutor:
     return pool
 
 
-def drop_pool(jobs: int) -> None:
-    """Forget a broken shared pool (the next use starts a new one)."""
+def drop_pool(jobs: int, kill: bool = False) -> None:
+    """Forget a broken shared pool (the next use starts a new one); ``kill``: its processes.
+
+    ProcessPoolExecutor has no public way to end busy workers before Python 3.14
+    (``kill_workers``): they are killed from its table of processes, ``_processes``.
+    """
     pool = _POOLS.pop(jobs, None)
-    if pool is not None:
-        pool.shutdown(wait=False, cancel_futures=True)
+    if pool is None:
+        return
+    if kill:
+        for process in list((pool._processes or {}).values()):
+            process.kill()
+    pool.shutdown(wait=False, cancel_futures=True)
 
 
 @atexit.register
@@ -69,6 +90,7 @@ class GoalPool:
         self.task = task
         self.planner = planner
         self.limits = limits
+        self._sent_limits = dataclasses.replace(limits, stop=None)  # what workers get
         self.jobs = jobs
         self._search = search
         self._threads: Executor | None = None
@@ -105,16 +127,18 @@ class GoalPool:
                        for goal, opt, prev, gap, minus in work]
             # the caller's search counts itself and records whether it was shortened
             return [(*f.result(), 0, False) for f in futures]
+        self.limits.check_stop()
         pool = _process_pool(self.jobs)
         numbers = self._numbers
         key = tuple(_numbers(numbers, ops) for ops in observed)
-        futures = [pool.submit(_worker_goal, self._token, self._blob, self.planner, self.limits,
-                               goal, key,
+        futures = [pool.submit(_worker_goal, self._token, self._blob, self.planner,
+                               self._sent_limits, goal, key,
                                _encode(numbers, opt, None) if opt is not None else None,
                                _encode_entry(numbers, prev), gap, minus, deadline)
                    for goal, opt, prev, gap, minus in work]
         out = []
         try:
+            self._wait(futures)
             for future in futures:
                 coded, count, shortened = future.result()
                 out.append((*_decode(self.task, coded), count, shortened))
@@ -122,6 +146,16 @@ class GoalPool:
             drop_pool(self.jobs)
             raise
         return out
+
+
+    def _wait(self, futures: list[Future]) -> None:
+        """Until every unit is done; on ``stop``: kill the workers, SearchInterruptedError."""
+        pending = set(futures)
+        while pending:
+            _, pending = wait(pending, timeout=POLL_SECONDS)
+            if pending and self.limits.stop is not None and self.limits.stop.is_set():
+                drop_pool(self.jobs, kill=True)
+                raise SearchInterruptedError
 
 
 # -- travelling ------------------------------------------------------------------------

@@ -21,11 +21,15 @@ origin step the number of observations.
 
 ``run`` is incremental: when ``observations`` extends the previous call's list it reuses
 the costs of the shared prefix (and every cached search, h_max table and prediction);
-any other list restarts from it, still reusing what it shares.
+any other list restarts from it, still reusing what it shares. A pipeline given a ``stop``
+event is interruptible: once it is set, for good, any search ``run`` still has to do raises
+SearchInterruptedError at its first check (``search``).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import threading
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -62,11 +66,20 @@ from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
 from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
 
 DEFAULT_MAX_PLANS = 8
+DEFAULT_PLAUSIBILITY = 0.2
 MAX_EXACT_OBSERVATIONS = 1000
 """Most observations the exact method takes (``RecognitionPipeline.run``)."""
 SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood', 'planner', 'jobs',
-            'search_seconds')
+            'search_seconds', 'plausibility')
 """The recognition settings a scenario's ``parameters`` or the node's parameters name."""
+
+
+def check_plausibility(value: object) -> float:
+    """``plausibility`` as a float in [0, 1]; RecognitionError otherwise."""
+    if (isinstance(value, bool) or not isinstance(value, int | float)
+            or not 0.0 <= value <= 1.0):
+        raise RecognitionError(f'plausibility must be a number in [0, 1], got {value!r}')
+    return float(value)
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,9 +88,11 @@ class RecognitionSettings:
 
     ``planner``: the search backend of the exact method (``costs.PLANNERS``); ``jobs``:
     goals worked on in parallel (1..``costs.MAX_JOBS``); ``search_seconds``: the time limit
-    of one search, past which its cost is unknown (``recognizer``); ``tolerance``: the
-    exact method's posterior tolerance (``costs.ExactCosts.costs_many``; 0: none; not a
-    node or scenario parameter).
+    of one search, past which its cost is unknown (``recognizer``); ``plausibility``: the
+    plausible goals are those whose posterior is at least this fraction of the most likely
+    goal's (``plausible``): only their plans are predicted and enter the profiles;
+    ``tolerance``: the exact method's posterior tolerance (``costs.ExactCosts.costs_many``;
+    0: none; not a node or scenario parameter).
     """
 
     method: str = 'exact'
@@ -87,6 +102,7 @@ class RecognitionSettings:
     planner: str = DEFAULT_PLANNER
     jobs: int = 1
     search_seconds: float = DEFAULT_LIMITS.max_seconds
+    plausibility: float = DEFAULT_PLAUSIBILITY
     tolerance: float = DEFAULT_TOLERANCE
 
     def __post_init__(self) -> None:
@@ -104,6 +120,7 @@ class RecognitionSettings:
                                    f'{self.search_seconds!r}')
         object.__setattr__(self, 'search_seconds', float(self.search_seconds))
         SearchLimits(max_seconds=self.search_seconds)  # checks the range
+        object.__setattr__(self, 'plausibility', check_plausibility(self.plausibility))
 
     @property
     def limits(self) -> SearchLimits:
@@ -156,13 +173,15 @@ class RecognitionPipeline:
 
     def __init__(self, task: GroundTask, resources: ResourceSpec, agent: str,
                  settings: RecognitionSettings = DEFAULT_SETTINGS, *, priority: float = 1.0,
-                 zero_conflict: bool = False) -> None:
+                 zero_conflict: bool = False, stop: threading.Event | None = None) -> None:
         if not 0.0 <= priority <= 1.0:
             raise RecognitionError(f'priority must be in [0, 1], got {priority!r}')
         self.task = task
         self.resources = resources
         self.agent = agent
         self.settings = settings
+        self.limits = dataclasses.replace(settings.limits, stop=stop)
+        """The limits of each search, with the ``stop`` event."""
         self.priority = float(priority)
         self.zero_conflict = bool(zero_conflict)
         self._cache = HmaxCache(task)
@@ -224,9 +243,10 @@ class RecognitionPipeline:
         follow_on = settings.planner in FD_HEURISTIC or not self._probing.on
         say(f'{self.agent}: predicting the plans of {len(posterior)} goal(s)')
         predictions = predict(self.task, [g.goal for g in posterior],
-                              [g.posterior for g in posterior], rec.observed,
+                              plausible([g.posterior for g in posterior],
+                                        settings.plausibility), rec.observed,
                               max_plans=settings.max_plans_per_goal,
-                              likelihood=settings.likelihood, limits=settings.limits,
+                              likelihood=settings.likelihood, limits=self.limits,
                               cache=self._cache, memo=self._memo, state=believed,
                               planner=settings.planner, deadline=deadline,
                               progress=None if progress is None else
@@ -257,7 +277,7 @@ class RecognitionPipeline:
         if rec is None:
             rec = self._recognizers[method] = Recognizer(
                 self.task, hypotheses, beta=settings.beta, method=method,
-                limits=settings.limits, cache=self._cache, planner=settings.planner,
+                limits=self.limits, cache=self._cache, planner=settings.planner,
                 jobs=settings.jobs, tolerance=settings.tolerance)
             rec.reset(observations)
         else:
@@ -273,6 +293,23 @@ class RecognitionPipeline:
         return rec
 
 
+def plausible(posteriors: Sequence[float], ratio: float) -> list[float]:
+    """The posterior restricted to the plausible goals, renormalised.
+
+    A goal is plausible when its posterior is at least ``ratio`` times the largest one
+    (ratio 0: every goal). The others are the goals θ and the human's idling all but rule
+    out: left in, a goal of posterior 0.01 still predicts a use of the resource "from now
+    on" at every re-plan, and since waiting costs the robot nothing it waits for that use
+    to pass, again and again (docs/closed_loop.md).
+    """
+    top = max(posteriors, default=0.0)
+    if ratio <= 0.0 or top <= 0.0:
+        return list(posteriors)
+    kept = [p if p >= ratio * top else 0.0 for p in posteriors]
+    total = sum(kept)
+    return [p / total for p in kept]
+
+
 def task_state(task: GroundTask, facts: Iterable[Fact]) -> State:
     """The task's state of believed facts; statics that hold are skipped, others refused."""
     try:
@@ -284,14 +321,16 @@ def task_state(task: GroundTask, facts: Iterable[Fact]) -> State:
 
 def scenario_pipelines(scenario: Scenario, settings: RecognitionSettings,
                        beliefs: Mapping[str, HumanBelief] | None = None,
+                       stop: threading.Event | None = None,
                        ) -> dict[str, RecognitionPipeline]:
     """One pipeline per human of a scenario, keyed by agent, in the order of ``humans``.
 
     Each runs on the human's task from ``beliefs`` (default: ``load_beliefs(scenario)``)
-    with the scenario's Λ and Γ and his entry's priority and zero_conflict.
+    with the scenario's Λ and Γ and his entry's priority and zero_conflict; ``stop``
+    interrupts them all.
     """
     beliefs = load_beliefs(scenario) if beliefs is None else beliefs
     return {h.agent: RecognitionPipeline(beliefs[h.agent].task, scenario.resources, h.agent,
                                          settings, priority=h.priority,
-                                         zero_conflict=h.zero_conflict)
+                                         zero_conflict=h.zero_conflict, stop=stop)
             for h in scenario.humans}

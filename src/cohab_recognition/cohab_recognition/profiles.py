@@ -10,11 +10,11 @@ t > m, the human stays in his final state), the step convention of
   for every ground fluent f of the human's task matching Γ(λ);
 
 The ``paper`` convention (``convention='paper'``) is the one of the authors' evaluation
-code (docs/evaluation.md): both profiles read the human's state after t actions only,
-G^λ_π(t) = [λ in use in s_t] (1 from the pick-up step up to the step before the drop-off)
-and G^f_π(t) = [f in s_t], where a resource in use by the human is where he is: a fluent of
-Γ(λ) naming λ, with λ replaced by the human, holding in s_t makes it hold ((at mk1 L) is 1
-where he is while he carries mk1, 0 elsewhere).
+code (docs/evaluation.md), which indexes a plan's actions from 0: G^λ_π(t) = [λ in use in
+s_{t+1}], 1 from the index of the pick-up action a_{t+1} up to the index before the
+drop-off's (s_m from t = m on), and G^f_π(t) = [f in s_t], where a resource in use by the
+human is where he is: a fluent of Γ(λ) naming λ, with λ replaced by the human, holding in
+s_t makes it hold ((at mk1 L) is 1 where he is while he carries mk1, 0 elsewhere).
 
 G(t) = sum_π G_π(t) l(π) with the likelihoods of ``prediction`` (they sum to 1, so
 the 1/|Ψ^P| of section 2.3 is absorbed into the normalisation and G(t) is a probability).
@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from cohab_core.cache import IdentityCache
 from cohab_core.errors import RecognitionError
 from cohab_core.profile import (
     ProfileKind,
@@ -46,7 +47,6 @@ from cohab_core.profile import (
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Fact, GroundTask, State, matches
 
-from .newest import Newest
 from .prediction import GoalPrediction
 
 CONVENTIONS = ('live', 'paper')
@@ -57,15 +57,15 @@ def step_values(states: Sequence[State], mask: int, length: int, usage: bool,
                 convention: str = 'live', carried: tuple[int, int] = (0, 0)) -> list[int]:
     """G_π(t) for t = 0..length−1 (usage: any of ``mask`` in s_{t−1} or s_t; fluent: in both).
 
-    ``paper``: ``mask`` in s_t, or (fluents) both masks of ``carried`` = (the human's usage
-    atoms of λ, the fluent with λ replaced by the human) in s_t.
+    ``paper``: usage ``mask`` in s_{t+1}; fluents ``mask`` in s_t, or both masks of
+    ``carried`` = (the human's usage atoms of λ, the fluent with λ replaced by the human).
     """
     last = len(states) - 1
     use, where = carried
     held = [bool(s & mask) or (bool(s & use) and bool(s & where))
-            for s in (states[min(t, last)] for t in range(length))]
+            for s in (states[min(t, last)] for t in range(length + 1))]
     if convention == 'paper':
-        return [int(h) for h in held]
+        return [int(h) for h in (held[1:] if usage else held[:-1])]
     out = [int(held[0])]
     for t in range(1, length):
         out.append(int(held[t - 1] or held[t]) if usage else int(held[t - 1] and held[t]))
@@ -79,14 +79,13 @@ def resource_facts(task: GroundTask, resources: ResourceSpec, resource: str,
 
 
 TABLES_KEPT = 32
-_TABLES: Newest[dict[str, tuple[int, list[Fact]]]] = Newest(TABLES_KEPT)
+_TABLES: IdentityCache[dict[str, tuple[int, list[Fact]]]] = IdentityCache(TABLES_KEPT)
 
 
 def _resource_table(task: GroundTask, resources: ResourceSpec,
                     agent: str) -> dict[str, tuple[int, list[Fact]]]:
     """``resource_facts`` of every λ, in one pass over the facts (cached per task)."""
-    key = (id(task), resources, agent)
-    found = _TABLES.get(key, task)
+    found = _TABLES.get(task, (resources, agent))
     if found is not None:
         return found
     patterns = {r: (resources.usage_patterns(r, agent), resources.fluent_patterns(r))
@@ -116,7 +115,7 @@ def _resource_table(task: GroundTask, resources: ResourceSpec,
             mask, facts = table[r]
             table[r] = (mask | (1 << i) if True in kinds else mask,
                         [*facts, fact] if False in kinds else facts)
-    return _TABLES.put(key, task, table)
+    return _TABLES.put(task, table, (resources, agent))
 
 
 def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,

@@ -25,32 +25,50 @@ the node and time limits end a search with ``complete=False``, cost ``math.inf``
 ``bound`` the f-value reached, a proven lower bound on the optimal cost (f never
 decreases along the pops of a consistent heuristic). ``fd`` runs the same compiled task
 on Fast Downward instead.
+
+A search is interruptible: ``SearchLimits.stop`` (a ``threading.Event``) set by another
+thread ends it at its next check (on entry, then at every expanded node) with
+SearchInterruptedError, so a node shutting down does not wait for its search (nothing partial
+is returned, so nothing partial is cached).
 """
 
 from __future__ import annotations
 
 import heapq
+import threading
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from cohab_core.cache import IdentityCache
 from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF, RelaxedCosts
 from cohab_core.task import Goal, GroundTask, Operator, State, indices
 
 from .compile import ObservationMode, Observed, ObservedLike, observed_sets
-from .newest import Newest
 
 MAX_SEARCH_SECONDS = 3600.0
 """The largest time limit one search may be given."""
 
 
+class SearchInterruptedError(Exception):
+    """A search ended because its ``SearchLimits.stop`` was set: the work is abandoned."""
+
+    def __init__(self) -> None:
+        super().__init__('search interrupted')
+
+
 @dataclass(frozen=True, slots=True)
 class SearchLimits:
-    """Bounds on one search; hitting one ends it with ``complete=False``."""
+    """Bounds on one search; hitting one ends it with ``complete=False``.
+
+    ``stop``: set (by any thread, for good) to interrupt the searches given these limits
+    (SearchInterruptedError). It does not travel to worker processes: ``parallel`` kills them.
+    """
 
     max_nodes: int = 1_000_000
     max_seconds: float = 30.0
+    stop: threading.Event | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if not 1 <= self.max_nodes <= 10**9:
@@ -58,6 +76,12 @@ class SearchLimits:
         if not 0.01 <= self.max_seconds <= MAX_SEARCH_SECONDS:
             raise RecognitionError('search time limit must be in 0.01..'
                                    f'{MAX_SEARCH_SECONDS:g} s, got {self.max_seconds!r}')
+
+
+    def check_stop(self) -> None:
+        """Raise SearchInterruptedError if ``stop`` is set."""
+        if self.stop is not None and self.stop.is_set():
+            raise SearchInterruptedError
 
 
 DEFAULT_LIMITS = SearchLimits()
@@ -180,7 +204,7 @@ class Space:
 
 SPACES_KEPT = 64
 """Projections kept (the newest): searches of one goal from other states share theirs."""
-_SPACES: Newest[Space] = Newest(SPACES_KEPT)
+_SPACES: IdentityCache[Space] = IdentityCache(SPACES_KEPT)
 
 
 def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
@@ -188,10 +212,8 @@ def project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space
 
     Cached (the newest SPACES_KEPT): a large task's projection takes a second in Python.
     """
-    key = (id(task), goal_mask, frozenset(id(op) for op in keep))
-    found = _SPACES.get(key, task)
-    return found if found is not None else _SPACES.put(key, task, _project(task, goal_mask,
-                                                                            keep))
+    key = (goal_mask, frozenset(id(op) for op in keep))  # the task's own operators
+    return _SPACES.get_or_make(task, lambda: _project(task, goal_mask, keep), key)
 
 
 def _project(task: GroundTask, goal_mask: int, keep: Sequence[Operator]) -> Space:
@@ -228,6 +250,7 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
     that many distinct optimal plans, in a deterministic order. ``cap``: the search may
     stop (``capped``) once it has proved that the cost is at least ``cap``.
     """
+    limits.check_stop()
     query = compile_query(task, goal, observed, mode)
     if isinstance(query, SearchResult):
         return query
@@ -281,6 +304,7 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
     best = INF
     expanded = 0
     deadline = time.monotonic() + limits.max_seconds
+    stop = limits.stop
     buckets, free = space.buckets, space.free
     pre_l, neg_l, add_l, del_l, cost_l = space.pre, space.neg, space.add, space.dele, space.cost
     while heap:
@@ -304,6 +328,8 @@ def astar(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] = (),
             continue
         closed.add(key)
         expanded += 1
+        if stop is not None and stop.is_set():  # cheap: one expansion can take 15 ms
+            raise SearchInterruptedError
         if expanded >= limits.max_nodes or time.monotonic() > deadline:
             return SearchResult(INF, (), expanded, complete=False, bound=reached)
         candidates: list[int] = list(free)
@@ -369,5 +395,6 @@ def _plans(goals: list[int], parents: dict[int, list[tuple[int, int]]], ops: lis
     return tuple(out)
 
 
-__all__ = ['DEFAULT_LIMITS', 'MAX_SEARCH_SECONDS', 'HmaxCache', 'Query', 'SearchLimits',
-           'SearchResult', 'Space', 'astar', 'compile_query', 'project', 'relevant_facts']
+__all__ = ['DEFAULT_LIMITS', 'MAX_SEARCH_SECONDS', 'HmaxCache', 'Query', 'SearchInterruptedError',
+           'SearchLimits', 'SearchResult', 'Space', 'astar', 'compile_query', 'project',
+           'relevant_facts']
