@@ -168,23 +168,23 @@ def test_time_limit_covers_recognition_and_the_solve(capsys, monkeypatch):
     Each prediction search and the solve get at most what is left of S (the searches
     used to have their own 30 s).
     """
-    from cohab_planner import cli
+    from cohab_planner.replanning import Replanner
     from cohab_recognition import costs, prediction
 
     searches, solves = [], []
-    real_search, real_solve = costs.plan_search, cli.solve
+    real_search, real_solve = costs.plan_search, Replanner.solve
 
     def search(*args, **kwargs):
         searches.append(kwargs['limits'].max_seconds)
         return real_search(*args, **kwargs)
 
-    def solve(problem, **kwargs):
-        solves.append(kwargs['time_limit'])
-        return real_solve(problem, **kwargs)
+    def solve(self, problem):
+        solves.append(self.time_limit)
+        return real_solve(self, problem)
 
     monkeypatch.setattr(costs, 'plan_search', search)
     monkeypatch.setattr(prediction, 'plan_search', search)
-    monkeypatch.setattr(cli, 'solve', solve)
+    monkeypatch.setattr(Replanner, 'solve', solve)
     code, out, _ = run(capsys, SCENARIO, '--time-limit', '3')
     assert code == 0 and out[:12] == COMPROMISE
     assert searches and max(searches) <= 1.5  # recognition: half of what is left
@@ -197,4 +197,4 @@ def test_time_limit_is_checked_before_any_work(capsys, monkeypatch):
     monkeypatch.setattr(cli, 'load_scenario', lambda *a, **k: pytest.fail('loaded'))
     for bad in ('0', '-2', '1e9'):
         assert main([SCENARIO, '--time-limit', bad]) == 2
-        assert 'must be in (0, 86400] seconds' in capsys.readouterr().err
+        assert 'must be in [0.01, 86400] seconds' in capsys.readouterr().err

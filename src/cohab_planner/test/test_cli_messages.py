@@ -69,4 +69,6 @@ def test_ctrl_c_is_one_line_and_status_130(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
     assert proc.returncode == 130, err
-    assert err == 'plan: interrupted\n' and out == ''
+    # the stages said so far (cohab_recognition.progress), then one line, no traceback
+    assert err.endswith('plan: interrupted\n') and 'Traceback' not in err and out == ''
+    assert all(line.startswith('plan: ') for line in err.splitlines()), err
