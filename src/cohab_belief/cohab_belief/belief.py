@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import bisect
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from cohab_core.errors import BeliefModelError, clipped
@@ -276,7 +276,7 @@ class HumanBelief:
         for t in later:
             obs = self._open[t]
             if self._applicable(obs, state):
-                state = self.task.operator(obs.action, obs.args).apply(state)
+                state = self.task.operator(obs.action, obs.args, state).apply(state)
                 self._after[t] = state
                 self._pending.discard(t)
             else:
@@ -319,11 +319,11 @@ class HumanBelief:
         return tuple(expired)
 
     def _applicable(self, obs: Observation, state: State) -> bool:
-        op = self.task.operator(obs.action, obs.args)
+        op = self.task.operator(obs.action, obs.args, state)
         return op is not None and op.applicable(state)
 
     def _why_not(self, obs: Observation, state: State) -> str:
-        op = self.task.operator(obs.action, obs.args)
+        op = self.task.operator(obs.action, obs.args, state)
         if op is None:
             return f'{obs.label} can never apply from the believed initial state'
         return 'not applicable in the believed state: unmet ' + ', '.join(
@@ -361,10 +361,16 @@ def human_belief(domain: Domain, problem: Problem, spec: AgentSpec | None = None
                        spec.priority if spec else 1.0, spec.zero_conflict if spec else False)
 
 
-def load_beliefs(scenario: Scenario) -> dict[str, HumanBelief]:
-    """One HumanBelief per human of a scenario, keyed by agent name."""
+def load_beliefs(scenario: Scenario,
+                 progress: Callable[[str], None] | None = None) -> dict[str, HumanBelief]:
+    """One HumanBelief per human of a scenario, keyed by agent name.
+
+    ``progress`` is told of each human's task as it is read and grounded.
+    """
     beliefs = {}
     for spec in scenario.humans:
+        if progress is not None:
+            progress(f'{spec.agent}: reading and grounding his task')
         domain = load_domain(spec.domain)
         problem = load_problem(spec.problem, domain)
         check_agent_problem(scenario, spec, problem)

@@ -5,11 +5,13 @@ optimal plan): the task is large, so hashing its contents on every look-up would
 than the look-up saves, and its identity is the key. ``id`` alone is not a safe key: once an
 object is freed, a new one may get its id and would find the old entry. An
 ``IdentityCache`` keeps a weak reference with each entry and returns it only while that
-reference is the object asked about.
+reference is the object asked about. Safe to share between threads (a look-up is one dict
+read; keeping a value takes a lock).
 """
 
 from __future__ import annotations
 
+import threading
 import weakref
 from collections.abc import Callable, Hashable
 from typing import Generic, TypeVar
@@ -25,6 +27,7 @@ class IdentityCache(Generic[V]):
             raise ValueError(f'cache size {size} must be >= 1')
         self.size = size
         self._items: dict[tuple, tuple[weakref.ref, V]] = {}
+        self._lock = threading.Lock()
 
     def __len__(self) -> int:
         return len(self._items)
@@ -39,9 +42,10 @@ class IdentityCache(Generic[V]):
     def put(self, obj: object, value: V, extra: Hashable = ()) -> V:
         """Keep ``value`` for ``obj`` (and ``extra``); return it."""
         key = (id(obj), extra)
-        if key not in self._items and len(self._items) >= self.size:
-            self._items.pop(next(iter(self._items)))
-        self._items[key] = (weakref.ref(obj), value)
+        with self._lock:
+            while key not in self._items and len(self._items) >= self.size:
+                self._items.pop(next(iter(self._items)))
+            self._items[key] = (weakref.ref(obj), value)
         return value
 
     def get_or_make(self, obj: object, make: Callable[[], V], extra: Hashable = ()) -> V:

@@ -19,6 +19,7 @@ from pathlib import Path
 from cohab_core.errors import CohabError, EvaluationError
 from cohab_core.quirks import reading
 from cohab_core.textfile import shown
+from cohab_recognition.recognizer import METHODS
 
 from .configs import CLOSED_CONFIGS, OPEN_LOOP, POSTERIORS, PROTOCOLS
 from .instances import (
@@ -103,6 +104,9 @@ def parser() -> argparse.ArgumentParser:
                      metavar='N', help=f'worker processes, 1..{MAX_JOBS} (default: CPUs)')
     run.add_argument('--seed', type=int, default=0, metavar='S')
     run.add_argument('--strict', action='store_true', help='PDDL quirks are errors, not warnings')
+    run.add_argument('--method', choices=METHODS, default=None,
+                     help="recognition method of the live and closed protocols (default: the "
+                          "robot scenario's)")
     return p
 
 
@@ -152,7 +156,7 @@ def _run(args: argparse.Namespace) -> int:
         return int(run_eval(instances=args.instances, out=args.out, protocols=tuple(protocols),
                             robot=robot, quick=args.quick, jobs=args.jobs, seed=args.seed,
                             posterior=args.posterior or POSTERIORS[0], human=args.human,
-                            force=args.force, authors=args.authors))
+                            force=args.force, authors=args.authors, method=args.method))
 
 
 def os_message(err: OSError) -> str:

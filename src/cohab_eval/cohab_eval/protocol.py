@@ -68,9 +68,11 @@ class RobotSide:
     resources: ResourceSpec
     domain: Path
     paper_robot: bool = False
+    method: str | None = None
+    """The recognition method of the live protocols (None: the scenario's)."""
 
 
-def robot_side(path: str | Path) -> RobotSide:
+def robot_side(path: str | Path, method: str | None = None) -> RobotSide:
     """The robot side from a scenario (file, folder or bundled name) that has a robot."""
     scenario = load_scenario(path)
     if scenario.robot is None:
@@ -79,7 +81,7 @@ def robot_side(path: str | Path) -> RobotSide:
         raise EvaluationError(f'{scenario.path}: the scenario declares no resources')
     bundled = Path(scenario.path).resolve() == resolve(WORLD).resolve()
     return RobotSide(scenario, scenario.robot.agent, Path(scenario.robot.problem),
-                     scenario.resources, Path(scenario.robot.domain), bundled)
+                     scenario.resources, Path(scenario.robot.domain), bundled, method)
 
 
 _PROBLEMS: dict[tuple[str, Path], Problem] = {}
@@ -202,7 +204,8 @@ def settings_for(protocol: str, robot: RobotSide, method: str = 'fast') -> Recog
     if protocol == 'paper':
         return RecognitionSettings(method=method, beta=1.0, max_plans_per_goal=1,
                                    plausibility=0.0)
-    return RecognitionSettings.of_scenario(robot.scenario)
+    return RecognitionSettings.of_scenario(robot.scenario, **(
+        {'method': robot.method} if robot.method else {}))
 
 
 def _paper_recognition(instance: Instance, robot: RobotSide, posterior: str,

@@ -82,12 +82,28 @@ def load_template(path: Path, domain: Domain) -> Problem:
         raise RecognitionError(err.reason, err.path, err.line) from err
 
 
+MAX_OBSERVATIONS = 100_000
+"""Most observations an obs.dat may hold (the exact method takes far fewer:
+``pipeline.MAX_EXACT_OBSERVATIONS``)."""
+
+
 def load_observations(path: Path, problem: Problem, agent: str) -> tuple[Observation, ...]:
-    """θ from obs.dat, each action checked by ``check_action`` (name, arity, object types)."""
+    """θ from obs.dat, each action checked by ``check_action`` (name, arity, object types).
+
+    At most MAX_OBSERVATIONS: the first line past them is an error.
+    """
     try:
         lines = read_text(path).splitlines()
     except OSError as err:
         raise RecognitionError(f'cannot read observations: {err.strerror}', str(path)) from err
+    if len(lines) > MAX_OBSERVATIONS:  # counted before any is parsed
+        count = 0
+        for number, line in enumerate(lines, start=1):
+            text = line.strip()
+            count += bool(text) and not text.startswith(';')
+            if count > MAX_OBSERVATIONS:
+                raise RecognitionError(f'more than {MAX_OBSERVATIONS} observations (the most '
+                                       'obs.dat may hold)', str(path), number)
     out = []
     for number, line in enumerate(lines, start=1):
         text = line.strip()
