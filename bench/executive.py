@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 import numpy
-from cohab_bringup.testing import Probe, free_domain, params_yaml, spawn
+from cohab_bringup.harness import Probe, free_domain, params_yaml, spawn
 from cohab_core.execution import StepResult
 from cohab_ros.held_goals import HeldGoals
 from cohab_ros.msg_convert import step_goal_from_msg, step_result_to_msg

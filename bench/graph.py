@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy
 from cohab_belief.belief_node import OBSERVATION_QOS
-from cohab_bringup.testing import NodeGraph, Probe, free_domain
+from cohab_bringup.harness import NodeGraph, Probe, free_domain
 from rclpy.serialization import deserialize_message
 
 from cohab_bringup import bagio

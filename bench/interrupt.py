@@ -3,7 +3,7 @@
 
     ./cohab python bench/interrupt.py [--repeat 1] [--searches fd,internal,internal-jobs2]
 
-For each backend of ``cohab_bringup.testing.long_update`` (Fast Downward processes, the
+For each backend of ``cohab_bringup.harness.long_update`` (Fast Downward processes, the
 in-process A*, two worker processes) and each signal: the node alone in a free ROS domain
 (localhost-only), brought to active, gets the long update's BeliefState; once its process
 group has used ``--busy`` CPU seconds (it is searching) the node process gets the signal.
@@ -21,7 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from cohab_bringup.testing import LONG_SEARCHES, NodeGraph, Probe, free_domain, long_update
+from cohab_bringup.harness import LONG_SEARCHES, NodeGraph, Probe, free_domain, long_update
 from cohab_ros.qos import STATE_QOS
 
 from cohab_msgs.msg import BeliefState

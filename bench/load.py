@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy
-from cohab_bringup.testing import NodeGraph, Probe, free_domain
+from cohab_bringup.harness import NodeGraph, Probe, free_domain
 from cohab_ros.qos import OBSERVATION_QOS, STATE_QOS, state_qos
 from rclpy.serialization import deserialize_message
 

@@ -21,7 +21,7 @@ import sys
 import time
 
 import numpy
-from cohab_bringup.testing import NodeGraph, Probe, free_domain
+from cohab_bringup.harness import NodeGraph, Probe, free_domain
 from cohab_core.pddl import load_task
 from cohab_core.scenario import load_scenario
 from cohab_ros.msg_convert import fact_to_msg

@@ -23,7 +23,7 @@ import threading
 import time
 from pathlib import Path
 
-from cohab_bringup.testing import free_domain, ros_env
+from cohab_bringup.harness import free_domain, ros_env
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -70,7 +70,7 @@ RUN . /opt/ros/jazzy/setup.bash \
  && colcon build --base-paths src --cmake-args -DBUILD_TESTING=OFF \
       --packages-select cohab_msgs cohab_scenarios cohab_core cohab_ros cohab_belief \
       cohab_recognition cohab_planner cohab_sim cohab_executive cohab_viz cohab_bringup \
-      cohab_eval \
+      cohab_eval cohab_testing \
  && rm -rf build log
 
 # -- test: the build stage plus what the tests need (runs as root, like a CI job) ---------------

@@ -23,7 +23,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from cohab_bringup.testing import Probe, free_domain, spawn
+from cohab_bringup.harness import Probe, free_domain, spawn
 
 from cohab_bringup import bagio
 

@@ -5,7 +5,7 @@
     free_domain_id.py -- CMD [ARG]   run CMD with ROS_DOMAIN_ID=<free id> and
                                      ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; exit with its code
 
-Ids are reserved with ``cohab_bringup.testing.free_domain`` (domain_coordinator's scheme, as
+Ids are reserved with ``cohab_bringup.harness.free_domain`` (domain_coordinator's scheme, as
 launch_testing uses it): an id is taken while a TCP port 32768 + id is bound on this machine,
 so concurrent test runs and demos that use the same scheme never share a domain. The printed
 id is only reserved while this script runs; prefer the `--` form, which keeps it for the
@@ -18,7 +18,7 @@ import signal
 import subprocess
 import sys
 
-from cohab_bringup.testing import free_domain
+from cohab_bringup.harness import free_domain
 
 
 def run(command: list[str]) -> int:

@@ -4,7 +4,7 @@
 Runs one closed-loop episode of the bundled USAR scenario on the node graph,
 ``sim usar --step-period 0.3 --steps 45 --plot docs/episode.png`` (ARGS are added to the sim
 command line, e.g. ``-- --behaviour opportunism``), in a ROS domain of its own with
-localhost-only discovery (``cohab_bringup.testing.free_domain``), and prints the episode as
+localhost-only discovery (``cohab_bringup.harness.free_domain``), and prints the episode as
 sim does. The episode runs on wall-clock steps, so re-plan times (and, on a busy machine, a
 late re-plan) may differ from run to run; the figure's content otherwise repeats.
 """
@@ -16,7 +16,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from cohab_bringup.testing import cohab_argv, free_domain, ros_env
+from cohab_bringup.harness import cohab_argv, free_domain, ros_env
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / 'docs' / 'episode.png'

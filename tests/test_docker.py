@@ -645,7 +645,7 @@ def test_governance_encrypts_everything() -> None:
 
 def lifecycle_proc(domain: int, *args: str):
     """docker/cohab_lifecycle.py as a process in ``domain``."""
-    from cohab_bringup.testing import Proc, ros_env
+    from cohab_bringup.harness import Proc, ros_env
 
     return Proc('cohab-lifecycle', [sys.executable, str(LIFECYCLE), *args], ros_env(domain))
 
@@ -662,7 +662,7 @@ def lifecycle_run(domain: int, *args: str, timeout: float = 60.0) -> tuple[int, 
 @pytest.mark.ros
 def test_lifecycle_manager_keeps_a_node_active_across_a_crash() -> None:
     """In order, never past a missing node; a crashed node's successor is brought back up."""
-    from cohab_bringup.testing import free_domain, spawn
+    from cohab_bringup.harness import free_domain, spawn
 
     def belief():
         return spawn('belief_node', 'belief_node', '--ros-args', '--params-file', str(PARAMS),
@@ -710,7 +710,7 @@ def test_lifecycle_manager_keeps_a_node_active_across_a_crash() -> None:
 @pytest.mark.ros
 def test_lifecycle_once_gives_up_on_a_missing_node() -> None:
     """With --once, bringup exits 1 after --wait when a node never comes up; check exits 1."""
-    from cohab_bringup.testing import free_domain
+    from cohab_bringup.harness import free_domain
 
     with free_domain() as domain:
         code, out = lifecycle_run(domain, 'bringup', '/missing_node', '--once', '--wait', '1')

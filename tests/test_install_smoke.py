@@ -15,7 +15,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from cohab_bringup.testing import free_domain, ros_env
+from cohab_bringup.harness import free_domain, ros_env
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = Path(os.environ.get('COHAB_INSTALL', ROOT / 'install')).resolve()

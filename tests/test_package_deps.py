@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = sorted(p.parent.name for p in ROOT.glob('src/*/package.xml'))
 
 LAYER = {
-    'cohab_msgs': 0, 'cohab_scenarios': 0,
+    'cohab_msgs': 0, 'cohab_scenarios': 0, 'cohab_testing': 0,
     'cohab_core': 1,
     'cohab_ros': 2,
     'cohab_belief': 3,
@@ -150,3 +150,14 @@ def test_the_architecture_lists_every_package() -> None:
     for doc in ('README.md', 'docs/architecture.md'):
         text = (ROOT / doc).read_text()
         assert not [p for p in PACKAGES if f'`{p}`' not in text], doc
+
+
+TEST_ONLY = {'pytest', 'hypothesis', 'cohab_testing'}
+"""What only tests import (cohab_testing is the tests' own package)."""
+
+
+@pytest.mark.parametrize('package', [p for p in PACKAGES if p != 'cohab_testing'])
+def test_no_module_of_a_package_imports_test_code(package: str) -> None:
+    found = imports(code_files(package))
+    used = [f'{where}: {name}' for name, where in sorted(found.items()) if name in TEST_ONLY]
+    assert not used, f'{package} imports test code:\n' + '\n'.join(used)

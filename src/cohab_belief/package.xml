@@ -18,6 +18,7 @@
   <test_depend>ament_index_python</test_depend>
   <test_depend>domain_coordinator</test_depend>
   <test_depend>lifecycle_msgs</test_depend>
+  <test_depend>cohab_testing</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

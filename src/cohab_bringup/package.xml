@@ -30,6 +30,7 @@
   <test_depend>rcl_interfaces</test_depend>
   <test_depend>python3-ruamel.yaml</test_depend>
   <test_depend>visualization_msgs</test_depend>
+  <test_depend>cohab_testing</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -9,11 +9,12 @@
 
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-pytest</exec_depend>
-  <!-- pip: fast-downward-translate (no rosdep key); python3-pytest for cohab_core.testing -->
+  <!-- pip: fast-downward-translate (no rosdep key) -->
 
+  <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>cohab_scenarios</test_depend>
+  <test_depend>cohab_testing</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

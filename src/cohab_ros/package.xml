@@ -19,6 +19,7 @@
   <test_depend>std_msgs</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>cohab_scenarios</test_depend>
+  <test_depend>cohab_testing</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -1,7 +1,7 @@
 """belief_node as a process: no observation lost, steps applied in order, far-ahead refused.
 
 The node runs in a ROS domain of its own (``domain_coordinator``, the scheme of
-``cohab_bringup.testing.free_domain``, which this package cannot import: cohab_bringup is
+``cohab_bringup.harness.free_domain``, which this package cannot import: cohab_bringup is
 above it), localhost-only; a probe node of the test process configures and activates it,
 publishes on ``/human/observations`` and reads the latched ``/belief/state`` and the node's
 log. Each test starts from a reset belief.

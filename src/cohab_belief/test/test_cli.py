@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from cohab_belief.cli import main
-from cohab_core.testing import USAR
+from cohab_testing.fixtures import USAR
 
 
 def test_text_report(capsys):

@@ -6,13 +6,21 @@ import pytest
 from cohab_belief.belief import human_belief
 from cohab_belief.hypotheses import extend_goal, load_hypotheses, priors
 from cohab_core.errors import BeliefModelError
+from cohab_core.pddl import Problem, load_domain, load_problem
 from cohab_core.relaxed import relaxed_levels
 from cohab_core.task import Fact, Literal, goal_name, parse_goal
+from cohab_testing.fixtures import USAR
 
 
 @pytest.fixture(scope='module')
-def belief(usar_domain, commander_problem, usar_scenario):
-    return human_belief(usar_domain, commander_problem, usar_scenario.humans[0])
+def commander_problem() -> Problem:
+    """The commander's problem as the robot believes it."""
+    return load_problem(USAR / 'commander.pddl', load_domain(USAR / 'domain.pddl'))
+
+
+@pytest.fixture(scope='module')
+def belief(commander_problem, usar_scenario):
+    return human_belief(commander_problem.domain, commander_problem, usar_scenario.humans[0])
 
 
 def test_relaxed_levels_are_move_distances(belief):

@@ -29,7 +29,7 @@ from typing import Any
 
 import pytest
 import yaml
-from cohab_bringup.testing import free_domain, run
+from cohab_bringup.harness import free_domain, run
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

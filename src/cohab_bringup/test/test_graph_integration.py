@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import pytest
-from cohab_bringup.testing import Inbox, NodeGraph, Probe, free_domain, spawn
+from cohab_bringup.harness import Inbox, NodeGraph, Probe, free_domain, spawn
 
 from cohab_bringup import bagio
 from cohab_msgs.msg import (

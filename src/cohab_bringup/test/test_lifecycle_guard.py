@@ -11,8 +11,8 @@ from collections.abc import Iterator
 
 import pytest
 import rclpy
+from cohab_bringup.harness import free_domain
 from cohab_bringup.lifecycle_client import LifecycleClient
-from cohab_bringup.testing import free_domain
 from cohab_core.scenario import resolve
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import pytest
 from cohab_belief.belief_node import OBSERVATION_QOS
-from cohab_bringup.testing import Inbox, Probe, Proc, free_domain, spawn
+from cohab_bringup.harness import Inbox, Probe, Proc, free_domain, spawn
 
 from cohab_msgs.msg import BeliefState, GoalDistribution, HumanAction, ResourceProfiles, RobotPlan
 from cohab_msgs.srv import ResetBelief

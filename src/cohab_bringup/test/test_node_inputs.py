@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 import pytest
 from cohab_belief.belief import load_beliefs
 from cohab_belief.belief_node import OBSERVATION_QOS, BeliefNode
-from cohab_bringup.testing import Probe, free_domain
+from cohab_bringup.harness import Probe, free_domain
 from cohab_core.human import Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.scenario import load_scenario, resolve

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import rclpy
 from cohab_belief.belief_node import BeliefNode
-from cohab_bringup.testing import free_domain
+from cohab_bringup.harness import free_domain
 from cohab_core.scenario import resolve
 from cohab_ros.node_setup import own_context
 from rclpy.lifecycle import TransitionCallbackReturn

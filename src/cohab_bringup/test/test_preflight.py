@@ -12,7 +12,7 @@ read as a deprecated remapping).
 from __future__ import annotations
 
 import pytest
-from cohab_bringup.testing import free_domain, run
+from cohab_bringup.harness import free_domain, run
 
 BEFORE_START = 60.0
 """Hang guard of a command refused before it starts any node."""

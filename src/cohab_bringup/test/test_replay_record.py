@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from cohab_bringup.testing import Probe, free_domain, run, spawn
+from cohab_bringup.harness import Probe, free_domain, run, spawn
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from rclpy.serialization import deserialize_message, serialize_message
 

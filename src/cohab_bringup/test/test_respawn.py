@@ -24,8 +24,8 @@ from pathlib import Path
 
 import pytest
 from ament_index_python.packages import get_package_share_directory
+from cohab_bringup.harness import Probe, Proc, free_domain, params_yaml, spawn
 from cohab_bringup.lifecycle_client import LifecycleClient, LifecycleError
-from cohab_bringup.testing import Probe, Proc, free_domain, params_yaml, spawn
 from lifecycle_msgs.msg import Transition
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

@@ -21,7 +21,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from cohab_bringup.testing import Probe, Proc, free_domain, long_update, params_yaml, spawn
+from cohab_bringup.harness import Probe, Proc, free_domain, long_update, params_yaml, spawn
 from cohab_core.names import load_agent_task
 from cohab_core.scenario import load_scenario
 from cohab_planner.cli import recognised

@@ -9,8 +9,8 @@ from pathlib import Path
 from types import SimpleNamespace as NS  # noqa: N814 - short for test messages
 
 import pytest
+from cohab_bringup.harness import free_domain, run
 from cohab_bringup.sim import Episode, format_step
-from cohab_bringup.testing import free_domain, run
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 
 from cohab_bringup import sim

@@ -14,13 +14,13 @@ import os
 from collections.abc import Iterator
 
 import pytest
-from cohab_bringup.testing import Probe, free_domain, spawn
+from cohab_bringup.harness import Probe, free_domain, spawn
 from cohab_core.pddl import load_task
 from cohab_core.scenario import load_scenario
 from cohab_recognition.search import astar
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
-from cohab_sim.paper_plans import PLANS
 from cohab_sim.world import World
+from cohab_testing.paper_plans import PLANS
 
 from cohab_msgs.msg import (
     HumanAction,

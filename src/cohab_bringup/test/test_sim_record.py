@@ -7,7 +7,7 @@ import signal
 from pathlib import Path
 
 from cohab_belief.belief import load_beliefs
-from cohab_bringup.testing import free_domain, run, spawn
+from cohab_bringup.harness import free_domain, run, spawn
 from cohab_core.human import Observation
 from cohab_core.scenario import load_scenario
 from rclpy.serialization import deserialize_message

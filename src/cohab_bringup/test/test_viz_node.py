@@ -7,7 +7,7 @@ import os
 from collections.abc import Iterator
 
 import pytest
-from cohab_bringup.testing import NodeGraph, Probe, free_domain, spawn
+from cohab_bringup.harness import NodeGraph, Probe, free_domain, spawn
 from cohab_ros.qos import STATE_QOS
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters

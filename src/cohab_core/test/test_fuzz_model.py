@@ -18,11 +18,11 @@ from pathlib import Path
 
 import pytest
 from cohab_core.errors import BeliefModelError, CohabError
-from cohab_core.mutation import BYTES, mutate
 from cohab_core.names import check_agent_problem
 from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
 from cohab_core.scenario import load_scenario
-from cohab_core.testing import USAR
+from cohab_testing.fixtures import USAR
+from cohab_testing.mutation import BYTES, mutate
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 

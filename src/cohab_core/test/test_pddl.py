@@ -6,7 +6,7 @@ import pytest
 from cohab_core.errors import BeliefModelError
 from cohab_core.pddl import ground_problem, load_domain, load_problem, load_task
 from cohab_core.task import Fact, Literal
-from cohab_core.testing import USAR
+from cohab_testing.fixtures import USAR
 
 MINI_DOMAIN = """(define (domain mini)
   (:requirements :strips :typing)

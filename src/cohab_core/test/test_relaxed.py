@@ -10,7 +10,7 @@ import pytest
 from cohab_core.pddl import load_task
 from cohab_core.relaxed import RelaxedCosts, relaxed_levels
 from cohab_core.task import Fact, GroundTask, Operator, State, bits
-from cohab_core.testing import USAR
+from cohab_testing.fixtures import USAR
 
 
 def task_of(n_facts: int, ops: Sequence[tuple[int, Sequence[int], Sequence[int], Sequence[int],

@@ -6,7 +6,7 @@ import pytest
 from cohab_core.errors import BeliefModelError
 from cohab_core.scenario import load_scenario, resolve
 from cohab_core.task import Fact
-from cohab_core.testing import USAR
+from cohab_testing.fixtures import USAR
 
 
 def test_usar_scenario(usar_scenario):

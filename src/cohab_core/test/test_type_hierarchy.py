@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 from cohab_core.errors import BeliefModelError
 from cohab_core.pddl import load_domain
-from cohab_core.testing import USAR
+from cohab_testing.fixtures import USAR
 
 TYPES = """  (:types
     locatable location - object

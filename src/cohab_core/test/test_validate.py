@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from cohab_core.errors import BeliefModelError
 from cohab_core.pddl import load_task
-from cohab_core.testing import USAR
 from cohab_core.validate import validate_plan
+from cohab_testing.fixtures import USAR
 
 # The commander's optimal plan for his believed goal (section 3.1: mk1 held during 7-12).
 COMMANDER_PLAN = [

@@ -169,6 +169,7 @@ def test_time_limit_covers_recognition_and_the_solve(capsys, monkeypatch):
     used to have their own 30 s).
     """
     from cohab_planner.replanning import Replanner
+
     from cohab_recognition import costs, prediction
 
     searches, solves = [], []

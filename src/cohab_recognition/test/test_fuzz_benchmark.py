@@ -21,7 +21,6 @@ import pytest
 from cohab_belief.hypotheses import load_hypotheses, priors
 from cohab_core.errors import CohabError
 from cohab_core.human import Hypothesis
-from cohab_core.mutation import BYTES, mutate
 from cohab_core.scenario import resolve
 from cohab_recognition.benchmark import (
     load_instance,
@@ -30,6 +29,7 @@ from cohab_recognition.benchmark import (
     load_resources,
 )
 from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
+from cohab_testing.mutation import BYTES, mutate
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 

@@ -18,7 +18,6 @@ import array
 
 from cohab_core.errors import BeliefModelError, CohabError
 from cohab_core.pddl import load_domain, load_problem
-from cohab_core.testing import USAR
 from cohab_ros.msg_convert import (
     MAX_ARGUMENTS,
     MAX_NAME_LENGTH,
@@ -26,6 +25,7 @@ from cohab_ros.msg_convert import (
     profiles_from_msg,
     robot_state_from_msg,
 )
+from cohab_testing.fixtures import USAR
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

@@ -1,19 +1,26 @@
-"""Shared fixtures: cohab_core.testing's, the robot plans of section 3, a world runner."""
+"""Fixtures of cohab_sim's tests: cohab_testing's, the robot plans of section 3, a world runner."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 
 import pytest
-from cohab_core.testing import USAR, commander_problem, usar_domain, usar_scenario, write
+from cohab_core.scenario import Scenario, load_scenario
 from cohab_sim.human_model import HumanModel
-from cohab_sim.paper_plans import PLANS
 from cohab_sim.world import StepRecord, World
+from cohab_testing.fixtures import USAR, write
+from cohab_testing.paper_plans import PLANS
 
-__all__ = ['USAR', 'commander_problem', 'usar_domain', 'usar_scenario', 'write']
+__all__ = ['USAR', 'usar_scenario', 'write']
 
 
 Runner = Callable[..., list[StepRecord]]
+
+
+@pytest.fixture(scope='session')
+def usar_scenario() -> Scenario:
+    """The bundled section-3 scenario."""
+    return load_scenario(USAR)
 
 
 @pytest.fixture(scope='session')

@@ -30,7 +30,7 @@ def _gaps(positions: dict[str, tuple[float, float]]) -> list[float]:
 
 def _usar_copy(tmp_path, layout_text: str):
     """The bundled usar scenario in tmp_path, its layout block replaced by ``layout_text``."""
-    from cohab_core.testing import USAR
+    from cohab_testing.fixtures import USAR
 
     text = (USAR / 'scenario.yaml').read_text()
     for name in ('domain.pddl', 'commander.pddl', 'robot.pddl'):

@@ -20,7 +20,7 @@ from cohab_viz.markers import (
     step_locations,
 )
 
-# Section 3.1's compromise plan (cohab_sim.paper_plans.COMPROMISE), written out here.
+# Section 3.1's compromise plan (cohab_testing.paper_plans.COMPROMISE), written out here.
 COMPROMISE = [
     'move robot room1 hall1', 'move robot hall1 hall2', 'move robot hall2 hall3',
     'move robot hall3 hall4', 'move_reverse robot hall4 room4', 'move_reverse robot room4 room3',

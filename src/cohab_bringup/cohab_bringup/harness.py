@@ -1,4 +1,7 @@
-"""Helpers for tests (and benchmarks) that run cohab nodes as separate processes.
+"""The headless graph harness: cohab nodes as separate processes, driven and watched.
+
+``make demo`` (``scripts/demo.py``), the ``bench/`` scripts and the integration tests run the
+graph through it; it imports no test framework (pytest fixtures are in cohab_testing).
 
 The discipline of launch_testing without launch: every process runs in a ROS domain of its
 own (``free_domain``: domain_coordinator's scheme, a TCP port 32768 + id held while the id is

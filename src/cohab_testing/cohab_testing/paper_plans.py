@@ -1,4 +1,4 @@
-"""The robot's plans of the paper's section 3 in PDDL form (USAR), for tests and examples."""
+"""The robot's plans of the paper's section 3 in PDDL form (USAR): what the tests expect."""
 
 COMPROMISE = [
     'move robot room1 hall1', 'move robot hall1 hall2', 'move robot hall2 hall3',
