@@ -58,6 +58,7 @@ from .recognizer import METHODS, GoalPosterior
 from .search import DEFAULT_LIMITS
 
 EXIT_INPUT = 2
+EXIT_INTERRUPTED = 130
 MAX_TIME_LIMIT = 86400.0
 """The largest --time-limit (a day)."""
 
@@ -215,7 +216,8 @@ def plot(out: RecognitionOutput, path: str, instance: str, real_rank: int | None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; the exit code: 0, 2 on bad input, 1 if the figure cannot be written."""
+    """Run the CLI; the exit code: 0, 2 on bad input, 1 if the figure cannot be written, 130
+    interrupted (Ctrl-C: ``recognize: interrupted``)."""
     args = parse_args(argv)
     problem = plot_path_problem(args.plot) if args.plot is not None else None
     if problem:
@@ -242,6 +244,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (RecognitionError, BeliefModelError, ProfileError) as err:
         print(f'recognize: {err}', file=sys.stderr)
         return EXIT_INPUT
+    except KeyboardInterrupt:
+        print('recognize: interrupted', file=sys.stderr)
+        return EXIT_INTERRUPTED
     if out.method != args.method:
         print(f'recognize: {out.observation_count} observations, more than the {args.method} '
               f'method takes ({pipelines.MAX_EXACT_OBSERVATIONS}): the posterior is the '
