@@ -54,6 +54,7 @@ def documented(text: str) -> str | None:
 
 
 def main() -> int:
+    """Print the index, or write it into the document."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--write', action='store_true', help='replace the index in the document')
     args = parser.parse_args()
@@ -63,8 +64,9 @@ def main() -> int:
         return 0
     text = DOC.read_text()
     old = documented(text)
-    DOC.write_text(text.replace(old, made) if old else text.rstrip('\n') + '\n\n## Every module\n\n'
-                   + made + '\n')
+    if old is None:
+        text = text.rstrip('\n') + '\n\n## Every module\n\n' + made + '\n'
+    DOC.write_text(text.replace(old, made) if old is not None else text)
     return 0
 
 

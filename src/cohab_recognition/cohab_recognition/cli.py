@@ -216,8 +216,10 @@ def plot(out: RecognitionOutput, path: str, instance: str, real_rank: int | None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; the exit code: 0, 2 on bad input, 1 if the figure cannot be written, 130
-    interrupted (Ctrl-C: ``recognize: interrupted``)."""
+    """Run the CLI; the exit code: 0, 2 bad input, 1 no figure written, 130 interrupted.
+
+    Ctrl-C prints one line, ``recognize: interrupted``.
+    """
     args = parse_args(argv)
     problem = plot_path_problem(args.plot) if args.plot is not None else None
     if problem:
