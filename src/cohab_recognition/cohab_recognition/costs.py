@@ -17,7 +17,8 @@ prefixes it shares; C* and its plan are computed once per goal and serve every �
 The searches run on a backend (``planner``): ``internal`` (``search.astar``, A* with
 h_max, in-process), ``fd`` (``fd.fd_search``, Fast Downward's A* with LM-cut on the same
 compiled task, one subprocess per search), or ``auto`` (the default): each search first
-runs internally with a budget of AUTO_NODES expanded nodes, which settles the small tasks
+runs internally with a budget of expanded nodes (``probe_nodes``: AUTO_NODES, fewer on a
+task of many operators), which settles the small tasks
 (USAR: all of them) in less than FD's start-up, and goes on in FD past it (or internally
 on, if FD is not installed); once a probe of a task has failed, its later searches go to
 FD directly (``Probing``). With ``jobs`` > 1, the goals whose costs are missing are
@@ -61,9 +62,17 @@ MAX_JOBS = 64
 AUTO_NODES = 500
 """Nodes the ``auto`` planner expands in-process before it hands a search to FD: about
 what the in-process A* expands in FD's start-up time (USAR searches need at most 62)."""
-AUTO_SECONDS = 0.25
-"""...and the time it gives them: on a large task (a building of 200 rooms: 12,000
-operators, 20 ms an h_max table) 500 nodes take ten seconds in-process."""
+AUTO_WORK = 150_000
+"""...at most this many expanded nodes × operators of the task: an expansion recomputes an
+h_max table in time linear in the operators (a building of 200 rooms: 12,000 operators,
+20 ms a table, so 500 nodes would take ten seconds; this gives it 12, about 0.25 s). A
+budget of work, not of time, so that a probe ends the same way on a loaded machine and
+a lockstep episode is the same wherever it runs."""
+
+
+def probe_nodes(task: GroundTask) -> int:
+    """The nodes ``auto``'s in-process probe of a search of ``task`` may expand."""
+    return max(1, min(AUTO_NODES, AUTO_WORK // max(1, len(task.operators))))
 LMCUT_SECONDS = 0.5
 """Time ``auto`` gives FD with LM-cut before it goes on with iPDB (``fd_portfolio``)."""
 
@@ -179,7 +188,7 @@ def plan_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] =
                 probing: Probing | None = None, cap: float = INF) -> SearchResult:
     """Optimal plans for (G, θ, mode) on a backend (module docstring); FD finds one plan.
 
-    ``auto`` asks the in-process A* for up to ``max_plans`` plans within AUTO_NODES
+    ``auto`` asks the in-process A* for up to ``max_plans`` plans within ``probe_nodes``
     expanded nodes and, past them, FD for one in the time left; with ``probing``, once a
     probe has failed, FD alone. ``cap``: as ``search.astar``'s.
     """
@@ -196,12 +205,11 @@ def plan_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] =
         return astar(task, goal, observed, mode, init=init, limits=limits,
                      max_plans=max_plans, cache=cache, cap=cap)
     start = time.monotonic()
-    probe = dataclasses.replace(limits, max_nodes=min(limits.max_nodes, AUTO_NODES),
-                                max_seconds=min(limits.max_seconds, AUTO_SECONDS))
+    probe = dataclasses.replace(limits, max_nodes=min(limits.max_nodes, probe_nodes(task)))
     found = astar(task, goal, observed, mode, init=init, limits=probe, max_plans=max_plans,
                   cache=cache, cap=cap)
     left = limits.max_seconds - (time.monotonic() - start)
-    probed = found.expanded >= probe.max_nodes or probe.max_seconds < limits.max_seconds
+    probed = found.expanded >= probe.max_nodes
     if found.complete or found.capped or not probed or left < 0.01:
         return found
     if probing is not None:
@@ -512,7 +520,8 @@ class ExactCosts:
         if self.planner == 'auto' and self._search.probing.on:
             for goal in list(need):
                 probe = astar(self.task, goal, observed, ObservationMode.AVOID,
-                              limits=dataclasses.replace(self.limits, max_nodes=AUTO_NODES),
+                              limits=dataclasses.replace(self.limits,
+                                                         max_nodes=probe_nodes(self.task)),
                               cache=self.cache)
                 if probe.complete:
                     out[goal] = (probe.cost, True)
