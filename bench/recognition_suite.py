@@ -48,11 +48,11 @@ from pathlib import Path
 
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.quirks import reading
+from cohab_core.search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS
 from cohab_recognition.benchmark import Instance, load_instance
 from cohab_recognition.costs import DEFAULT_PLANNER, DEFAULT_TOLERANCE, MAX_JOBS, PLANNERS
 from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
 from cohab_recognition.recognizer import METHODS, Recognizer
-from cohab_recognition.search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS
 
 FILES = ('domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat')
 ARCHIVES = ('.tar.bz2', '.tar.gz', '.tgz', '.tar')

@@ -6,7 +6,7 @@ for the goal it believes he has (section 3.1: triage in room1, ending without a 
 plan holds mk1 during steps 7-12): one ``cohab_msgs/msg/HumanAction`` per action on
 ``/human/observations``, ``--spacing`` seconds apart (0.5 s: a 6 s replay), step 1..n, offered
 QoS reliable + volatile as the graph's observation publishers use. The plan is the first
-cost-optimal plan of ``cohab_recognition.search.astar`` (a uniform-cost search over the
+cost-optimal plan of ``cohab_core.search.astar`` (a uniform-cost search over the
 ground task when that module is unavailable); the timestamps start at a fixed epoch, so the
 bag is byte-for-byte the same on every run.
 """
@@ -36,7 +36,7 @@ EPOCH_NS = 1_462_752_000 * 10**9
 def optimal_plan(task: GroundTask) -> list[Operator]:
     """A cost-optimal plan for the task's goal from its initial state (deterministic)."""
     try:
-        from cohab_recognition.search import astar
+        from cohab_core.search import astar
     except ImportError:
         return uniform_cost(task)
     result = astar(task, task.goal)

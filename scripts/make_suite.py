@@ -29,11 +29,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cohab_core.errors import BeliefModelError, RecognitionError
+from cohab_core.search import ObservationMode, SearchLimits, astar
 from cohab_core.task import Fact, Goal, Literal
 from cohab_recognition.benchmark import PLACEHOLDER, load_instance, write_instance
-from cohab_recognition.compile import ObservationMode
 from cohab_recognition.fd import available, fd_search
-from cohab_recognition.search import SearchLimits, astar
 
 GRID_DOMAIN = """(define (domain grid)
   (:requirements :strips :typing)

@@ -13,7 +13,6 @@
   <exec_depend>action_msgs</exec_depend>
   <exec_depend>cohab_core</exec_depend>
   <exec_depend>cohab_ros</exec_depend>
-  <exec_depend>cohab_recognition</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>cohab_scenarios</test_depend>

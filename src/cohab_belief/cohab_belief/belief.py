@@ -32,7 +32,7 @@ from cohab_core.names import check_agent_problem
 from cohab_core.pddl import Domain, Problem, ground, load_domain, load_problem
 from cohab_core.scenario import AgentSpec, Scenario
 from cohab_core.task import Fact, Goal, GroundTask, State
-from cohab_core.validate import unmet_preconditions
+from cohab_core.transition import apply, unmet_preconditions
 
 from .hypotheses import extend_goal, load_hypotheses, priors
 
@@ -275,9 +275,9 @@ class HumanBelief:
         later = self._steps[bisect.bisect_left(self._steps, start):]
         for t in later:
             obs = self._open[t]
-            if self._applicable(obs, state):
-                state = self.task.operator(obs.action, obs.args, state).apply(state)
-                self._after[t] = state
+            after = self._apply(obs, state)
+            if after is not None:
+                state = self._after[t] = after
                 self._pending.discard(t)
             else:
                 self._after.pop(t, None)
@@ -318,9 +318,12 @@ class HumanBelief:
         self._closed = max(self._closed, limit)
         return tuple(expired)
 
+    def _apply(self, obs: Observation, state: State) -> State | None:
+        """The believed state after ``obs`` (its first applicable variant), or None."""
+        return apply(state, self.task.variants(obs.action, obs.args))
+
     def _applicable(self, obs: Observation, state: State) -> bool:
-        op = self.task.operator(obs.action, obs.args, state)
-        return op is not None and op.applicable(state)
+        return self._apply(obs, state) is not None
 
     def _why_not(self, obs: Observation, state: State) -> str:
         op = self.task.operator(obs.action, obs.args, state)

@@ -80,7 +80,7 @@ from typing import Any
 from cohab_core.errors import CohabError, SimulationError
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
-from cohab_recognition.search import SearchLimits, astar
+from cohab_core.search import SearchLimits, astar
 from cohab_sim.human_model import HumanModel
 from cohab_sim.world import World, parse_fault
 from cohab_sim.world_node import MAX_STEPS

@@ -17,7 +17,8 @@ import pytest
 from cohab_bringup.testing import Probe, free_domain, spawn
 from cohab_core.pddl import load_task
 from cohab_core.scenario import load_scenario
-from cohab_recognition.search import astar
+from cohab_core.search import astar
+from cohab_core.transition import run_plan
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from cohab_sim.paper_plans import PLANS
 from cohab_sim.world import World
@@ -119,7 +120,7 @@ def test_the_robot_state_advances_along_the_plan(loop):
     states = {m.step: m for m in loop['states'].messages}
     assert list(states) == list(range(len(states))), list(states)  # one per step, from 0
     task = load_task(usar_scenario.robot.domain, usar_scenario.robot.problem)
-    path = task.simulate([task.operator(a.split()[0], a.split()[1:]) for a in plan])
+    path = run_plan([task.variants(a.split()[0], a.split()[1:]) for a in plan], task.init).states
     assert states[0].outcome == RobotState.NONE and not states[0].last_action.action
     assert atoms(states[0]) == {str(f) for f in task.facts_of(path[0])}
     # the robot's view, mk1 aside (the commander moves it: not in the robot's own simulation)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from enum import Enum
 
 from .task import Fact
-from .validate import NOOP
+from .transition import NOOP
 
 
 class Outcome(Enum):

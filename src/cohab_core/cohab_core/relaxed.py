@@ -3,7 +3,7 @@
 One Dijkstra-style propagation serves h_max, h_add and the graph's levels: the facts of the
 state cost 0, an operator fires once all its preconditions are reached and costs its own
 cost plus the *combination* of their costs, and a fact costs its cheapest achiever. h_max
-combines with ``max`` (admissible and consistent: the A* of cohab_recognition.search),
+combines with ``max`` (admissible and consistent: the A* of cohab_core.search),
 h_add with the sum (the estimates of cohab_recognition.fast); ``max`` with unit costs gives
 each fact's first level in the relaxed planning graph (Blum & Furst [2]), from which goal
 extension builds Ψ. Deletes and negative preconditions are ignored, so a table depends only

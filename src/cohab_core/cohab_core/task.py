@@ -3,7 +3,7 @@ r"""The ground planning task: atoms, operators and states (section 2.1).
 A state is an ``int`` bit set over ``GroundTask.facts``: bit ``i`` set means fact ``i``
 holds. Operators carry the same sets both as frozensets of indices (readable) and as bit
 masks (fast). The transition function is delta(a, s) = (s \\ eff-(a)) U eff+(a) when every
-precondition holds, undefined otherwise.
+precondition holds, undefined otherwise (``transition`` applies actions and plans).
 """
 
 from __future__ import annotations
@@ -214,21 +214,6 @@ class GroundTask:
     def satisfies(self, goal: Goal, state: State) -> bool:
         """Whether a state satisfies a conjunction of literals."""
         return all(self.holds(lit, state) for lit in goal)
-
-    def simulate(self, plan: Iterable[Operator | None],
-                 state: State | None = None) -> list[State] | None:
-        """States s_0..s_m along a plan by δ, from ``state`` (default: the initial state).
-
-        None if an action is not one of the task (None) or not applicable where it is taken.
-        """
-        s = self.init if state is None else state
-        states = [s]
-        for op in plan:
-            if op is None or not op.applicable(s):
-                return None
-            s = op.apply(s)
-            states.append(s)
-        return states
 
     def goal_masks(self, goal: Goal | None = None) -> tuple[int, int] | None:
         """(positive mask, negative mask) of a goal, or None if statics make it impossible."""

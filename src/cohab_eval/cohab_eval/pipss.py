@@ -42,10 +42,10 @@ from dataclasses import dataclass, replace
 from cohab_core.errors import EvaluationError
 from cohab_core.human import Hypothesis
 from cohab_core.relaxed import INF
+from cohab_core.search import DEFAULT_LIMITS, HmaxCache, ObservationMode, SearchLimits, astar
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
-from cohab_recognition.compile import ObservationMode
+from cohab_core.transition import run_plan
 from cohab_recognition.prediction import GoalPrediction, PredictedPlan
-from cohab_recognition.search import DEFAULT_LIMITS, HmaxCache, SearchLimits, astar
 
 BETA = 1.0
 """β of the likelihood: the authors' ranking is PIPSS's σ(Δ), normalised."""
@@ -94,10 +94,10 @@ def resume_states(task: GroundTask, observed: Sequence[Operator]) -> list[State]
     led, then the moves after it); every other effect of θ stays (a medkit picked up later
     is still held). Empty if θ does not apply in order.
     """
-    states = task.simulate(observed)
-    if states is None:
+    run = run_plan(observed, task.init)
+    if not run.ok:
         return []
-    final = states[-1]
+    final = run.final
     out = []
     for k, op in enumerate(observed[:-1]):
         undone = op.add_mask & ~final

@@ -38,13 +38,14 @@ from cohab_core.errors import EvaluationError
 from cohab_core.pddl import Problem, ground_problem
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario, resolve
+from cohab_core.search import astar
 from cohab_core.task import Goal, GroundTask, Operator, goal_name
+from cohab_core.transition import run_plan
 from cohab_planner.problem import PlanningProblem, Weights
 from cohab_recognition.benchmark import Instance
 from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
 from cohab_recognition.prediction import GoalPrediction, PredictedPlan
 from cohab_recognition.profiles import resource_profiles
-from cohab_recognition.search import astar
 from cohab_sim.world import World
 
 from .configs import EPSILON, K2, PLACED_COST, POSTERIORS, PROTOCOLS, Config, horizon
@@ -177,11 +178,11 @@ def human_plan(instance: Instance, real: Goal) -> tuple[Operator, ...]:
     if any(op is None for op in observed):
         raise EvaluationError(f'{instance.folder}: an observed action is not an action of '
                               "the human's task")
-    states = task.simulate(observed)
-    if states is None:
+    run = run_plan(observed, task.init)
+    if not run.ok:
         raise EvaluationError(f'{instance.folder}: the observations do not apply in order from '
                               'the initial state')
-    rest = astar(task, real, init=states[-1])
+    rest = astar(task, real, init=run.final)
     if not rest.solved:
         raise EvaluationError(f'{instance.folder}: the real goal {goal_name(real)} is '
                               'unreachable after the observations')

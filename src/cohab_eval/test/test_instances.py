@@ -10,7 +10,9 @@ import pytest
 from cohab_core.errors import CohabError
 from cohab_core.pddl import load_domain, load_problem
 from cohab_core.scenario import load_scenario, resolve
+from cohab_core.search import astar
 from cohab_core.task import Fact
+from cohab_core.transition import run_plan
 from cohab_eval.instances import (
     MEDKIT_LOCATIONS,
     generate_set,
@@ -20,7 +22,6 @@ from cohab_eval.instances import (
     with_medkits,
 )
 from cohab_recognition.benchmark import PLACEHOLDER, generate, load_instance, triage_goals
-from cohab_recognition.search import astar
 
 USAR_EVAL = resolve('usar_eval').parent
 FILES = {'domain.pddl', 'template.pddl', 'hyps.dat', 'obs.dat', 'real_hyp.dat',
@@ -72,10 +73,10 @@ def test_every_instance_loads_and_observes_an_optimal_plan_of_its_real_goal(smal
         assert len(inst.hypotheses) == psi and len(inst.observations) == obs
         assert {frozenset(h.goal) for h in inst.hypotheses} <= candidates
         ops = [inst.task.operator(o.action, o.args) for o in inst.observations]
-        states = inst.task.simulate(ops)
-        assert states is not None, folder
+        run = run_plan(ops, inst.task.init)
+        assert None not in ops and run.ok, folder
         optimal = astar(inst.task, inst.real_goal).cost
-        rest = astar(inst.task, inst.real_goal, init=states[-1]).cost
+        rest = astar(inst.task, inst.real_goal, init=run.final).cost
         assert math.isfinite(optimal)
         assert sum(op.cost for op in ops) + rest == optimal, folder
 

@@ -10,6 +10,7 @@ import math
 import pytest
 from cohab_core.errors import EvaluationError
 from cohab_core.human import Hypothesis, Observation
+from cohab_core.search import ObservationMode, astar
 from cohab_core.task import Fact, GroundTask, Literal
 from cohab_eval.instances import load_world
 from cohab_eval.pipss import (
@@ -21,9 +22,7 @@ from cohab_eval.pipss import (
     sigmoid,
 )
 from cohab_recognition.benchmark import triage_goals
-from cohab_recognition.compile import ObservationMode
 from cohab_recognition.recognizer import Recognizer
-from cohab_recognition.search import astar
 
 
 @pytest.fixture(scope='module')

@@ -11,6 +11,8 @@ import cohab_eval.cli as cli
 import pytest
 from cohab_core.building import BuildingSpec, generate, write
 from cohab_core.scenario import load_scenario
+from cohab_core.search import astar
+from cohab_core.transition import run_plan
 from cohab_eval.configs import CONFIGS, PAPER_ROBOT_LENGTH, horizon
 from cohab_eval.instances import (
     generate_scenario_set,
@@ -21,7 +23,6 @@ from cohab_eval.instances import (
 from cohab_eval.protocol import optimal_plan, robot_side, robot_task
 from cohab_eval.report import read_csv
 from cohab_recognition.benchmark import load_instance
-from cohab_recognition.search import astar
 
 SPEC = BuildingSpec(12, 4, 2, 3)
 
@@ -53,12 +54,12 @@ def test_every_instance_observes_an_optimal_plan_of_its_real_goal(building_set) 
     for folder in folders:
         instance = load_instance(folder)
         task = instance.task
-        ops = [task.operator(o.action, o.args) for o in instance.observations]
-        states = task.simulate(ops)
-        assert states is not None
-        rest = astar(task, instance.real_goal, init=states[-1])
+        run = run_plan([task.variants(o.action, o.args) for o in instance.observations],
+                       task.init)
+        assert run.ok
+        rest = astar(task, instance.real_goal, init=run.final)
         best = astar(task, instance.real_goal)
-        assert rest.solved and len(ops) + rest.cost == best.cost, folder.name
+        assert rest.solved and len(run.states) - 1 + rest.cost == best.cost, folder.name
 
 
 def test_the_robot_folder_is_the_scenario_with_its_one_human(building: Path,

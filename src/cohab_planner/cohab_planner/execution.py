@@ -29,6 +29,7 @@ from cohab_core.plan import PlanResult
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Fact, GroundTask, State
+from cohab_core.transition import run_plan
 
 
 @dataclass(frozen=True)
@@ -43,13 +44,8 @@ class PlanInEffect:
         k = step - self.result.origin
         if k < 0:
             return None
-        state = self.start
-        for op in self.result.steps[:k]:
-            if op is not None:
-                if not op.applicable(state):
-                    return None
-                state = op.apply(state)
-        return state
+        run = run_plan(self.result.steps[:k], self.start)
+        return run.final if run.ok else None
 
 
 def replan_reason(plan: PlanInEffect | None, task: GroundTask, status: RobotStatus,

@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 
 from cohab_core.errors import PlanningError
 from cohab_core.task import GroundTask, Operator
-from cohab_core.validate import NOOP, validate_plan
+from cohab_core.transition import NOOP
+from cohab_core.validate import validate_plan
 
 from .problem import PlanningProblem
 

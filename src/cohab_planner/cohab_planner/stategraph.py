@@ -82,8 +82,12 @@ class ModelSize:
     """Solves needed until (9) and (5a) held (lazy L / D bits)."""
 
 
-def _simulate(problem: PlanningProblem, plan: list[int | None]) -> tuple[set[str], set[str]]:
-    """Resources whose (9) or (5a) the plan violates, in the real semantics."""
+def _violations(problem: PlanningProblem, plan: list[int | None]) -> tuple[set[str], set[str]]:
+    """Resources whose (9) or (5a) the plan violates, in the real semantics.
+
+    The plan is a path of the graph: only its effects are followed, from the initial state
+    without ξ (no precondition is tested, unlike ``transition.run_plan``).
+    """
     ops = problem.operators
     y = problem.task.init & ~problem.xi_mask
     counts: dict[str, int] = {}
@@ -245,7 +249,7 @@ def _solve(problem: PlanningProblem, deadline: Deadline, workers: int,
         dp_valid: list[int | None] | None = None
         if prune:
             dp = dp_plan(costs, kept, n_steps)
-            bad_l, bad_d = _simulate(problem, dp)
+            bad_l, bad_d = _violations(problem, dp)
             if not bad_l and not bad_d - demands:
                 dp_valid = dp
             bad_l -= locks
@@ -267,7 +271,7 @@ def _solve(problem: PlanningProblem, deadline: Deadline, workers: int,
             return PlanResult(status, seconds=time.perf_counter() - t0,
                               reason=f'CP-SAT returned {status} within '
                                      f'{deadline.at - deadline.start:.3g} s', **common)
-        _, bad_d = _simulate(problem, plan)
+        _, bad_d = _violations(problem, plan)
         bad_d -= demands
         if bad_d:  # (5a) is exact only for tracked λ: track and solve again
             demands |= bad_d

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 from cohab_core.task import Fact
-from cohab_core.validate import NOOP, validate_plan
+from cohab_core.transition import NOOP
+from cohab_core.validate import validate_plan
 from cohab_planner.oracle import plan_violations
 from cohab_planner.profiles_io import read_profiles
 from cohab_planner.solve import solve

@@ -35,10 +35,9 @@ from cohab_core.errors import BeliefModelError, RecognitionError
 from cohab_core.human import Hypothesis, Observation, check_action
 from cohab_core.pddl import Domain, Problem, check_literals, ground, load_domain, load_problem
 from cohab_core.scenario import ResourceSpec
+from cohab_core.search import HmaxCache, astar
 from cohab_core.task import Fact, Goal, GroundTask, Literal, goal_name, parse_goal, parse_pattern
 from cohab_core.textfile import check_path, read_text, read_yaml, shown
-
-from .search import HmaxCache, astar
 
 PLACEHOLDER = '<HYPOTHESIS>'
 

@@ -40,6 +40,7 @@ from pathlib import Path
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.quirks import reading
+from cohab_core.search import DEFAULT_LIMITS
 from cohab_core.task import goal_name
 from cohab_viz.plots import plot_path_problem, recognition_figure
 
@@ -55,7 +56,6 @@ from .pipeline import (
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
 from .progress import Progress
 from .recognizer import METHODS, GoalPosterior
-from .search import DEFAULT_LIMITS
 
 EXIT_INPUT = 2
 MAX_TIME_LIMIT = 86400.0

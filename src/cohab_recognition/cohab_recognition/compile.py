@@ -23,47 +23,18 @@ An observation of an action name the domain defines several times (variants) is
 explained by any of them: each variant a of o_{k+1} gets its copy a_k; greedy matching
 with "a explains o_{k+1}" in place of equality is exact by the same argument.
 
-The search (``search.astar``) runs this product implicitly, with the counter k as part of
-the node instead of n+1 fluents; the tests check it against the explicit task.
+The search (``cohab_core.search.astar``) runs this product implicitly, with the counter k as
+part of the node instead of n+1 fluents; the tests check it against the explicit task.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from enum import Enum
 
 from cohab_core.human import Observation
+from cohab_core.search import Observed, ObservedLike, observed_sets
 from cohab_core.task import GroundTask, Operator, State
-
-
-class ObservationMode(Enum):
-    """What a plan must do with θ: nothing, embed it (G+θ), or avoid it (G−θ)."""
-
-    ANY = 0
-    EMBED = 1
-    AVOID = 2
-
-
-Observed = tuple[Operator, ...]
-"""The operators that explain one observed action: the variants of its name (several when
-the domain defines the name several times), none when the task has no such action."""
-
-ObservedLike = Operator | Sequence[Operator] | None
-"""What callers may pass for one observation: an operator, its variants, or None."""
-
-
-def explained_by(item: ObservedLike) -> Observed:
-    """One observation as the tuple of operators that explain it."""
-    if item is None:
-        return ()
-    if isinstance(item, Operator):
-        return (item,)
-    return tuple(item)
-
-
-def observed_sets(observed: Sequence[ObservedLike]) -> tuple[Observed, ...]:
-    """θ as the operators that explain each observation (``explained_by``)."""
-    return tuple(explained_by(o) for o in observed)
+from cohab_core.transition import apply, run_plan
 
 
 def observation_operators(task: GroundTask,
@@ -100,13 +71,14 @@ def follow(task: GroundTask, observed: Sequence[ObservedLike],
     Greedy: variants that all apply but differ in their effects are not branched over.
     ``skip``: an observation that does not apply is passed over (its state repeated).
     """
+    sets = observed_sets(observed)
     s = task.init if state is None else state
+    if not skip:
+        run = run_plan(sets, s)
+        return list(run.states) if run.ok else None
     states = [s]
-    for ops in observed_sets(observed):
-        op = next((o for o in ops if o.applicable(s)), None)
-        if op is not None:
-            s = op.apply(s)
-        elif not skip:
-            return None
+    for ops in sets:
+        after = apply(s, ops)
+        s = s if after is None else after
         states.append(s)
     return states

@@ -14,7 +14,7 @@ Results are cached by (goal, observation prefix), so a recognizer fed one observ
 a time reuses the previous step, and a restart on a different sequence reuses whatever
 prefixes it shares; C* and its plan are computed once per goal and serve every θ.
 
-The searches run on a backend (``planner``): ``internal`` (``search.astar``, A* with
+The searches run on a backend (``planner``): ``internal`` (``cohab_core.search.astar``, A* with
 h_max, in-process), ``fd`` (``fd.fd_search``, Fast Downward's A* with LM-cut on the same
 compiled task, one subprocess per search), or ``auto`` (the default): each search first
 runs internally with a budget of AUTO_NODES expanded nodes, which settles the small tasks
@@ -43,13 +43,23 @@ from typing import Protocol
 
 from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF
+from cohab_core.search import (
+    DEFAULT_LIMITS,
+    HmaxCache,
+    ObservationMode,
+    Observed,
+    ObservedLike,
+    SearchLimits,
+    SearchResult,
+    astar,
+    observed_sets,
+)
 from cohab_core.task import Goal, GroundTask, Operator, State
 
 from . import fd
-from .compile import ObservationMode, Observed, ObservedLike, embeds, observed_sets
+from .compile import embeds
 from .joint import avoid_costs
 from .parallel import BrokenExecutor, GoalPool
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult, astar
 
 PLANNERS = ('auto', 'internal', 'fd', 'fd-pdb')
 FD_HEURISTIC = {'fd': 'lmcut', 'fd-pdb': 'pdb'}
@@ -181,7 +191,7 @@ def plan_search(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike] =
 
     ``auto`` asks the in-process A* for up to ``max_plans`` plans within AUTO_NODES
     expanded nodes and, past them, FD for one in the time left; with ``probing``, once a
-    probe has failed, FD alone. ``cap``: as ``search.astar``'s.
+    probe has failed, FD alone. ``cap``: as ``cohab_core.search.astar``'s.
     """
     check_planner(planner)
     if planner == 'auto' and not fd.available():

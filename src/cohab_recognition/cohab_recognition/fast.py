@@ -34,9 +34,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from cohab_core.relaxed import INF, RelaxedCosts
-from cohab_core.task import Goal, GroundTask, State, indices
+from cohab_core.search import ObservedLike, observed_sets
+from cohab_core.task import Goal, GroundTask, State, indices, union
+from cohab_core.transition import apply
 
-from .compile import ObservedLike, observed_sets
 from .costs import CostPair, forget_oldest
 
 
@@ -73,12 +74,8 @@ def progress(task: GroundTask, observed: Sequence[ObservedLike]) -> State:
     """
     s = task.init
     for ops in observed_sets(observed):
-        op = next((o for o in ops if o.applicable(s)), None)
-        if op is not None:
-            s = op.apply(s)
-        else:
-            for o in ops:
-                s |= o.add_mask
+        after = apply(s, ops)
+        s = s | union(o.add_mask for o in ops) if after is None else after
     return s
 
 

@@ -1,13 +1,14 @@
 """Fast Downward as the search backend: A* with LM-cut on the compiled task (section 2.2.2).
 
-``fd_search`` answers the same queries as ``search.astar`` (C(G), C(G+θ), C(G−θ), one
-optimal plan) with the ``downward`` search binary that the ``up-fast-downward`` package
-ships, on a SAS+ task written straight from the ground task, so the PDDL is translated
-once per problem (``cohab_core.pddl.ground``), never per search:
+``fd_search`` answers the same queries as ``cohab_core.search.astar`` (C(G), C(G+θ),
+C(G−θ), one optimal plan) with the ``downward`` search binary that the
+``up-fast-downward`` package ships, on a SAS+ task written straight from the ground task,
+so the PDDL is translated once per problem (``cohab_core.pddl.ground``), never per search:
 
-- the task is first projected on the facts relevant to the goal and θ (``search.project``),
-  as the in-process A* does: the operators that affect none of them are left out; each fact
-  of the task is a binary variable (value 0: it holds; the ones left out never change);
+- the task is first projected on the facts relevant to the goal and θ
+  (``cohab_core.search.project``), as the in-process A* does: the operators that affect
+  none of them are left out; each fact of the task is a binary variable (value 0: it
+  holds; the ones left out never change);
 - θ = <o_1, ..., o_n> is the counter of ``compile``, here one variable with values 0..n:
   an operator that explains some o_{k+1} (it, or one of its variants) gets one copy per
   counter value v, ``v -> v+1`` where it explains o_{v+1} and ``v`` kept otherwise, so
@@ -48,11 +49,10 @@ from pathlib import Path
 from cohab_core.cache import IdentityCache
 from cohab_core.errors import RecognitionError
 from cohab_core.relaxed import INF
-from cohab_core.task import Goal, GroundTask, Operator, State, indices, union
-
-from .compile import ObservationMode, ObservedLike
-from .search import (
+from cohab_core.search import (
     DEFAULT_LIMITS,
+    ObservationMode,
+    ObservedLike,
     Query,
     SearchInterruptedError,
     SearchLimits,
@@ -61,6 +61,7 @@ from .search import (
     compile_query,
     project,
 )
+from cohab_core.task import Goal, GroundTask, Operator, State, indices, union
 
 HEURISTICS = {
     'lmcut': 'lmcut()',

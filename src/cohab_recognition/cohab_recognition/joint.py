@@ -15,9 +15,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from cohab_core.relaxed import INF
+from cohab_core.search import SearchResult
 from cohab_core.task import Goal, GroundTask, State
-
-from .search import SearchResult
+from cohab_core.transition import run_plan
 
 SearchAny = Callable[[Sequence[Goal]], SearchResult]
 """A search of G−θ for any of the goals given."""
@@ -36,8 +36,8 @@ def avoid_costs(task: GroundTask, goals: Sequence[tuple[Goal, float]], search_an
         if not found.solved:
             out.update((g, (INF, True)) for g in left)
             break
-        states = task.simulate(found.plans[0], init)
-        hit = [g for g in left if states is not None and task.satisfies(g, states[-1])]
+        run = run_plan(found.plans[0], task.init if init is None else init)
+        hit = [g for g in left if run.ok and task.satisfies(g, run.final)]
         if not hit:  # not expected of a correct plan: settle one goal alone
             goal = next(iter(left))
             alone = search_any([goal])

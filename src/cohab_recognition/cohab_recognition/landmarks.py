@@ -46,9 +46,8 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from cohab_core.search import ObservedLike, observed_sets
 from cohab_core.task import Goal, GroundTask, State, indices, union
-
-from .compile import ObservedLike, observed_sets
 
 
 def fact_landmarks(task: GroundTask, state: State | None = None) -> list[int | None]:

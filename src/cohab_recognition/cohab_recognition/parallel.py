@@ -36,10 +36,15 @@ from concurrent.futures import (
     wait,
 )
 
+from cohab_core.search import (
+    ObservationMode,
+    Observed,
+    ObservedLike,
+    SearchInterruptedError,
+    SearchLimits,
+    SearchResult,
+)
 from cohab_core.task import Goal, GroundTask, Operator
-
-from .compile import ObservationMode, Observed, ObservedLike
-from .search import SearchInterruptedError, SearchLimits, SearchResult
 
 Search = Callable[..., SearchResult]
 

@@ -39,6 +39,7 @@ from cohab_core.errors import BeliefModelError, RecognitionError
 from cohab_core.human import Hypothesis, Observation
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import ResourceSpec, Scenario
+from cohab_core.search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
 from cohab_core.task import Fact, Goal, GroundTask, State
 
 from .compile import follow, observation_operators
@@ -63,7 +64,6 @@ from .prediction import (
 )
 from .profiles import resource_profiles
 from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
 
 DEFAULT_MAX_PLANS = 8
 DEFAULT_PLAUSIBILITY = 0.2

@@ -36,12 +36,21 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 from cohab_core.errors import RecognitionError
+from cohab_core.search import (
+    DEFAULT_LIMITS,
+    HmaxCache,
+    ObservationMode,
+    ObservedLike,
+    SearchLimits,
+    SearchResult,
+    observed_sets,
+)
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
+from cohab_core.transition import apply, run_plan
 
 from . import fd
-from .compile import ObservationMode, ObservedLike, follow, matched_positions, observed_sets
+from .compile import follow, matched_positions
 from .costs import OUT_OF_TIME, Probing, plan_search, time_left
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits, SearchResult
 
 Progress = Callable[[str], None]
 """Told what long work is under way (one line, no newline)."""
@@ -150,7 +159,7 @@ def continuations(task: GroundTask, goal: Goal, observed: Sequence[ObservedLike]
     out = []
     for plan in found.plans:
         cut = matched_positions(plan, observed)[-1] + 1 if observed else 0
-        out.append((task.simulate(plan[:cut])[-1], plan[cut:]))
+        out.append((run_plan(plan[:cut], task.init).final, plan[cut:]))
     return Continuations(tuple(dict.fromkeys(out)), found.complete)
 
 
@@ -171,8 +180,7 @@ def followed(before: Continuations | None, state: State) -> Continuations | None
     if before is None or not before.complete:
         return None
     rests = tuple((state, actions[1:]) for start, actions in before.plans
-                  if actions and actions[0].applicable(start)
-                  and actions[0].apply(start) == state)
+                  if actions and apply(start, actions[0]) == state)
     return Continuations(rests, optimal=before.optimal) if rests else None
 
 

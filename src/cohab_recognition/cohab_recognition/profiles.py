@@ -46,6 +46,7 @@ from cohab_core.profile import (
 )
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Fact, GroundTask, State, matches
+from cohab_core.transition import run_plan
 
 from .prediction import GoalPrediction
 
@@ -139,10 +140,10 @@ def resource_profiles(task: GroundTask, resources: ResourceSpec, agent: str,
     length = max(len(p.actions) for p in plans) + 2
     trajectories = []
     for p in plans:
-        states = task.simulate(p.actions, p.start)
-        if states is None:
+        run = run_plan(p.actions, p.start)
+        if not run.ok:
             raise RecognitionError(f'predicted plan {" ".join(p.labels)} does not apply')
-        trajectories.append((states, p.weight))
+        trajectories.append((run.states, p.weight))
     out: list[ResourceProfile] = []
     table = _resource_table(task, resources, agent)
     fluents = None if paper else _FluentSteps(trajectories, length)

@@ -51,6 +51,7 @@ from cohab_belief.belief import HumanBelief, load_beliefs
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.human import BeliefSnapshot
 from cohab_core.scenario import Scenario
+from cohab_core.search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS, SearchInterruptedError
 from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
 from cohab_ros.msg_convert import (
     belief_from_msg,
@@ -99,7 +100,6 @@ from .pipeline import (
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
 from .profiles import merge
 from .recognizer import METHODS
-from .search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS, SearchInterruptedError
 
 MAX_PLAN_STEPS = 200
 """Most actions of a predicted plan on ``recognition/plans`` when there are no profiles."""

@@ -30,13 +30,13 @@ from dataclasses import dataclass
 from cohab_core.errors import RecognitionError
 from cohab_core.human import Hypothesis, Observation
 from cohab_core.relaxed import RelaxedCosts
+from cohab_core.search import DEFAULT_LIMITS, HmaxCache, Observed, SearchLimits
 from cohab_core.task import Goal, GroundTask, State, goal_name, indices
 
-from .compile import Observed, observation_operators
+from .compile import observation_operators
 from .costs import DEFAULT_PLANNER, DEFAULT_TOLERANCE, CostPair, ExactCosts
 from .fast import FastCosts
 from .landmarks import LandmarkScore, LandmarkScores, landmark_log_likelihoods
-from .search import DEFAULT_LIMITS, HmaxCache, SearchLimits
 
 METHODS = ('exact', 'fast', 'landmarks')
 

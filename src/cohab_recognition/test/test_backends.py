@@ -12,11 +12,12 @@ import random
 
 import pytest
 from cohab_core.errors import RecognitionError
+from cohab_core.search import HmaxCache, ObservationMode, SearchLimits, astar, compile_query
 from cohab_core.task import Fact, GroundTask, Literal, Operator, bits
+from cohab_core.transition import run_plan
 from cohab_recognition.benchmark import load_instance
-from cohab_recognition.compile import ObservationMode, embeds, observation_operators
+from cohab_recognition.compile import embeds, observation_operators
 from cohab_recognition.costs import plan_search
-from cohab_recognition.search import HmaxCache, SearchLimits, astar, compile_query
 
 from cohab_recognition import fd
 
@@ -31,8 +32,8 @@ def check_plan(task: GroundTask, goal, observed, mode, found) -> None:
         assert not found.plans
         return
     plan = found.plans[0]
-    states = task.simulate(plan)
-    assert states is not None and task.satisfies(goal, states[-1])
+    run = run_plan(plan, task.init)
+    assert run.ok and task.satisfies(goal, run.final)
     assert sum(op.cost for op in plan) == found.cost
     if mode is ObservationMode.EMBED:
         assert embeds(plan, observed)
@@ -143,7 +144,7 @@ def test_auto_hands_large_searches_on():
     goal = tuple(Literal(f) for f in large.facts)
     found = plan_search(large, goal, planner='auto')
     assert found.complete and found.cost == 2 ** 12 - 1
-    assert large.satisfies(goal, large.simulate(found.plans[0])[-1])
+    assert large.satisfies(goal, run_plan(found.plans[0], large.init).final)
 
 
 @needs_fd

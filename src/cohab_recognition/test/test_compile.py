@@ -7,9 +7,9 @@ import math
 from collections.abc import Sequence
 
 import pytest
+from cohab_core.search import ObservationMode, astar
 from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, parse_goal
-from cohab_recognition.compile import ObservationMode, embeds, matched_positions
-from cohab_recognition.search import astar
+from cohab_recognition.compile import embeds, matched_positions
 
 GOALS = ['(conducted_triage commander room3),(not (has_medkit commander))',
          '(conducted_triage commander room1),(not (has_medkit commander))',

@@ -12,12 +12,13 @@ import time
 
 import pytest
 from cohab_core.human import Hypothesis, Observation
+from cohab_core.search import ObservationMode, SearchResult, astar
 from cohab_core.task import parse_goal
-from cohab_recognition.compile import ObservationMode, observation_operators
+from cohab_core.transition import run_plan
+from cohab_recognition.compile import observation_operators
 from cohab_recognition.costs import ExactCosts, Probing, initial_gap
 from cohab_recognition.joint import avoid_costs
 from cohab_recognition.recognizer import Recognizer, log_likelihood
-from cohab_recognition.search import SearchResult, astar
 
 from cohab_recognition import fd
 
@@ -100,8 +101,8 @@ def test_fd_any_of_several_goals(corridor):
     """A disjunctive goal: the least cost, reached by the goal the plan ends in."""
     found = fd.fd_search_any(corridor, [FAR, parse_goal('(at5)')], (), ObservationMode.ANY)
     assert found.cost == 4
-    states = corridor.simulate(found.plans[0])
-    assert corridor.satisfies(parse_goal('(at5)'), states[-1])
+    run = run_plan(found.plans[0], corridor.init)
+    assert run.ok and corridor.satisfies(parse_goal('(at5)'), run.final)
 
 
 def test_joint_avoid_settles_goals_in_turn(make):

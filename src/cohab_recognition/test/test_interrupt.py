@@ -17,9 +17,9 @@ from cohab_belief.belief import HumanBelief, load_beliefs
 from cohab_core.building import BuildingSpec, generate, write
 from cohab_core.human import Observation
 from cohab_core.scenario import load_scenario
+from cohab_core.search import SearchInterruptedError, SearchLimits
 from cohab_recognition.costs import plan_search
 from cohab_recognition.pipeline import RecognitionSettings, scenario_pipelines
-from cohab_recognition.search import SearchInterruptedError, SearchLimits
 
 from cohab_recognition import fd
 

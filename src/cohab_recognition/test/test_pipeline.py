@@ -10,13 +10,13 @@ from cohab_belief.belief import load_beliefs
 from cohab_core.errors import RecognitionError
 from cohab_core.human import Hypothesis, Observation
 from cohab_core.scenario import load_scenario
+from cohab_core.search import astar
 from cohab_recognition.benchmark import triage_goals
 from cohab_recognition.pipeline import (
     RecognitionPipeline,
     RecognitionSettings,
     scenario_pipelines,
 )
-from cohab_recognition.search import astar
 
 
 def observations(task, goal, k):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from cohab_core.errors import RecognitionError
 from cohab_core.task import parse_goal
+from cohab_core.transition import run_plan
 from cohab_recognition.prediction import continuations, current_state, plan_weights, predict
 
 
@@ -54,13 +55,13 @@ def test_prediction_starts_from_the_believed_state(gr_task):
 
 
 def test_states_along_a_plan(diamond):
-    """GroundTask.simulate: s_0..s_m by δ; None for a missing or an inapplicable action."""
+    """run_plan: s_0..s_m by δ; it stops at an inapplicable action."""
     a1, b1, e = (diamond.operator(name, ()) for name in ('a1', 'b1', 'e'))
-    states = diamond.simulate([a1, b1, e])
+    states = run_plan([a1, b1, e], diamond.init).states
     assert [diamond.facts_of(s) for s in states] == [
         [diamond.facts[0]], [diamond.facts[1]], [diamond.facts[3]], [diamond.facts[4]]]
-    assert diamond.simulate([e], states[2]) == states[2:]
-    assert diamond.simulate([a1, None]) is None and diamond.simulate([b1]) is None
+    assert run_plan([e], states[2]).states == states[2:]
+    assert run_plan([b1], diamond.init).failed == 0
     assert current_state(diamond, [a1, b1]) == states[2]
     assert current_state(diamond, [b1]) is None
 

@@ -7,7 +7,9 @@ import random
 
 import pytest
 from cohab_core.scenario import ResourceSpec
+from cohab_core.search import SearchResult, astar
 from cohab_core.task import parse_goal
+from cohab_core.transition import run_plan
 from cohab_recognition.prediction import (
     Continuations,
     GoalPrediction,
@@ -17,7 +19,6 @@ from cohab_recognition.prediction import (
     predict,
 )
 from cohab_recognition.profiles import _expect, _FluentSteps, resource_profiles
-from cohab_recognition.search import SearchResult, astar
 
 from cohab_recognition import fd, prediction
 
@@ -64,7 +65,7 @@ def test_greedy_fallback_when_the_optimal_search_runs_out(diamond, monkeypatch):
     found = continuations(diamond, G, [], max_plans=8, state=diamond.init, planner='fd')
     assert found.complete and not found.optimal and len(found.plans) == 1
     start, plan = found.plans[0]
-    assert diamond.satisfies(G, diamond.simulate(plan, start)[-1])
+    assert diamond.satisfies(G, run_plan(plan, start).final)
     none = continuations(diamond, G, [], max_plans=8, state=diamond.init, planner='internal')
     assert not none.complete and not none.plans  # the in-process planner has no fallback
 

@@ -6,11 +6,12 @@ import pytest
 from cohab_core.errors import ProfileError, RecognitionError
 from cohab_core.human import Hypothesis, Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_core.search import astar
 from cohab_core.task import Fact, parse_goal
+from cohab_core.transition import run_plan
 from cohab_recognition.pipeline import RecognitionPipeline
 from cohab_recognition.prediction import GoalPrediction, PredictedPlan
 from cohab_recognition.profiles import combine, merge, resource_profiles
-from cohab_recognition.search import astar
 
 
 def test_usar_usage_7_to_12_and_fluent_from_13(usar_belief, res):
@@ -113,7 +114,7 @@ def test_paper_convention_reads_the_state_after_t_actions(usar_belief, res):
     plan = astar(task, task.goal).plans[0]
     pick = next(t for t, op in enumerate(plan, start=1) if op.schema == 'pick_up_medkit')
     drop = next(t for t, op in enumerate(plan, start=1) if op.schema == 'drop_off')
-    states = task.simulate(plan)
+    states = run_plan(plan, task.init).states
     preds = [GoalPrediction(task.goal, 1.0, (PredictedPlan(plan, task.init, 1.0),))]
     live = resource_profiles(task, res, 'commander', preds, 0)
     paper = resource_profiles(task, res, 'commander', preds, 0, convention='paper')

@@ -7,11 +7,11 @@ import math
 import pytest
 from cohab_core.errors import RecognitionError
 from cohab_core.human import Hypothesis, Observation
+from cohab_core.search import astar
 from cohab_core.task import parse_goal
 from cohab_recognition.benchmark import triage_goals
 from cohab_recognition.costs import CostPair
 from cohab_recognition.recognizer import Recognizer, goal_posterior, likelihood
-from cohab_recognition.search import astar
 
 
 def test_posterior_by_hand():

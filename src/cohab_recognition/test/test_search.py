@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 
+from cohab_core.search import HmaxCache, SearchLimits, astar, relevant_facts
 from cohab_core.task import Literal, parse_goal
-from cohab_recognition.search import HmaxCache, SearchLimits, astar, relevant_facts
+from cohab_core.transition import run_plan
 
 
 def test_usar_commander_plan_is_the_papers(usar_belief):
@@ -16,7 +17,8 @@ def test_usar_commander_plan_is_the_papers(usar_belief):
     assert found.cost == 12
     assert labels[6] == '(pick_up_medkit commander mk1 room2)'
     assert labels[10:] == ['(conduct_triage commander room1)', '(drop_off commander mk1 room1)']
-    assert belief.task.satisfies(belief.task.goal, belief.task.simulate(found.plans[0])[-1])
+    task = belief.task
+    assert task.satisfies(task.goal, run_plan(found.plans[0], task.init).final)
 
 
 def test_optimal_costs_in_the_evaluation_world(gr_task):

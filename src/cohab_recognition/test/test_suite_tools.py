@@ -7,9 +7,9 @@ import sys
 import tarfile
 from pathlib import Path
 
+from cohab_core.search import ObservationMode, astar
 from cohab_recognition.benchmark import load_instance
-from cohab_recognition.compile import ObservationMode, observation_operators
-from cohab_recognition.search import astar
+from cohab_recognition.compile import observation_operators
 
 ROOT = Path(__file__).resolve().parents[3]
 

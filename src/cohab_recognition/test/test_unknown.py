@@ -8,13 +8,13 @@ import math
 import pytest
 from cohab_core.errors import RecognitionError
 from cohab_core.human import Hypothesis, Observation
+from cohab_core.search import SearchLimits
 from cohab_core.task import Fact, GroundTask, Literal, Operator
 from cohab_recognition.benchmark import PLACEHOLDER, write_instance
 from cohab_recognition.cli import main
 from cohab_recognition.costs import CostPair
 from cohab_recognition.pipeline import RecognitionSettings
 from cohab_recognition.recognizer import Recognizer, effective_delta, likelihood
-from cohab_recognition.search import SearchLimits
 
 
 def sigmoid(x: float) -> float:

@@ -13,9 +13,10 @@ import math
 
 import pytest
 from cohab_core.human import Hypothesis, Observation
+from cohab_core.search import ObservationMode
 from cohab_core.task import Fact, Literal
 from cohab_recognition.benchmark import load_instance, write_instance
-from cohab_recognition.compile import ObservationMode, embeds, observation_operators
+from cohab_recognition.compile import embeds, observation_operators
 from cohab_recognition.costs import ExactCosts
 from cohab_recognition.fast import FastCosts
 from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings

@@ -2,7 +2,7 @@
 
 The robot only *believes* the human's goal (section 2.1) and predicts his plans from it
 (section 2.2); the simulated human has a *real* goal (by default the believed one of his
-problem file) and follows an optimal plan for it, computed by cohab_recognition's A* on
+problem file) and follows an optimal plan for it, computed by cohab_core.search's A* on
 ``World.planning_task``: the true state, only his own actions. Like the plans the robot
 predicts for him, his plan ignores the robot: he does its next action each step without
 looking ahead, so reaching for a medkit the robot carries is an actual conflict (a failed
@@ -19,7 +19,7 @@ avoids the resource in the asked steps: when his next action would demand it (ru
 ``cohab_sim.world``: a precondition or effect on a fluent of Γ(λ) or on his usage atom of λ)
 at an asked step, he waits (NOOP) and tries again the next step; when the interval is over he
 goes on, re-planning from the true state if the rest of his plan no longer reaches his goal
-from it (``task.simulate``). An action on a resource he already holds is not postponed:
+from it (``transition.run_plan``). An action on a resource he already holds is not postponed:
 waiting would only keep it from the robot longer. On no his plan stays as it was.
 
 Steps are the world's (the shared step clock): ``next_action(state, step)`` chooses the
@@ -35,8 +35,9 @@ from dataclasses import dataclass
 
 from cohab_core.errors import SimulationError
 from cohab_core.scenario import ResourceSpec
+from cohab_core.search import DEFAULT_LIMITS, SearchLimits, astar
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
-from cohab_recognition.search import DEFAULT_LIMITS, SearchLimits, astar
+from cohab_core.transition import run_plan
 
 from .world import ActionLike, World, action_demands, fact_resources, usage_masks
 
@@ -164,8 +165,8 @@ class HumanModel:
         return tuple(self.script) if self.script is not None else tuple(self._plan)
 
     def _plan_applies(self, state: State) -> bool:
-        states = self.task.simulate(self._plan, state)
-        return states is not None and self.task.satisfies(self.goal, states[-1])
+        run = run_plan(self._plan, state)
+        return run.ok and self.task.satisfies(self.goal, run.final)
 
     def _replan(self, state: State, why: str) -> bool:
         """A new optimal plan from the true state; False (and NOOP's reason) if none."""

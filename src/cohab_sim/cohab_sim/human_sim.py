@@ -25,7 +25,7 @@ fixed while configured.
 from __future__ import annotations
 
 from cohab_core.errors import CohabError, SimulationError
-from cohab_core.validate import NOOP
+from cohab_core.transition import NOOP
 from cohab_ros.lifecycle import run_node
 from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import UNCONFIGURED, scenario_problem, string_array

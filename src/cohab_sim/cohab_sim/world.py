@@ -60,7 +60,7 @@ from cohab_core.errors import CohabError, SimulationError
 from cohab_core.pddl import Domain, Problem, ground, ground_problem, load_domain, load_problem
 from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario
 from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, State, split_top_level
-from cohab_core.validate import NOOP, unmet_preconditions
+from cohab_core.transition import NOOP, apply, unmet_preconditions
 
 Action = tuple[str, Sequence[str]]
 """An action as submitted: schema name and ground arguments, e.g. ``('move', ['robot', ...])``."""
@@ -633,12 +633,13 @@ class World:
                 continue
             for resource in self.demands(agent, op):  # rule 1, whether it succeeds or not
                 demands.setdefault(resource, set()).add(agent)
-            unmet = unmet_preconditions(self.task, op, state)
-            if unmet:
+            after = apply(state, op)
+            if after is None:
+                unmet = unmet_preconditions(self.task, op, state)
                 reason = 'unmet ' + ', '.join(str(u) for u in unmet)
                 outcomes.append(Outcome(agent, op.schema, op.args, False, unmet, reason))
                 continue
-            state = op.apply(state)
+            state = after
             outcomes.append(Outcome(agent, op.schema, op.args))
         self._state, self._step = state, t
         conflicts = tuple(Conflict(t, r, tuple(sorted(demands[r])))

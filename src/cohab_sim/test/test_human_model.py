@@ -1,6 +1,6 @@
 import pytest
 from cohab_core.errors import SimulationError
-from cohab_recognition.search import astar
+from cohab_core.search import astar
 from cohab_sim.human_model import AcceptPolicy, HumanModel, Request
 from cohab_sim.world import Conflict, Fault, World
 

@@ -2,8 +2,8 @@ import shutil
 
 import pytest
 from cohab_core.errors import CohabError, SimulationError
+from cohab_core.search import astar
 from cohab_core.task import Fact, Literal
-from cohab_recognition.search import astar
 from cohab_sim.world import (
     Conflict,
     Fault,

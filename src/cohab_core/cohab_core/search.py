@@ -1,8 +1,11 @@
 """Cost-optimal planning for the human's tasks: A* with h_max (sections 2.1, 2.2.2).
 
 ``astar`` finds C(π*) for a goal (a conjunction of positive and negative literals) from
-a state, optionally over the observation-compiled task of ``compile`` (G+θ, G−θ), and
-can enumerate several optimal plans (the spread of section 2.2.1).
+a state, optionally over the observation-compiled task (G+θ, G−θ: the plan must embed, or
+avoid, the observed sequence θ; ``cohab_recognition.compile`` explains the compilation, run
+here implicitly with a counter in the node), and can enumerate several optimal plans (the
+spread of section 2.2.1). Goal recognition, the simulated human and the evaluation all
+plan with it.
 
 Speed comes from three things:
 
@@ -23,8 +26,8 @@ h_max is admissible and consistent, so the first goal node popped is optimal; wi
 consistent. Unsolvable tasks end with cost ``math.inf`` when the open list runs dry;
 the node and time limits end a search with ``complete=False``, cost ``math.inf`` and
 ``bound`` the f-value reached, a proven lower bound on the optimal cost (f never
-decreases along the pops of a consistent heuristic). ``fd`` runs the same compiled task
-on Fast Downward instead.
+decreases along the pops of a consistent heuristic). ``cohab_recognition.fd`` runs the
+same compiled task on Fast Downward instead.
 
 A search is interruptible: ``SearchLimits.stop`` (a ``threading.Event``) set by another
 thread ends it at its next check (on entry, then at every expanded node) with
@@ -39,13 +42,43 @@ import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from enum import Enum
 
-from cohab_core.cache import IdentityCache
-from cohab_core.errors import RecognitionError
-from cohab_core.relaxed import INF, RelaxedCosts
-from cohab_core.task import Goal, GroundTask, Operator, State, indices
+from .cache import IdentityCache
+from .errors import RecognitionError
+from .relaxed import INF, RelaxedCosts
+from .task import Goal, GroundTask, Operator, State, indices
 
-from .compile import ObservationMode, Observed, ObservedLike, observed_sets
+
+class ObservationMode(Enum):
+    """What a plan must do with θ: nothing, embed it (G+θ), or avoid it (G−θ)."""
+
+    ANY = 0
+    EMBED = 1
+    AVOID = 2
+
+
+Observed = tuple[Operator, ...]
+"""The operators that explain one observed action: the variants of its name (several when
+the domain defines the name several times), none when the task has no such action."""
+
+ObservedLike = Operator | Sequence[Operator] | None
+"""What callers may pass for one observation: an operator, its variants, or None."""
+
+
+def explained_by(item: ObservedLike) -> Observed:
+    """One observation as the tuple of operators that explain it."""
+    if item is None:
+        return ()
+    if isinstance(item, Operator):
+        return (item,)
+    return tuple(item)
+
+
+def observed_sets(observed: Sequence[ObservedLike]) -> tuple[Observed, ...]:
+    """θ as the operators that explain each observation (``explained_by``)."""
+    return tuple(explained_by(o) for o in observed)
+
 
 MAX_SEARCH_SECONDS = 3600.0
 """The largest time limit one search may be given."""
@@ -118,7 +151,7 @@ class SearchResult:
 class Query:
     """A search left after the trivial cases: goal masks, mode and θ.
 
-    θ is the operators that explain each observation (``compile.Observed``, none empty).
+    θ is the operators that explain each observation (``Observed``, none empty).
     """
 
     pos: int
@@ -395,6 +428,7 @@ def _plans(goals: list[int], parents: dict[int, list[tuple[int, int]]], ops: lis
     return tuple(out)
 
 
-__all__ = ['DEFAULT_LIMITS', 'MAX_SEARCH_SECONDS', 'HmaxCache', 'Query', 'SearchInterruptedError',
-           'SearchLimits', 'SearchResult', 'Space', 'astar', 'compile_query', 'project',
+__all__ = ['DEFAULT_LIMITS', 'MAX_SEARCH_SECONDS', 'HmaxCache', 'ObservationMode', 'Observed',
+           'ObservedLike', 'Query', 'SearchInterruptedError', 'SearchLimits', 'SearchResult',
+           'Space', 'astar', 'compile_query', 'explained_by', 'observed_sets', 'project',
            'relevant_facts']
