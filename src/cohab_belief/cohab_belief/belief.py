@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 
 from cohab_core.errors import BeliefModelError, clipped
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation, check_action
-from cohab_core.names import check_agent_problem
-from cohab_core.pddl import Domain, Problem, ground, load_domain, load_problem
+from cohab_core.names import load_agent
+from cohab_core.pddl import Domain, Problem, ground
 from cohab_core.scenario import AgentSpec, Scenario
 from cohab_core.task import Fact, Goal, GroundTask, State
 from cohab_core.transition import apply, unmet_preconditions
@@ -374,8 +374,6 @@ def load_beliefs(scenario: Scenario,
     for spec in scenario.humans:
         if progress is not None:
             progress(f'{spec.agent}: reading and grounding his task')
-        domain = load_domain(spec.domain)
-        problem = load_problem(spec.problem, domain)
-        check_agent_problem(scenario, spec, problem)
-        beliefs[spec.agent] = human_belief(domain, problem, spec)
+        files = load_agent(spec, scenario)
+        beliefs[spec.agent] = human_belief(files.domain, files.problem, spec)
     return beliefs

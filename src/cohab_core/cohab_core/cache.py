@@ -60,3 +60,36 @@ class IdentityCache(Generic[V]):
     def clear(self) -> None:
         """Forget every value."""
         self._items.clear()
+
+
+class KeyedCache(Generic[V]):
+    """Values per hashable key (a file's contents, say), at most ``size`` (the oldest go first).
+
+    Safe to share between threads, as ``IdentityCache``.
+    """
+
+    def __init__(self, size: int) -> None:
+        if size < 1:
+            raise ValueError(f'cache size {size} must be >= 1')
+        self.size = size
+        self._items: dict[Hashable, V] = {}
+        self._lock = threading.Lock()
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def get_or_make(self, key: Hashable, make: Callable[[], V]) -> V:
+        """The value kept for ``key``, made (and kept) on a miss."""
+        found = self._items.get(key)
+        if found is not None:
+            return found
+        value = make()
+        with self._lock:
+            while key not in self._items and len(self._items) >= self.size:
+                self._items.pop(next(iter(self._items)))
+            self._items[key] = value
+        return value
+
+    def clear(self) -> None:
+        """Forget every value."""
+        self._items.clear()

@@ -1,4 +1,4 @@
-"""Cross-checks of a scenario's names against its PDDL: agents and resources must exist.
+"""A scenario agent's PDDL read and grounded (``load_agent``), its names cross-checked.
 
 A scenario names each agent and the shared resources Λ; its problem files declare the
 objects. A name the problems do not declare would silently change the plan (a human who is
@@ -8,9 +8,21 @@ nobody, a resource nobody can use), so it is refused, naming the scenario key an
 from __future__ import annotations
 
 from .errors import BeliefModelError
-from .pddl import Problem, ground_problem, load_domain, load_problem
+from .loader import AgentFiles, read_files
+from .pddl import Problem
 from .scenario import AgentSpec, Scenario
 from .task import GroundTask
+
+
+def load_agent(spec: AgentSpec, scenario: Scenario | None = None) -> AgentFiles:
+    """An agent's files (``loader.read_files``); with ``scenario`` its names checked too.
+
+    The ground task is ``.task``; BeliefModelError for a bad file or name.
+    """
+    files = read_files(spec.domain, spec.problem)
+    if scenario is not None:
+        check_agent_problem(scenario, spec, files.problem)
+    return files
 
 
 def check_agent_problem(scenario: Scenario, spec: AgentSpec, problem: Problem) -> None:
@@ -29,6 +41,4 @@ def check_agent_problem(scenario: Scenario, spec: AgentSpec, problem: Problem) -
 
 def load_agent_task(scenario: Scenario, spec: AgentSpec) -> GroundTask:
     """An agent's ground task from its files, its names checked (``check_agent_problem``)."""
-    problem = load_problem(spec.problem, load_domain(spec.domain))
-    check_agent_problem(scenario, spec, problem)
-    return ground_problem(problem)
+    return load_agent(spec, scenario).task

@@ -70,7 +70,7 @@ def default_strict() -> bool:
     return scope is not None and scope.strict
 
 
-def _report(warnings: tuple[PddlWarning, ...]) -> None:
+def report_warnings(warnings: tuple[PddlWarning, ...]) -> None:
     """Hand warnings to the enclosing ``reading`` blocks' callbacks, each warning once."""
     scope = _SCOPE.get()
     for warning in warnings:
@@ -111,7 +111,7 @@ class Quirks:
     def done(self) -> tuple[PddlWarning, ...]:
         """The warnings in line order, reported to the enclosing ``reading`` blocks."""
         out = tuple(sorted(self.warnings, key=lambda w: w.line or 0))
-        _report(out)
+        report_warnings(out)
         return out
 
     def split_dashes(self, items: MutableSequence[object], start: int = 0) -> None:

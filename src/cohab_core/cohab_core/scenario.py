@@ -40,7 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import BeliefModelError
-from .pddl import load_domain, load_problem
+from .loader import read_files
 from .quirks import PddlWarning, default_strict
 from .task import Fact, Goal, Literal, matches, parse_pattern
 from .textfile import check_path, read_yaml, shown
@@ -231,14 +231,11 @@ def _pddl_warnings(agents: tuple[AgentSpec, ...], strict: bool) -> tuple[PddlWar
     Outside strict mode an error is left to whoever loads the file for use.
     """
     found: dict[PddlWarning, None] = {}
-    domains = {}
     for spec in agents:
         try:
-            if spec.domain not in domains:
-                domains[spec.domain] = load_domain(spec.domain, strict)
-            domain = domains[spec.domain]
-            found.update(dict.fromkeys(domain.warnings))
-            found.update(dict.fromkeys(load_problem(spec.problem, domain, strict=strict).warnings))
+            files = read_files(spec.domain, spec.problem, strict)
+            found.update(dict.fromkeys(files.domain.warnings))
+            found.update(dict.fromkeys(files.problem.warnings))
         except BeliefModelError:
             if strict:
                 raise

@@ -57,7 +57,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cohab_core.errors import CohabError, SimulationError
-from cohab_core.pddl import Domain, Problem, ground, ground_problem, load_domain, load_problem
+from cohab_core.loader import AgentFiles, read_domain
+from cohab_core.names import load_agent
+from cohab_core.pddl import Domain, Problem, ground
 from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario
 from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, State, split_top_level
 from cohab_core.transition import NOOP, apply, unmet_preconditions
@@ -262,7 +264,7 @@ def _problems(scenario: Scenario, given: Mapping[str, Problem] | None = None,
         listed = ', '.join(f'{s.agent}: {s.domain}' for s, _ in specs)
         raise SimulationError(f'the world needs one domain for every agent, got {listed}',
                               str(scenario.path))
-    domain = load_domain(domains.pop())
+    domain = read_domain(domains.pop())
     agents = []
     given = given or {}
     unknown = sorted(set(given) - set(names))
@@ -270,7 +272,9 @@ def _problems(scenario: Scenario, given: Mapping[str, Problem] | None = None,
         raise SimulationError(f'problems given for {", ".join(unknown)}, not agents of the '
                               f'scenario ({", ".join(names)})', str(scenario.path))
     for spec, human in specs:
-        problem = given.get(spec.agent) or load_problem(spec.problem, domain)
+        problem = given.get(spec.agent)
+        files = load_agent(spec) if problem is None else AgentFiles(problem.domain, problem)
+        problem = files.problem
         if problem.domain.name != domain.name:
             raise SimulationError(f'problem of {spec.agent!r} is of domain '
                                   f'{problem.domain.name!r}, the world of {domain.name!r}',
@@ -278,7 +282,7 @@ def _problems(scenario: Scenario, given: Mapping[str, Problem] | None = None,
         if spec.agent not in problem.objects:
             raise SimulationError(f'agent {spec.agent!r} is not an object of its problem',
                                   problem.path)
-        agents.append(AgentModel(spec, problem, ground_problem(problem), human))
+        agents.append(AgentModel(spec, problem, files.task, human))
     return domain, agents
 
 

@@ -27,7 +27,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from cohab_core.errors import BeliefModelError
-from cohab_core.pddl import Problem, ground_problem, load_domain, load_problem
+from cohab_core.names import load_agent
+from cohab_core.pddl import Problem
 from cohab_core.scenario import ResourceSpec, Scenario
 from cohab_core.task import Fact, GroundTask, parse_pattern
 
@@ -128,9 +129,8 @@ def location_graph(problem: Problem, static: Iterable[Fact],
 
 def map_problem(scenario: Scenario) -> tuple[Problem, GroundTask]:
     """The problem the map is read from (the robot's, else the first human's), grounded."""
-    spec = scenario.robot or scenario.humans[0]
-    problem = load_problem(spec.problem, load_domain(spec.domain))
-    return problem, ground_problem(problem)
+    files = load_agent(scenario.robot or scenario.humans[0])
+    return files.problem, files.task
 
 
 def load_layout(scenario: Scenario) -> tuple[LocationGraph, dict[str, Point2]]:

@@ -34,11 +34,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
-from cohab_core.pddl import ground_problem, load_domain, load_problem
+from cohab_core.names import load_agent
 from cohab_core.scenario import ResourceSpec, Scenario
 from cohab_core.task import Fact, Goal, GroundTask
 
-from .layout import LocationGraph, Point2, location_graph, scenario_layout
+from .layout import LocationGraph, Point2, load_layout
 
 Point = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
@@ -178,22 +178,12 @@ class VizModel:
 
 def load_model(scenario: Scenario) -> VizModel:
     """Read the map, its layout and every agent's task; BeliefModelError on bad input."""
-    domains: dict[str, object] = {}
-    tasks: dict[str, GroundTask] = {}
-    initial: dict[str, tuple[Fact, ...]] = {}
-    problems = {}
     specs = ([scenario.robot] if scenario.robot else []) + list(scenario.humans)
-    for spec in specs:
-        key = str(spec.domain)
-        if key not in domains:
-            domains[key] = load_domain(spec.domain)
-        problem = load_problem(spec.problem, domains[key])
-        problems[spec.agent] = problem
-        tasks[spec.agent] = ground_problem(problem)
-        initial[spec.agent] = problem.init
-    first = specs[0].agent
-    graph = location_graph(problems[first], tasks[first].static, scenario.resources)
-    return VizModel(scenario.name, graph, scenario_layout(scenario, graph),
+    files = {spec.agent: load_agent(spec) for spec in specs}
+    tasks = {agent: f.task for agent, f in files.items()}
+    initial = {agent: f.problem.init for agent, f in files.items()}
+    graph, positions = load_layout(scenario)
+    return VizModel(scenario.name, graph, positions,
                     scenario.robot.agent if scenario.robot else None,
                     tuple(h.agent for h in scenario.humans), scenario.resources, tasks, initial)
 
