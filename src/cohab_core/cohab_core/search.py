@@ -63,7 +63,9 @@ Observed = tuple[Operator, ...]
 the domain defines the name several times), none when the task has no such action."""
 
 ObservedLike = Operator | Sequence[Operator] | None
-"""What callers may pass for one observation: an operator, its variants, or None."""
+"""What callers may pass for one observation: an operator, its variants, or None for an
+action the task does not contain (an observation is never a NOOP: θ is not a plan, whose
+None steps are NOOPs, ``transition``)."""
 
 
 def explained_by(item: ObservedLike) -> Observed:
