@@ -24,9 +24,12 @@ FILES_KEPT = 16
 """Domains and problems kept (the newest), each with its ground task once asked for."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AgentFiles:
-    """An agent's domain and problem as read, and the problem grounded (on first use)."""
+    """An agent's domain and problem as read, and the problem grounded (on first use).
+
+    Compared by identity: one reading of the files is one value.
+    """
 
     domain: Domain
     problem: Problem
