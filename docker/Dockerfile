@@ -107,7 +107,6 @@ RUN cohab-ros-snapshot "$ROS_SNAPSHOT" "$ROS_SNAPSHOT_KEY" \
 COPY --from=build /usr/local/lib/python3.12/dist-packages /usr/local/lib/python3.12/dist-packages
 COPY --from=build /cohab/install /cohab/install
 COPY docker/entrypoint.sh /cohab_entrypoint.sh
-COPY docker/cohab_lifecycle.py /usr/local/bin/cohab-lifecycle
 COPY docker/keystore.sh docker/governance.xml /cohab/docker/
 
 # The unprivileged user every process runs as (cohab, 10001:10001); the keystore volumes take the ownership of these

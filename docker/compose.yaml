@@ -11,7 +11,8 @@
 # multicast on that network only, UDP transport), SROS2 enforced with an enclave of its own from the
 # keystore that the `keystore` service makes on first start. The lifecycle nodes are configured
 # and activated, in data-flow order, by `bringup` (and `sim_bringup`), which keeps them active
-# when a container restarts; each node's healthcheck passes while it is `active`.
+# when a container restarts; each node's healthcheck passes while it is `active`. Both run
+# cohab_bringup's lifecycle_manager, the one ./cohab graph and the launch file use.
 
 name: cohab
 
@@ -30,6 +31,9 @@ x-image: &image
     - no-new-privileges:true
   stop_signal: SIGINT
   stop_grace_period: 20s
+
+# cohab_bringup's lifecycle manager: the `bringup` services and every node's healthcheck.
+x-manager: &manager /cohab/install/cohab_bringup/lib/cohab_bringup/lifecycle_manager
 
 # What every ROS process of the deployment shares; each service adds its enclave.
 x-ros-env: &ros-env
@@ -100,7 +104,7 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/belief_node
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/belief_node"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/belief_node"]
 
   recognition_node:
     <<: *ros
@@ -114,7 +118,7 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/recognition_node
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/recognition_node"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/recognition_node"]
 
   planner_node:
     <<: *ros
@@ -128,7 +132,7 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/planner_node
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/planner_node"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/planner_node"]
 
   viz_node:
     <<: *ros
@@ -142,14 +146,14 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/viz_node
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/viz_node"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/viz_node"]
 
   # The graph's lifecycle manager: configure + activate in data-flow order (as ./cohab graph and
   # the launch file's autostart do), then keep every node active.
   bringup:
     <<: *ros
     command:
-      - cohab-lifecycle
+      - *manager
       - bringup
       - --name
       - cohab_bringup
@@ -205,7 +209,7 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/plan_executive
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/plan_executive"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/plan_executive"]
 
   human_sim:
     <<: *sim
@@ -221,7 +225,7 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/human_sim
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/human_sim"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/human_sim"]
 
   world_node:
     <<: *sim
@@ -237,14 +241,14 @@ services:
       ROS_SECURITY_ENCLAVE_OVERRIDE: /cohab/world_node
     healthcheck:
       <<: *health
-      test: ["CMD", "/cohab_entrypoint.sh", "cohab-lifecycle", "check", "/world_node"]
+      test: ["CMD", "/cohab_entrypoint.sh", *manager, "check", "/world_node"]
 
   # The episode's agents, then the world last (its activation starts the clock), once the graph
   # they plan with is active.
   sim_bringup:
     <<: *sim
     command:
-      - cohab-lifecycle
+      - *manager
       - bringup
       - --name
       - cohab_sim_bringup

@@ -3,8 +3,9 @@
 No Docker engine runs here. The Dockerfile and compose.yaml are parsed and checked against the
 repository (every COPY source exists, every compose command is an executable its package
 installs, every package of src/ is built, the mounted parameters files parse and have each
-node's section, each node has its enclave and the security environment). ``cohab-lifecycle``
-(docker/cohab_lifecycle.py) runs against a real belief_node in a free ROS domain, and
+node's section, each node has its enclave and the security environment). The lifecycle manager
+the deployment runs (cohab_bringup's installed ``lifecycle_manager``) runs against a real
+belief_node in a free ROS domain, and
 docker/keystore.sh against a stand-in ``ros2 security`` that lays files out as sros2 does.
 """
 
@@ -16,7 +17,6 @@ import re
 import shlex
 import stat
 import subprocess
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -27,7 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCKER = ROOT / 'docker'
 DOCKERFILE = DOCKER / 'Dockerfile'
 COMPOSE = DOCKER / 'compose.yaml'
-LIFECYCLE = DOCKER / 'cohab_lifecycle.py'
+MANAGER = '/cohab/install/cohab_bringup/lib/cohab_bringup/lifecycle_manager'
+"""The lifecycle manager in the image: the ``bringup`` services and the healthchecks."""
 KEYSTORE = DOCKER / 'keystore.sh'
 INSTALL = Path(os.environ.get('COHAB_INSTALL', ROOT / 'install'))
 IN_IMAGE = Path('/cohab/install')
@@ -523,18 +524,19 @@ def test_long_running_services_restart_on_failure() -> None:
 
 
 def test_healthchecks_are_the_lifecycle_state() -> None:
-    """Each node is healthy while ``cohab-lifecycle check /NODE`` finds it active."""
+    """Each node is healthy while ``lifecycle_manager check /NODE`` finds it active."""
+    check_in_image(MANAGER)
     for name, service in node_services().items():
         check = service['healthcheck']
-        assert check['test'] == ['CMD', ENTRYPOINT, 'cohab-lifecycle', 'check', f'/{name}']
+        assert check['test'] == ['CMD', ENTRYPOINT, MANAGER, 'check', f'/{name}']
         assert {'interval', 'timeout', 'start_period', 'retries'} <= set(check)
-    assert copied_to('/usr/local/bin/cohab-lifecycle') == LIFECYCLE
+    assert not (DOCKER / 'cohab_lifecycle.py').exists(), 'a second lifecycle manager'
 
 
 def bringup_nodes(service: str) -> list[str]:
-    """The nodes a ``cohab-lifecycle bringup`` service manages, in order."""
+    """The nodes a ``lifecycle_manager bringup`` service manages, in order."""
     argv = command_of(services()[service])
-    assert argv[:2] == ['cohab-lifecycle', 'bringup']
+    assert argv[:2] == [MANAGER, 'bringup']
     return [a for a in argv[2:] if a.startswith('/')]
 
 
@@ -640,18 +642,23 @@ def test_governance_encrypts_everything() -> None:
     assert '@ROS_DOMAIN_ID@' in KEYSTORE.read_text()
 
 
-# -- cohab-lifecycle against a real node --------------------------------------------------------
+# -- lifecycle_manager against a real node ------------------------------------------------------
+def installed_manager() -> str:
+    """The lifecycle_manager of the local install space (what the image's colcon build makes)."""
+    from cohab_bringup.lifecycle_manager import executable
+
+    return str(executable('cohab_bringup', 'lifecycle_manager'))
 
 
 def lifecycle_proc(domain: int, *args: str):
-    """docker/cohab_lifecycle.py as a process in ``domain``."""
+    """The installed lifecycle_manager as a process in ``domain``."""
     from cohab_bringup.testing import Proc, ros_env
 
-    return Proc('cohab-lifecycle', [sys.executable, str(LIFECYCLE), *args], ros_env(domain))
+    return Proc('lifecycle_manager', [installed_manager(), *args], ros_env(domain))
 
 
 def lifecycle_run(domain: int, *args: str, timeout: float = 60.0) -> tuple[int, str]:
-    """Run cohab-lifecycle to its end: (exit status, output)."""
+    """Run lifecycle_manager to its end: (exit status, output)."""
     proc = lifecycle_proc(domain, *args)
     try:
         return proc.wait(timeout), proc.output
@@ -675,16 +682,16 @@ def test_lifecycle_manager_keeps_a_node_active_across_a_crash() -> None:
     with free_domain() as domain:
         node = belief()
         try:
-            assert check() == (1, 'cohab-lifecycle: /belief_node: unconfigured, not active')
+            assert check() == (1, 'lifecycle_manager: /belief_node: unconfigured, not active')
             code, out = lifecycle_run(domain, 'bringup', '/missing_node', '/belief_node',
                                       '--once', '--wait', '5', '--period', '0.2')
             assert code == 1 and '/belief_node:' not in out
-            assert check() == (1, 'cohab-lifecycle: /belief_node: unconfigured, not active')
+            assert check() == (1, 'lifecycle_manager: /belief_node: unconfigured, not active')
             code, out = lifecycle_run(domain, 'bringup', '/belief_node', '/missing_node',
                                       '--once', '--wait', '5', '--period', '0.2')
             assert code == 1
-            assert 'cohab-lifecycle: /belief_node: configured\n' \
-                   'cohab-lifecycle: /belief_node: activated' in out
+            assert 'lifecycle_manager: /belief_node: configured\n' \
+                   'lifecycle_manager: /belief_node: activated' in out
             assert check() == (0, '/belief_node: active')
 
             manager = lifecycle_proc(domain, 'bringup', '/belief_node', '--period', '0.2')
@@ -701,7 +708,7 @@ def test_lifecycle_manager_keeps_a_node_active_across_a_crash() -> None:
                 code = manager.stop()  # SIGINT: compose.yaml's stop_signal
             assert code == 0
             assert manager.lines[-1] == \
-                'cohab-lifecycle: SIGINT: stopping (the nodes stay as they are)'
+                'lifecycle_manager: SIGINT: stopping (the nodes stay as they are)'
             assert check() == (0, '/belief_node: active')
         finally:
             node.stop()
@@ -715,10 +722,10 @@ def test_lifecycle_once_gives_up_on_a_missing_node() -> None:
     with free_domain() as domain:
         code, out = lifecycle_run(domain, 'bringup', '/missing_node', '--once', '--wait', '1')
         assert code == 1
-        assert out.splitlines()[-1] == 'cohab-lifecycle: not every node active after 1 s'
+        assert out.splitlines()[-1] == 'lifecycle_manager: not every node active after 1 s'
         code, out = lifecycle_run(domain, 'check', '/missing_node', '--timeout', '1')
-        assert (code, out.strip()) == (1, 'cohab-lifecycle: /missing_node: no lifecycle services '
-                                          'after 1 s')
+        assert (code, out.strip()) == (
+            1, 'lifecycle_manager: /missing_node: no lifecycle services after 1 s')
 
 
 @pytest.mark.parametrize('args, message', [
@@ -734,8 +741,8 @@ def test_lifecycle_once_gives_up_on_a_missing_node() -> None:
 ])
 def test_lifecycle_usage_errors(args: list[str], message: str) -> None:
     """Bad usage: exit 2, the reason on the last line, no traceback, no ROS started."""
-    result = subprocess.run([sys.executable, str(LIFECYCLE), *args], capture_output=True,
-                            text=True, timeout=60)
+    result = subprocess.run([installed_manager(), *args], capture_output=True, text=True,
+                            timeout=60)
     assert result.returncode == 2
     assert message in result.stderr.splitlines()[-1]
     assert 'Traceback' not in result.stderr

@@ -33,7 +33,8 @@ setup(
     maintainer='cohab maintainers',
     maintainer_email='cohab-maintainers@example.com',
     description=(
-        'Launch files, configuration, bags and tools (graph, sim, replay, record) of the '
+        'Launch files, configuration, bags and tools (graph, sim, replay, record, '
+        'lifecycle_manager) of the '
         'cohab node graph.'
     ),
     license='Apache-2.0',
@@ -44,6 +45,7 @@ setup(
             'replay = cohab_bringup.replay:main',
             'record = cohab_bringup.record:main',
             'sim = cohab_bringup.sim:main',
+            'lifecycle_manager = cohab_bringup.lifecycle_manager:main',
         ],
     },
 )

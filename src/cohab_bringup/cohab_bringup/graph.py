@@ -51,10 +51,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import ctypes
-import os
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -68,35 +65,20 @@ from cohab_core.errors import CohabError
 from cohab_core.textfile import check_path
 
 from .humans import belief_nodes, parse_agents, scenario_humans
+from .lifecycle_manager import (
+    RESPAWN_LIMIT,
+    RESPAWN_WINDOW,
+    Child,
+    LifecycleManager,
+    executable,
+    terminate,
+    write_line,
+)
 from .preflight import check_parameters
 
 # Node name = executable, package; in data-flow order (activation order).
 NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognition'),
          ('planner_node', 'cohab_planner'))
-PR_SET_PDEATHSIG = 1
-RESPAWN_LIMIT = 5
-RESPAWN_WINDOW = 60.0
-"""``--respawn`` gives up on a node that died RESPAWN_LIMIT times within RESPAWN_WINDOW s."""
-try:
-    _PRCTL = ctypes.CDLL('libc.so.6', use_errno=True).prctl
-except (OSError, AttributeError):
-    _PRCTL = None
-
-
-def write_line(stream: TextIO, text: str) -> None:
-    """Write ``text`` and its newline in one call, then flush."""
-    stream.write(text + '\n')
-    stream.flush()
-
-
-def _die_with_parent() -> None:
-    """Child side (before exec): get SIGTERM when the runner dies, however it dies.
-
-    ``prctl`` is looked up in the runner beforehand: a respawn forks a process with threads,
-    where the child must not load anything before exec.
-    """
-    if _PRCTL is not None:
-        _PRCTL(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def default_params_file() -> Path | None:
@@ -107,39 +89,6 @@ def default_params_file() -> Path | None:
     except (ImportError, LookupError):
         return None
     return path if path.is_file() else None
-
-
-def executable(package: str, name: str) -> Path:
-    """install/<package>/lib/<package>/<name> (where ``ros2 run`` looks)."""
-    from ament_index_python.packages import get_package_prefix
-    path = Path(get_package_prefix(package)) / 'lib' / package / name
-    if not os.access(path, os.X_OK):
-        raise FileNotFoundError(f'{path}: no such executable (run make bootstrap)')
-    return path
-
-
-@dataclass
-class Child:
-    """One node process, started (and restarted, once exited) by ``start``."""
-
-    name: str
-    command: tuple[str, ...]
-    log: TextIO | None = None
-    """Where its output goes (None: this terminal)."""
-    process: subprocess.Popen | None = None
-
-    def start(self) -> Child:
-        """Start the process (own session, dying with the runner), return self; also a restart."""
-        self.process = subprocess.Popen(
-            self.command, stdin=subprocess.DEVNULL, stdout=self.log,
-            stderr=subprocess.STDOUT if self.log else None,
-            start_new_session=True,  # Ctrl-C reaches only the runner, which shuts them down
-            preexec_fn=_die_with_parent)
-        return self
-
-    def alive(self) -> bool:
-        """Whether the process still runs."""
-        return self.process is not None and self.process.poll() is None
 
 
 @dataclass(frozen=True)
@@ -229,26 +178,8 @@ def node_arguments(args: argparse.Namespace, specs: list[NodeSpec], overrides: P
 
 def spawn(specs: list[NodeSpec], ros_args: list[str], log: TextIO | None) -> list[Child]:
     """Start the node processes (before rclpy.init: no threads exist at fork time)."""
-    children = []
-    for spec in specs:
-        cmd = (str(executable(spec.package, spec.executable)), *ros_args, *spec.ros_args)
-        children.append(Child(spec.name, cmd, log).start())
-    return children
-
-
-def terminate(children: list[Child], grace: float = 5.0) -> None:
-    """End the processes: SIGINT, then SIGTERM, then SIGKILL, waiting ``grace`` each."""
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        running = [c for c in children if c.alive()]
-        if not running:
-            return
-        for child in running:
-            with contextlib.suppress(ProcessLookupError):
-                child.process.send_signal(sig)
-        deadline = time.monotonic() + grace
-        for child in running:
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                child.process.wait(timeout=max(0.0, deadline - time.monotonic()))
+    return [Child(spec.name, (str(executable(spec.package, spec.executable)), *ros_args,
+                              *spec.ros_args), log).start() for spec in specs]
 
 
 # -- printing -------------------------------------------------------------------------------
@@ -310,19 +241,16 @@ class Runner:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        from .lifecycle_client import LifecycleClient
-
         self.args = args
         self.children = children
         self.node = rclpy.create_node(f'cohab_{self.prog}')
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
-        self.clients = {c.name: LifecycleClient(self.node, self.executor, '/' + c.name)
-                        for c in children}
+        self.manager = LifecycleManager(self.node, self.executor, [c.name for c in children],
+                                        args.wait, log=self.log, children=children)
         self.plans = 0
         self.stop_reason = ''
         self.stopping = stopping  # names of the signals received (main's handler appends)
-        self.respawned: dict[str, list[float]] = {}  # node -> times it was respawned
 
     def out(self, text: str) -> None:
         """Print a block to stdout in one write (scripts wait for lines).
@@ -334,13 +262,7 @@ class Runner:
 
     def bring_up(self) -> None:
         """Wait for the lifecycle services, configure all, activate all (data-flow order)."""
-        for child in self.children:
-            self.clients[child.name].wait(
-                self.args.wait, alive=lambda c=child: c.alive() and not self.stopping)
-        for client in self.clients.values():
-            client.configure(self.args.wait)
-        for client in self.clients.values():
-            client.activate(self.args.wait)
+        self.manager.bring_up(self.stopping)
 
     def subscribe(self) -> None:
         """Subscriptions for --print and --exit-after-plans."""
@@ -396,69 +318,14 @@ class Runner:
             if self.stop_reason:
                 self.log(f'{self.stop_reason}: shutting down')
                 return 0
-            dead = [c for c in self.children if not c.alive()]
-            if dead and not getattr(self.args, 'respawn', False):
-                self.log(f'{dead[0].name} exited with status {dead[0].process.returncode}')
-                return 1
-            if not all(self.respawn(child) for child in dead):
+            if not self.manager.watch(getattr(self.args, 'respawn', False), self.stopping):
                 return 1
             if deadline is not None and time.monotonic() > deadline:
                 return self.timed_out()
 
-    def respawn(self, child: Child) -> bool:
-        """Start a dead node again and bring it to active; False (logged) if that failed.
-
-        The dead process's lifecycle services stay in the ROS graph until its DDS lease
-        expires, so ``wait`` may return at once: the new process counts as up when its
-        ``get_state`` answers (a dead one cannot). ``LifecycleClient.change`` re-sends a
-        request that reached only the dead one.
-        """
-        from .lifecycle_client import LifecycleError
-
-        status = child.process.returncode
-        now = time.monotonic()
-        recent = [t for t in self.respawned.get(child.name, []) if now - t < RESPAWN_WINDOW]
-        if len(recent) >= RESPAWN_LIMIT:
-            self.log(f'{child.name} exited with status {status}: respawned {len(recent)} '
-                     f'times within {RESPAWN_WINDOW:g} s already, giving up')
-            return False
-        self.respawned[child.name] = [*recent, now]
-        self.log(f'{child.name} exited with status {status}: respawning')
-        child.start()
-        client = self.clients[child.name]
-
-        def alive() -> bool:
-            return child.alive() and not self.stopping
-
-        try:
-            client.wait(self.args.wait, alive)
-            deadline = time.monotonic() + self.args.wait
-            while True:
-                try:
-                    client.state(timeout=0.5)
-                    break
-                except LifecycleError:
-                    if not alive() or time.monotonic() > deadline:
-                        raise
-            client.configure(self.args.wait)
-            client.activate(self.args.wait)
-        except LifecycleError as err:
-            if self.stopping:
-                return True  # the run ends anyway (status 0)
-            self.log(f'{child.name}: respawned but not active: {err}')
-            return False
-        self.log(f'{child.name} respawned (pid {child.process.pid}), active')
-        return True
-
     def bring_down(self) -> None:
         """Deactivate and shut down every live node; failures are reported, not raised."""
-        from .lifecycle_client import LifecycleError
-        live = [c.name for c in self.children if c.alive()]
-        for name in live:
-            try:
-                self.clients[name].shutdown(timeout=self.args.wait)
-            except LifecycleError as err:
-                self.log(f'shutdown: {err}')
+        self.manager.bring_down()
 
     def log(self, text: str) -> None:
         """A runner message on stderr."""

@@ -2,27 +2,28 @@
 
 Starts one belief_node per human, recognition_node, planner_node and (viz:=true, the
 default) viz_node, the scene as markers on ``cohab/markers``, as lifecycle nodes with the
-same parameters file and scenario, and (autostart:=true, the default)
-configures each one and activates it as soon as its configure transition has reached
-``inactive`` (a later deactivate is not undone). Arguments::
+same parameters file and scenario, and (autostart:=true, the default) cohab_bringup's
+``lifecycle_manager``, which configures and activates them in data-flow order, as
+``./cohab graph`` and the compose deployment do. Arguments::
 
     scenario:=usar                 bundled name or path to scenario.yaml
     params_file:=<share>/config/params.yaml
     namespace:=                    namespace of the graph (recognition and planner nodes)
     agents:=                       humans with a belief node, comma-separated
                                    (default: every human of the scenario)
-    autostart:=true                configure + activate via lifecycle events
+    autostart:=true                configure + activate via the lifecycle manager
     viz:=true                      also viz_node (MarkerArray on cohab/markers, frame map)
     respawn:=false                 restart a node whose process died (launch's respawn)
-    respawn_delay:=25.0            seconds before the restart
+    respawn_delay:=2.0             seconds before the restart
 
-With ``respawn:=true`` every node is a ``respawn=True`` process and (autostart) is
-configured on every start of its process, not only the first, so a restarted node comes
-back to active and the graph converges to its plan from the latched topics. The delay
-outlasts the DDS lease (20 s) of the dead process: until it expires, the dead node's
-lifecycle services stay in the graph, and launch_ros' configure request, sent as soon as a
-``change_state`` service is there, could reach only the dead one and never be answered.
-``./cohab graph --respawn`` re-sends its requests instead and needs no delay.
+Without respawn the manager exits once every node is active (``bringup --once``: a later
+deactivate is not undone; it gives up after 60 s). With ``respawn:=true`` every node is a
+``respawn=True`` process and the manager stays, walking the nodes every 2 s: a restarted node
+comes back unconfigured and is brought back to active (so is a deactivated one), and the
+graph converges to its plan from the latched topics. The manager asks for a node's state
+before each transition and re-sends a request that got no answer, so the dead process's
+lifecycle services, which stay in the graph until its DDS lease (20 s) expires, need no
+delay to be waited out.
 
 Several humans (section 2.3): each human's belief_node runs in ``<namespace>/<agent>``
 with ``agent:=<agent>`` and its ``belief/state`` and ``human/observations`` remapped to
@@ -46,14 +47,10 @@ from cohab_bringup.humans import (
     scenario_humans,
 )
 from launch import LaunchContext, LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.conditions import IfCondition
-from launch.events import matches_action
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import LifecycleNode
-from launch_ros.event_handlers import OnStateTransition
-from launch_ros.events.lifecycle import ChangeState
-from lifecycle_msgs.msg import Transition
+from launch_ros.actions import LifecycleNode, Node
 
 # (node name = executable, package), in data-flow order; viz_node draws what they publish.
 NODES = (('belief_node', 'cohab_belief'), ('recognition_node', 'cohab_recognition'),
@@ -74,32 +71,18 @@ def belief_specs(scenario: str, agents: str, namespace: str) -> list[BeliefNodeS
     return belief_nodes(humans, chosen, namespace)
 
 
-def lifecycle_actions(node: LifecycleNode, autostart: IfCondition,
-                      respawn: bool = False) -> list:
-    """The node, then configure on start and activate once it is ``inactive``.
+def manager(names: list[str], namespace: str, autostart: IfCondition, respawn: bool) -> Node:
+    """The lifecycle manager of the nodes ``names`` (full names, data-flow order).
 
-    With ``respawn`` the configure is emitted on every start of the node's process.
+    Without ``respawn`` it exits once all are active; with it, it keeps them active.
     """
-    def change(transition_id: int, **kwargs: object) -> EmitEvent:
-        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(node),
-                                           transition_id=transition_id), **kwargs)
-
-    activate = RegisterEventHandler(OnStateTransition(
-        target_lifecycle_node=node, start_state='configuring', goal_state='inactive',
-        entities=[change(Transition.TRANSITION_ACTIVATE)]), condition=autostart)
-    if respawn:
-        # imported here: only a launch with respawn:=true has a process start to wait for
-        from launch.event_handlers import OnProcessStart
-        configure = RegisterEventHandler(OnProcessStart(
-            target_action=node, on_start=[change(Transition.TRANSITION_CONFIGURE)]),
-            condition=autostart)
-    else:
-        configure = change(Transition.TRANSITION_CONFIGURE, condition=autostart)
-    return [node, activate, configure]
+    once = [] if respawn else ['--once']
+    return Node(package='cohab_bringup', executable='lifecycle_manager', namespace=namespace,
+                output='screen', arguments=['bringup', *names, *once], condition=autostart)
 
 
 def graph_nodes(context: LaunchContext) -> list:
-    """One LifecycleNode per human's belief, the recognition, planner and viz nodes, events."""
+    """One LifecycleNode per human's belief, the recognition, planner and viz nodes, manager."""
     scenario = LaunchConfiguration('scenario').perform(context)
     namespace = LaunchConfiguration('namespace').perform(context)
     agents = LaunchConfiguration('agents').perform(context)
@@ -116,26 +99,26 @@ def graph_nodes(context: LaunchContext) -> list:
             raise ValueError(f'respawn_delay:={delay!r}: expected seconds') from None
         if not 0.0 <= supervision['respawn_delay'] <= 3600.0:
             raise ValueError(f'respawn_delay:={delay}: expected 0..3600 seconds')
-    actions = []
+    graph_namespace = normalise_namespace(namespace)
+    actions, names = [], []
     for name, package in NODES:
         if name == 'viz_node' and not viz:
             continue
         if name == 'belief_node':
-            nodes = [LifecycleNode(package=package, executable=name, name=name,
-                                   namespace=spec.namespace, output='screen',
-                                   remappings=list(spec.remappings),
-                                   parameters=[params_file,
-                                               {'scenario': scenario, **spec.parameters}],
-                                   **supervision)
-                     for spec in belief_specs(scenario, agents, namespace)]
+            for spec in belief_specs(scenario, agents, namespace):
+                actions.append(LifecycleNode(
+                    package=package, executable=name, name=name, namespace=spec.namespace,
+                    output='screen', remappings=list(spec.remappings),
+                    parameters=[params_file, {'scenario': scenario, **spec.parameters}],
+                    **supervision))
+                names.append(f'{spec.namespace}/{name}')
         else:
-            nodes = [LifecycleNode(package=package, executable=name, name=name,
-                                   namespace=normalise_namespace(namespace), output='screen',
-                                   parameters=[params_file, {'scenario': scenario}],
-                                   **supervision)]
-        for node in nodes:
-            actions += lifecycle_actions(node, autostart, respawn)
-    return actions
+            actions.append(LifecycleNode(
+                package=package, executable=name, name=name, namespace=graph_namespace,
+                output='screen', parameters=[params_file, {'scenario': scenario}],
+                **supervision))
+            names.append(f'{graph_namespace}/{name}')
+    return [*actions, manager(names, graph_namespace, autostart, respawn)]
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -154,15 +137,15 @@ def generate_launch_description() -> LaunchDescription:
                               description='humans with a belief node, comma-separated '
                               '(default: every human of the scenario)'),
         DeclareLaunchArgument('autostart', default_value='true',
-                              description='configure and activate the nodes on start'),
+                              description='configure and activate the nodes on start '
+                              '(lifecycle_manager)'),
         DeclareLaunchArgument('viz', default_value='true',
                               description='also run viz_node: the scene as a MarkerArray on '
                               'cohab/markers (frame map) for RViz2 or Foxglove'),
         DeclareLaunchArgument('respawn', default_value='false',
                               description='restart a node whose process died and bring it '
                               'back to active'),
-        DeclareLaunchArgument('respawn_delay', default_value='25.0',
-                              description='seconds before a restart (longer than the DDS '
-                              'lease of the dead process, 20 s)'),
+        DeclareLaunchArgument('respawn_delay', default_value='2.0',
+                              description='seconds before launch restarts a dead node'),
         OpaqueFunction(function=graph_nodes),
     ])

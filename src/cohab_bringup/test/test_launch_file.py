@@ -30,16 +30,17 @@ def test_launch_file_compiles_and_names_the_nodes(tmp_path: Path) -> None:
                and isinstance(n.value, str)}
     assert set(NODES) <= strings and set(NODES.values()) <= strings
     assert {'scenario', 'params_file', 'namespace', 'agents', 'viz', 'params.yaml'} <= strings
+    assert {'cohab_bringup', 'lifecycle_manager', 'bringup', '--once'} <= strings
     names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
-    assert {'LifecycleNode', 'ChangeState', 'OnStateTransition'} <= names
+    assert {'LifecycleNode', 'Node'} <= names
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
-    assert 'LifecycleNode' in imported
+    assert {'LifecycleNode', 'Node'} <= imported
     keywords = {k.arg for n in ast.walk(tree) if isinstance(n, ast.Call) for k in n.keywords}
     assert {'package', 'executable', 'name', 'namespace', 'parameters'} <= keywords
 
 
 def test_executables_are_installed_where_ros2_run_looks() -> None:
-    for exe, package in NODES.items():
+    for exe, package in {**NODES, 'lifecycle_manager': 'cohab_bringup'}.items():
         assert os.access(Path(get_package_prefix(package)) / 'lib' / package / exe, os.X_OK)
 
 
@@ -71,14 +72,11 @@ def _launch_module(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
     stubs = {
         'launch': {'LaunchContext': dict, 'LaunchDescription': _Action},
         'launch.actions': {n: type(n, (_Action,), {}) for n in (
-            'DeclareLaunchArgument', 'EmitEvent', 'OpaqueFunction', 'RegisterEventHandler')},
+            'DeclareLaunchArgument', 'OpaqueFunction')},
         'launch.conditions': {'IfCondition': _Action},
-        'launch.events': {'matches_action': lambda action: action},
         'launch.substitutions': {'LaunchConfiguration': _LaunchConfiguration},
-        'launch_ros': {}, 'launch_ros.actions': {'LifecycleNode': type('LifecycleNode',
-                                                                      (_Action,), {})},
-        'launch_ros.event_handlers': {'OnStateTransition': _Action},
-        'launch_ros.events': {}, 'launch_ros.events.lifecycle': {'ChangeState': _Action},
+        'launch_ros': {}, 'launch_ros.actions': {n: type(n, (_Action,), {}) for n in (
+            'LifecycleNode', 'Node')},
     }
     for name, attrs in stubs.items():
         module = types.ModuleType(name)
@@ -91,7 +89,10 @@ def _launch_module(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
 
 
 def _launched(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[dict]:
-    """The LifecycleNodes the launch file makes for these arguments (defaults otherwise)."""
+    """The LifecycleNodes the launch file makes for these arguments (defaults otherwise).
+
+    Last comes the one lifecycle manager, which brings exactly these nodes up, in order.
+    """
     module = _launch_module(monkeypatch)
     description = module.generate_launch_description()
     entities = description.args[0]
@@ -103,7 +104,15 @@ def _launched(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[dict]:
     assert len(opaque) == 1
     actions = opaque[0].kwargs['function'](context)
     nodes = [a.kwargs for a in actions if type(a).__name__ == 'LifecycleNode']
-    assert sum(type(a).__name__ == 'EmitEvent' for a in actions) == len(nodes)  # configure
+    managers = [a.kwargs for a in actions if type(a).__name__ == 'Node']
+    assert len(managers) == 1 and type(actions[-1]).__name__ == 'Node'
+    manager = managers[0]
+    assert (manager['package'], manager['executable']) == ('cohab_bringup', 'lifecycle_manager')
+    assert manager['arguments'][0] == 'bringup'
+    assert [a for a in manager['arguments'][1:] if a.startswith('/')] == [
+        f"{n['namespace']}/{n['name']}" for n in nodes]
+    assert manager['namespace'] == nodes[-1]['namespace']  # the graph's
+    assert manager['condition'].args[0].args == ('autostart',)
     return nodes
 
 

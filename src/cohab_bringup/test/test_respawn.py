@@ -6,7 +6,8 @@ with SIGKILL (a crash). With ``--respawn`` the node comes back to active and the
 converges to the plan it had (latched topics); without, the run ends with status 1 and the
 other nodes are shut down. Then 20 LifecycleClients ask one node process for its state at
 once while it configures: every request is answered. The waits are hang guards. Last, the
-launch file's ``respawn:=true`` against stand-ins for launch and launch_ros (not
+launch file's ``respawn:=true`` (launch restarts the process, its lifecycle_manager stays to
+bring it back up) against stand-ins for launch and launch_ros (not
 installable here).
 """
 
@@ -26,7 +27,6 @@ import pytest
 from ament_index_python.packages import get_package_share_directory
 from cohab_bringup.lifecycle_client import LifecycleClient, LifecycleError
 from cohab_bringup.testing import Probe, Proc, free_domain, params_yaml, spawn
-from lifecycle_msgs.msg import Transition
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -180,21 +180,14 @@ class _Config(_Made):
 def _launch_actions(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[_Made]:
     """The actions cohab.launch.py makes for these arguments (defaults otherwise)."""
     made = {name: type(name, (_Made,), {}) for name in (
-        'DeclareLaunchArgument', 'EmitEvent', 'OpaqueFunction', 'RegisterEventHandler',
-        'LifecycleNode', 'OnStateTransition', 'OnProcessStart', 'ChangeState', 'IfCondition',
+        'DeclareLaunchArgument', 'OpaqueFunction', 'LifecycleNode', 'Node', 'IfCondition',
         'LaunchDescription')}
     stubs = {
         'launch': {'LaunchContext': dict, 'LaunchDescription': made['LaunchDescription']},
-        'launch.actions': {n: made[n] for n in ('DeclareLaunchArgument', 'EmitEvent',
-                                                'OpaqueFunction', 'RegisterEventHandler')},
+        'launch.actions': {n: made[n] for n in ('DeclareLaunchArgument', 'OpaqueFunction')},
         'launch.conditions': {'IfCondition': made['IfCondition']},
-        'launch.event_handlers': {'OnProcessStart': made['OnProcessStart']},
-        'launch.events': {'matches_action': lambda action: action},
         'launch.substitutions': {'LaunchConfiguration': _Config},
-        'launch_ros': {}, 'launch_ros.actions': {'LifecycleNode': made['LifecycleNode']},
-        'launch_ros.event_handlers': {'OnStateTransition': made['OnStateTransition']},
-        'launch_ros.events': {}, 'launch_ros.events.lifecycle': {'ChangeState':
-                                                               made['ChangeState']},
+        'launch_ros': {}, 'launch_ros.actions': {n: made[n] for n in ('LifecycleNode', 'Node')},
     }
     for name, attrs in stubs.items():
         module = types.ModuleType(name)
@@ -213,16 +206,15 @@ def _launch_actions(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[_
     return opaque.kwargs['function'](context)
 
 
-def _configures_on_every_start(actions: list[_Made], node: _Made) -> bool:
-    handlers = [a.args[0] for a in actions if type(a).__name__ == 'RegisterEventHandler'
-                and type(a.args[0]).__name__ == 'OnProcessStart'
-                and a.args[0].kwargs['target_action'] is node]
-    return len(handlers) == 1 and [
-        e.kwargs['event'].kwargs['transition_id'] for e in handlers[0].kwargs['on_start']
-    ] == [Transition.TRANSITION_CONFIGURE]
+def _manager_arguments(actions: list[_Made]) -> list[str]:
+    """The command line of the launch's one lifecycle manager."""
+    managers = [a for a in actions if type(a).__name__ == 'Node']
+    assert len(managers) == 1
+    assert managers[0].kwargs['executable'] == 'lifecycle_manager'
+    return managers[0].kwargs['arguments']
 
 
-def test_launch_file_respawn_restarts_and_reconfigures_every_node(
+def test_launch_file_respawn_restarts_and_the_manager_stays(
         monkeypatch: pytest.MonkeyPatch) -> None:
     actions = _launch_actions(monkeypatch, respawn='true', respawn_delay='30')
     nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
@@ -230,16 +222,16 @@ def test_launch_file_respawn_restarts_and_reconfigures_every_node(
                                                  'planner_node', 'viz_node']
     for node in nodes:
         assert node.kwargs['respawn'] is True and node.kwargs['respawn_delay'] == 30.0
-        assert _configures_on_every_start(actions, node)
-    assert not [a for a in actions if type(a).__name__ == 'EmitEvent']  # no one-shot configure
+    # no --once: the manager keeps walking the nodes and brings a restarted one back up
+    assert _manager_arguments(actions) == ['bringup', '/belief_node', '/recognition_node',
+                                           '/planner_node', '/viz_node']
 
 
-def test_launch_file_without_respawn_configures_once(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_launch_file_without_respawn_brings_up_once(monkeypatch: pytest.MonkeyPatch) -> None:
     actions = _launch_actions(monkeypatch)
     nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
     assert nodes and not any('respawn' in n.kwargs for n in nodes)
-    assert not any(_configures_on_every_start(actions, n) for n in nodes)
-    configures = [a for a in actions if type(a).__name__ == 'EmitEvent']
-    assert len(configures) == len(nodes)
+    assert _manager_arguments(actions) == ['bringup', '/belief_node', '/recognition_node',
+                                           '/planner_node', '/viz_node', '--once']
     with pytest.raises(ValueError, match='respawn_delay'):
         _launch_actions(monkeypatch, respawn='true', respawn_delay='soon')
