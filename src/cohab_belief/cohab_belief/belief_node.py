@@ -41,8 +41,8 @@ from cohab_ros.msg_convert import belief_to_msg, observation_from_msg, observati
 from cohab_ros.node_setup import ScenarioLifecycleNode, Throttle, clipped, scenario_logged
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import OBSERVATION_QOS, STATE_QOS
+from cohab_ros.rclpy_internals import take_waiting
 from rclpy.parameter import Parameter
-from rclpy.subscription import Subscription
 
 from cohab_msgs.msg import BeliefState, HumanAction
 from cohab_msgs.srv import ResetBelief
@@ -163,7 +163,7 @@ class BeliefNode(ScenarioLifecycleNode):
         self._take(msg)
         sub = self._sub
         for _ in range(DRAIN_LIMIT if sub is not None else 0):
-            msg = _take_waiting(sub)
+            msg = take_waiting(sub)
             if msg is None:
                 return
             self._take(msg)
@@ -321,19 +321,6 @@ class BeliefNode(ScenarioLifecycleNode):
         msg.observations = list(self._sent_msgs)
         msg.header.stamp = self.get_clock().now().to_msg()
         self._pub.publish(msg)
-
-
-def _take_waiting(sub: Subscription) -> HumanAction | None:
-    """The next message waiting in a subscription's reader, if any (None once destroyed).
-
-    What rclpy's executor and ``rclpy.wait_for_message`` call to take one message.
-    """
-    try:
-        with sub.handle:
-            taken = sub.handle.take_message(sub.msg_type, sub.raw)
-    except RuntimeError:  # rclpy's InvalidHandle (destroyed) or RCLError
-        return None
-    return taken[0] if taken is not None else None
 
 
 def main(args: list[str] | None = None) -> None:

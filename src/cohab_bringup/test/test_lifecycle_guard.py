@@ -14,6 +14,7 @@ import rclpy
 from cohab_bringup.lifecycle_client import LifecycleClient
 from cohab_bringup.testing import free_domain
 from cohab_core.scenario import resolve
+from cohab_ros.rclpy_internals import state_machine
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.executors import SingleThreadedExecutor
@@ -104,7 +105,7 @@ def test_duplicate_configure_is_refused_and_the_node_lives(ros: Ros, module: str
 def test_refused_trigger_returns_failure_instead_of_raising(ros: Ros) -> None:
     node = ros.start(*NODES[0])
     assert node.trigger_activate() == TransitionCallbackReturn.FAILURE
-    assert node._state_machine.current_state == (State.PRIMARY_STATE_UNCONFIGURED,
+    assert state_machine(node).current_state == (State.PRIMARY_STATE_UNCONFIGURED,
                                                  'unconfigured')
 
 

@@ -37,7 +37,7 @@ from cohab_core.errors import BeliefModelError, PlanningError, ProfileError
 from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario
-from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
+from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import (
     negotiation_answer_from_msg,
     plan_to_msg,
@@ -45,20 +45,18 @@ from cohab_ros.msg_convert import (
     request_to_msg,
     robot_state_from_msg,
 )
-from cohab_ros.node_setup import scenario_logged
+from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import (
     CLOCKS,
     choice_descriptor,
     double_descriptor,
     integer_descriptor,
     one_of,
-    scenario_descriptor,
     scenario_problem,
 )
 from cohab_ros.qos import EVENT_QOS, STATE_QOS
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.task import Future
 
@@ -83,7 +81,7 @@ MAX_REQUESTS = 8
 """Plan requests waiting for the request thread at most; more are answered 'busy'."""
 
 
-class PlannerNode(WorkerLifecycleNode):
+class PlannerNode(ScenarioLifecycleNode):
     """Lifecycle node re-solving the robot's plan as profiles and robot states arrive."""
 
     def __init__(self, **kwargs: object) -> None:
@@ -91,7 +89,6 @@ class PlannerNode(WorkerLifecycleNode):
             'planner_node', work=lambda _, profiles: self._replan(profiles),
             failure=lambda _, p: f'planning at step {p.origin_step} failed, last plan kept',
             stop_timeout=lambda: self.get_parameter('time_limit').value + 30.0, **kwargs)
-        self.declare_parameter('scenario', 'usar', scenario_descriptor())
         self.declare_parameter('horizon', 0, integer_descriptor(
             "plan length T in steps; 0 = the scenario's parameters.horizon, else the behaviour "
             "preset's (12, or 20 for opportunism)", 0, MAX_HORIZON))
@@ -178,21 +175,15 @@ class PlannerNode(WorkerLifecycleNode):
         return self.get_parameter('clock').value == 'lockstep'
 
     # -- lifecycle ----------------------------------------------------------------------
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def configure(self, name: str) -> str:
         """Load the scenario and the robot's task; create publishers, subscriptions, service."""
-        name = self.get_parameter('scenario').value
-        try:
-            scenario = scenario_logged(self, name)
-            if scenario.robot is None:
-                raise BeliefModelError('no robot agent', str(scenario.path))
-            self._scenario = scenario
-            core = Replanner(load_agent_task(scenario, scenario.robot), scenario.resources,
-                             scenario.robot.agent, self._settings())
-            self._configure_core(core)
-        except (BeliefModelError, PlanningError) as err:
-            self._scenario = None
-            self.get_logger().error(f'configure: scenario {name!r}: {err}')
-            return TransitionCallbackReturn.FAILURE
+        scenario = scenario_logged(self, name)
+        if scenario.robot is None:
+            raise BeliefModelError('no robot agent', str(scenario.path))
+        self._scenario = scenario
+        core = Replanner(load_agent_task(scenario, scenario.robot), scenario.resources,
+                         scenario.robot.agent, self._settings())
+        self._configure_core(core)
         self._core = core
         self._plan_pub = self.create_lifecycle_publisher(RobotPlan, 'robot/plan', STATE_QOS)
         self._nego_pub = self.create_lifecycle_publisher(NegotiationRequest,
@@ -214,10 +205,9 @@ class PlannerNode(WorkerLifecycleNode):
                                             callback_group=MutuallyExclusiveCallbackGroup())
         self.worker.start()
         settings = core.settings
-        self.get_logger().info(f'configured: scenario {scenario.name!r}, robot '
-                               f'{core.robot!r}, {len(core.task.operators)} ground actions, '
-                               f'{settings.behaviour} T={settings.horizon}')
-        return TransitionCallbackReturn.SUCCESS
+        return (f'scenario {scenario.name!r}, robot {core.robot!r}, '
+                f'{len(core.task.operators)} ground actions, {settings.behaviour} '
+                f'T={settings.horizon}')
 
     def teardown(self) -> None:
         """Stop the worker and the request thread, destroy what configure made."""

@@ -51,20 +51,19 @@ from cohab_belief.belief import HumanBelief, load_beliefs
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.human import BeliefSnapshot
 from cohab_core.scenario import Scenario
-from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
+from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import (
     belief_from_msg,
     goal_to_msg,
     predicted_plans_to_msg,
     profiles_to_msg,
 )
-from cohab_ros.node_setup import scenario_logged
+from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import (
     CLOCKS,
     choice_descriptor,
     double_descriptor,
     one_of,
-    scenario_descriptor,
     scenario_problem,
 )
 from cohab_ros.qos import STATE_QOS, state_qos
@@ -74,7 +73,6 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     ParameterType,
 )
-from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import (
@@ -109,13 +107,12 @@ CLOCK_KEY = ' clock'
 """The worker slot of the lockstep clock's jobs (no agent name has a blank)."""
 
 
-class RecognitionNode(WorkerLifecycleNode):
+class RecognitionNode(ScenarioLifecycleNode):
     """Lifecycle node turning BeliefStates into goal posteriors and resource profiles."""
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__('recognition_node', work=lambda _, item: self._work(item),
                          failure=lambda agent, _: f'recognition for {agent!r} failed', **kwargs)
-        self.declare_parameter('scenario', 'usar', scenario_descriptor())
         self.declare_parameter('beta', 1.0, ParameterDescriptor(
             type=ParameterType.PARAMETER_DOUBLE,
             description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
@@ -186,19 +183,13 @@ class RecognitionNode(WorkerLifecycleNode):
             self.worker.put_all(dict(self._latest))
 
     # -- lifecycle ----------------------------------------------------------------------
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+    def configure(self, name: str) -> str:
         """Load the scenario and each human's task; create publishers and subscription."""
-        name = self.get_parameter('scenario').value
         self._stop = threading.Event()
-        try:
-            scenario = scenario_logged(self, name)
-            self._beliefs = load_beliefs(scenario)
-            self._scenario = scenario
-            self._pipelines = self._make_pipelines()
-        except (BeliefModelError, RecognitionError) as err:
-            self._scenario = None
-            self.get_logger().error(f'configure: scenario {name!r}: {err}')
-            return TransitionCallbackReturn.FAILURE
+        scenario = scenario_logged(self, name)
+        self._beliefs = load_beliefs(scenario)
+        self._scenario = scenario
+        self._pipelines = self._make_pipelines()
         humans = len(scenario.humans)
         self._goals_pub = self.create_lifecycle_publisher(
             GoalDistribution, 'recognition/goals', state_qos(humans))
@@ -214,9 +205,7 @@ class RecognitionNode(WorkerLifecycleNode):
             self._world_sub = self.create_subscription(WorldStep, '/world/steps',
                                                        self._on_world_step, STATE_QOS)
         self.worker.start()
-        self.get_logger().info(f'configured: scenario {scenario.name!r}, humans '
-                               f'{", ".join(h.agent for h in scenario.humans)}')
-        return TransitionCallbackReturn.SUCCESS
+        return f'scenario {scenario.name!r}, humans {", ".join(h.agent for h in scenario.humans)}'
 
     def interrupt(self) -> None:
         """End the run at hand (its searches) and every later one of this configuration."""

@@ -9,9 +9,10 @@ import it; every cohab node builds on it.
   both end in ``teardown``; parameter sets are checked one parameter at a time; a
   transition callback that raises is logged, not only turned into ERROR, and ``on_error``
   tears down what it had made.
-- ``WorkerLifecycleNode`` and ``CoalescingWorker``: the input of a node handled by one
-  worker thread with one pending slot per key (newest wins), taken only while active.
-- ``run_node``: the ``main()`` of every node (STYLE.md, Node shape); SIGINT and SIGTERM
+- ``CoalescingWorker``: the input of a node handled by one worker thread with one pending
+  slot per key (newest wins), taken only while the node is active (``node_setup``'s
+  ``ScenarioLifecycleNode`` runs it).
+- ``run_node``: the ``main()`` of every node; SIGINT and SIGTERM
   end it cleanly, exit status 0, whatever it is doing (``cohab_ros.shutdown``). A parameter
   value given at start that the node refuses (``checked_node``: out of its declared range,
   of the wrong type, or refused by its ``_bad_param``) is one line on stderr, exit status 2.
@@ -45,6 +46,7 @@ from rclpy.subscription import Subscription
 
 from .lifecycle_interface import LifecycleInterface
 from .params import ParameterValueError, allowed, refused
+from .rclpy_internals import parameter_overrides, state_machine
 from .shutdown import SignalWatch
 
 # -- the node classes ---------------------------------------------------------------------
@@ -58,6 +60,9 @@ _TRIGGERS = {
     **{shutdown: 'trigger_shutdown' for shutdown in _SHUTDOWNS},
 }
 """The transitions a request may ask for in a primary state -> the public method taking it."""
+TRANSITION_CALLBACKS = ('on_configure', 'on_cleanup', 'on_shutdown', 'on_activate',
+                        'on_deactivate', 'on_error')
+"""rclpy's transition callbacks, each registered for its transition state."""
 
 
 class GuardedLifecycleNode(LifecycleNode):
@@ -84,22 +89,18 @@ class GuardedLifecycleNode(LifecycleNode):
     declare).
 
     rclpy turns an exception in a transition callback into ERROR without a word (its
-    ``__execute_callback``: "TODO log sth here"). Its registration method is name-mangled
-    (``__register_callback``), so the callbacks are replaced in ``_callbacks``, the table
-    it reads (like ``_state_machine``, an attribute of rclpy's own), by ``_logged`` ones,
-    which log the exception's type, text and where it was raised, then return ERROR.
+    ``__execute_callback``: "TODO log sth here"). rclpy's constructor registers the
+    callbacks it finds as ``self.on_configure`` and so on; before it runs, each is set on
+    the instance as its ``_logged`` version, which logs the exception's type, text and where
+    it was raised, then returns ERROR. The state machine is read through
+    ``rclpy_internals`` (rclpy has no public getter of the state).
     """
 
     def __init__(self, node_name: str, **kwargs: Any) -> None:
+        for name in TRANSITION_CALLBACKS:  # found by rclpy's constructor, which registers them
+            setattr(self, name, self._logged(getattr(self, name)))
         super().__init__(node_name, enable_communication_interface=False, **kwargs)
         self.lifecycle_interface = LifecycleInterface(self, self._on_change_state)
-        for state_id, callback in ((State.TRANSITION_STATE_CONFIGURING, self.on_configure),
-                                   (State.TRANSITION_STATE_CLEANINGUP, self.on_cleanup),
-                                   (State.TRANSITION_STATE_SHUTTINGDOWN, self.on_shutdown),
-                                   (State.TRANSITION_STATE_ACTIVATING, self.on_activate),
-                                   (State.TRANSITION_STATE_DEACTIVATING, self.on_deactivate),
-                                   (State.TRANSITION_STATE_ERRORPROCESSING, self.on_error)):
-            self._callbacks[state_id] = self._logged(callback)
 
     def _logged(self, callback: Callable[[LifecycleState], TransitionCallbackReturn],
                 ) -> Callable[[LifecycleState], TransitionCallbackReturn]:
@@ -125,13 +126,13 @@ class GuardedLifecycleNode(LifecycleNode):
         ``-p beta:=10`` reaches the node as an INTEGER override; rclpy refuses it for a
         parameter declared with a float default (InvalidParameterTypeException, which would end
         the node). An integer is a valid double, so it is coerced (rclpy keeps overrides in
-        ``_parameter_overrides``, read here only when present).
+        ``rclpy_internals.parameter_overrides``).
 
         An override rclpy refuses (out of the descriptor's range, of another type) is a
         ParameterValueError naming the node, the parameter, the value and what it takes.
         """
-        overrides = getattr(self, '_parameter_overrides', None)
-        given = overrides.get(name) if isinstance(overrides, dict) else None
+        overrides = parameter_overrides(self)
+        given = overrides.get(name)
         if (isinstance(value, float) and given is not None
                 and given.type_ is Parameter.Type.INTEGER):
             overrides[name] = given = Parameter(name, Parameter.Type.DOUBLE, float(given.value))
@@ -190,7 +191,7 @@ class GuardedLifecycleNode(LifecycleNode):
     def finish(self) -> None:
         """Before the process ends: deactivate if active (publishers off), ``interrupt``."""
         if (self.context.ok()
-                and self._state_machine.current_state[0] == State.PRIMARY_STATE_ACTIVE):
+                and state_machine(self).current_state[0] == State.PRIMARY_STATE_ACTIVE):
             self.trigger_deactivate()
         self.interrupt()
 
@@ -199,7 +200,7 @@ class GuardedLifecycleNode(LifecycleNode):
 
     def _refused(self, *transition_ids: int) -> bool:
         """Whether none of the transitions is valid now; a refusal is logged."""
-        machine = self._state_machine
+        machine = state_machine(self)
         if {t[0] for t in machine.available_transitions} & set(transition_ids):
             return False
         state_id, state = machine.current_state
@@ -217,10 +218,11 @@ class GuardedLifecycleNode(LifecycleNode):
         transition_id = request.transition.id
         if request.transition.label:
             # rclpy resolves a label among the transitions of the current state only
-            ids = [t[0] for t in self._state_machine.available_transitions
+            machine = state_machine(self)
+            ids = [t[0] for t in machine.available_transitions
                    if t[1] == request.transition.label]
             if not ids:
-                state_id, state = self._state_machine.current_state
+                state_id, state = machine.current_state
                 self.get_logger().warning(
                     f'change_state: no transition {request.transition.label!r} in state '
                     f'{state} ({state_id}); refused, state kept')
@@ -290,44 +292,6 @@ class GuardedLifecycleNode(LifecycleNode):
     def _bad_param(self, param: Parameter) -> str:
         """Why ``param`` may not be set now; '' if it may (the default: always)."""
         return ''
-
-
-class WorkerLifecycleNode(GuardedLifecycleNode):
-    """A GuardedLifecycleNode whose input is handled by ``self.worker`` (a CoalescingWorker).
-
-    The node's on_configure starts the worker when all else is set up; the worker takes
-    items while the node is active: after activate has enabled the lifecycle publishers,
-    until deactivate, which stops it before disabling them. Cleanup, shutdown and
-    destroy_node stop the worker thread first; ``work(key, item)`` handles one item,
-    ``failure(key, item)`` says what failed when it raised.
-    """
-
-    def __init__(self, node_name: str, *, work: Callable[[Hashable, Any], None],
-                 failure: Callable[[Hashable, Any], str],
-                 stop_timeout: Callable[[], float] = lambda: 30.0, **kwargs: Any) -> None:
-        super().__init__(node_name, **kwargs)
-        self.worker = CoalescingWorker(node_name, work, failure, self.get_logger().error,
-                                       stop_timeout)
-
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Start publishing; items received while inactive are handled now."""
-        result = super().on_activate(state)
-        self.worker.set_active(True)
-        return result
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop handling items and publishing; new items keep being stored."""
-        self.worker.set_active(False)
-        return super().on_deactivate(state)
-
-    def teardown(self) -> None:
-        """Stop the worker (items pending are dropped); nodes extend it."""
-        self.worker.stop()
-
-    def destroy_node(self) -> None:
-        """Stop the worker thread before the node goes."""
-        self.worker.stop()
-        super().destroy_node()
 
 
 # -- the worker -----------------------------------------------------------------------------

@@ -1,15 +1,14 @@
 """The lifecycle services of the cohab lifecycle nodes, in place of rcl's.
 
 Node-side (imports rclpy). rcl's lifecycle services keep the last 10 requests (the services'
-default QoS): 20 ``change_state`` requests sent at once left 9 to 10 of them unanswered,
-dropped without a trace. ``LifecycleInterface`` serves the same five services,
-``~/change_state``, ``~/get_state``, ``~/get_available_states``,
-``~/get_available_transitions`` and ``~/get_transition_graph``, with
-``LIFECYCLE_SERVICE_QOS`` (KEEP_ALL: every request is queued, a sender held back by DDS flow
-control rather than a request dropped). The node is created with
+default QoS): of more requests sent at once, the older ones are dropped without a trace.
+``LifecycleInterface`` serves the same five services, ``~/change_state``, ``~/get_state``,
+``~/get_available_states``, ``~/get_available_transitions`` and ``~/get_transition_graph``,
+with ``LIFECYCLE_SERVICE_QOS`` (KEEP_ALL: every request is queued, a sender held back by DDS
+flow control rather than a request dropped). The node is created with
 ``enable_communication_interface=False``, which leaves out rcl's services only: rcl still
-publishes ``~/transition_event`` (launch_ros' ``OnStateTransition`` reads it), and the state
-machine stays rclpy's (``LifecycleNode._state_machine``, read here only).
+publishes ``~/transition_event``, and the state machine stays rclpy's (read here only,
+through ``rclpy_internals.state_machine``).
 """
 
 from __future__ import annotations
@@ -21,6 +20,8 @@ from lifecycle_msgs.msg import State, Transition, TransitionDescription
 from lifecycle_msgs.srv import ChangeState, GetAvailableStates, GetAvailableTransitions, GetState
 from rclpy.lifecycle import LifecycleNode
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .rclpy_internals import state_machine
 
 LIFECYCLE_SERVICE_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                                    reliability=ReliabilityPolicy.RELIABLE,
@@ -54,7 +55,7 @@ class LifecycleInterface:
 
     @property
     def _machine(self) -> Any:
-        return self._node._state_machine
+        return state_machine(self._node)
 
     # -- the queries -------------------------------------------------------------------------
     def _get_state(self, request: GetState.Request,

@@ -3,10 +3,11 @@
 Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core modules never
 import it.
 
-- ``ScenarioLifecycleNode``: declares the ``scenario`` parameter (and an ``agent`` one),
-  loads on configure (a CohabError is a logged FAILURE, STYLE.md, Lifecycle nodes), keeps
-  an ``_active`` flag across activate/deactivate/teardown, and decodes messages with
-  ``decode`` (a malformed one is logged and dropped).
+- ``ScenarioLifecycleNode``: the base of every cohab node. It declares the ``scenario``
+  parameter (and an ``agent`` one), loads on configure (a CohabError is a logged FAILURE),
+  keeps an ``_active`` flag across activate/deactivate/teardown, runs the node's
+  ``CoalescingWorker`` when it has one, and decodes messages with ``decode`` (a malformed
+  one is logged and dropped).
 - ``scenario_logged``: load a scenario, logging its PDDL quirk warnings once.
 - ``own_context``: an rclpy context of its own, initialised and shut down around a block.
 """
@@ -14,7 +15,7 @@ import it.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Hashable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
@@ -24,7 +25,7 @@ from cohab_core.scenario import Scenario, load_scenario
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 
-from .lifecycle import GuardedLifecycleNode
+from .lifecycle import CoalescingWorker, GuardedLifecycleNode
 from .params import UNCONFIGURED, scenario_descriptor
 
 T = TypeVar('T')
@@ -50,12 +51,22 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
     (``teardown``) and the transition fails. Activate sets ``_active`` and calls
     ``on_active``; deactivate clears it and calls ``on_inactive``; teardown clears it (nodes
     extend teardown).
+
+    A node given ``work`` handles its input in ``self.worker``, a CoalescingWorker:
+    ``work(key, item)`` handles one item, ``failure(key, item)`` says what failed when it
+    raised. ``configure`` starts it when all else is set up; it takes items while the node
+    is active (after activate has enabled the lifecycle publishers, until deactivate, which
+    stops it before disabling them); teardown and destroy_node stop the thread.
     """
 
     def __init__(self, node_name: str, *, when: str = UNCONFIGURED, agent: str | None = None,
-                 **kwargs: Any) -> None:
+                 work: Callable[[Hashable, Any], None] | None = None,
+                 failure: Callable[[Hashable, Any], str] = lambda key, item: 'work failed',
+                 stop_timeout: Callable[[], float] = lambda: 30.0, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self._active = False
+        self.worker = None if work is None else CoalescingWorker(
+            node_name, work, failure, self.get_logger().error, stop_timeout)
         self.declare_parameter('scenario', 'usar', scenario_descriptor(when))
         if agent is not None:
             self.declare_parameter('agent', '', ParameterDescriptor(
@@ -90,12 +101,16 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
         """Enable the lifecycle publishers, then start (``on_active``)."""
         result = super().on_activate(state)
         self._active = True
+        if self.worker is not None:
+            self.worker.set_active(True)  # items received while inactive are handled now
         self.on_active()
         return result
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Stop (``on_inactive``), then disable the lifecycle publishers."""
         self._active = False
+        if self.worker is not None:
+            self.worker.set_active(False)  # new items keep being stored
         self.on_inactive()
         return super().on_deactivate(state)
 
@@ -106,8 +121,16 @@ class ScenarioLifecycleNode(GuardedLifecycleNode):
         """What the node stops when deactivated (the default: nothing)."""
 
     def teardown(self) -> None:
-        """No longer active; nodes extend it to destroy what configure made."""
+        """No longer active, the worker stopped (items pending are dropped); nodes extend it."""
         self._active = False
+        if self.worker is not None:
+            self.worker.stop()
+
+    def destroy_node(self) -> None:
+        """Stop the worker thread before the node goes."""
+        if self.worker is not None:
+            self.worker.stop()
+        super().destroy_node()
 
     # -- input ------------------------------------------------------------------------------
     def decode(self, convert: Callable[[Any], T], msg: Any, what: str) -> T | None:

@@ -14,6 +14,7 @@ import rclpy
 from cohab_core.errors import SimulationError
 from cohab_ros.lifecycle import GuardedLifecycleNode
 from cohab_ros.node_setup import ScenarioLifecycleNode, own_context
+from cohab_ros.rclpy_internals import state_machine
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
@@ -62,7 +63,7 @@ def change_state(node: GuardedLifecycleNode, transition_id: int = 0,
 
 
 def state(node: GuardedLifecycleNode) -> int:
-    return node._state_machine.current_state[0]
+    return state_machine(node).current_state[0]
 
 
 def test_the_change_state_service_answers_through_the_guard(node: Recorder) -> None:
@@ -194,7 +195,7 @@ def test_rclpy_still_needs_the_guard(context: rclpy.Context) -> None:
     """
     plain = LifecycleNode('unguarded', context=context)
     try:
-        machine = plain._state_machine
+        machine = state_machine(plain)
         assert {t[0] for t in machine.available_transitions} == {
             Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_UNCONFIGURED_SHUTDOWN}
         assert machine.current_state == (State.PRIMARY_STATE_UNCONFIGURED, 'unconfigured')

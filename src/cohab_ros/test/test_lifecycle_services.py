@@ -17,6 +17,7 @@ import rclpy
 from cohab_ros.lifecycle import GuardedLifecycleNode
 from cohab_ros.lifecycle_interface import LIFECYCLE_SERVICE_QOS
 from cohab_ros.node_setup import own_context
+from cohab_ros.rclpy_internals import state_machine
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetAvailableStates, GetAvailableTransitions, GetState
 from rclpy.executors import SingleThreadedExecutor
@@ -113,7 +114,7 @@ def test_concurrent_change_state_calls_are_all_answered(served, capfd) -> None:
             caller.close()
     assert sum(a is None for a in answers) == 0, 'requests left unanswered'
     assert sum(a.success for a in answers) == 1  # one configures, the others are refused
-    assert node._state_machine.current_state[0] == State.PRIMARY_STATE_INACTIVE
+    assert state_machine(node).current_state[0] == State.PRIMARY_STATE_INACTIVE
     assert capfd.readouterr().err.count('(configure) is not valid in state inactive') == 19
 
 
@@ -147,7 +148,7 @@ def test_the_query_services_answer_from_the_state_machine(served) -> None:
                 for t in available} == {('configure', 'unconfigured', 'configuring'),
                                         ('shutdown', 'unconfigured', 'shuttingdown')}
         edges = graph.call(GetAvailableTransitions.Request()).available_transitions
-        assert len(edges) == len(node._state_machine.transition_graph)
+        assert len(edges) == len(state_machine(node).transition_graph)
         assert ('activate', 'inactive', 'activating') in {
             (t.transition.label, t.start_state.label, t.goal_state.label) for t in edges}
     finally:
