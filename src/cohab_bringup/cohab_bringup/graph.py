@@ -5,7 +5,8 @@ processes, each with
 ``--ros-args --params-file FILE --params-file OVERRIDES`` (OVERRIDES: a temporary file
 with ``scenario``, the ``--param`` values and the node's own ``agent``, keyed by the
 node's full name so that they win over FILE's ``/**/NODE`` sections), brings them
-through configure and activate via their lifecycle services, prints ``graph active``
+through configure and activate via their lifecycle services (``lifecycle_manager``, as the
+launch file and the docker deployment do), prints ``graph active``
 (flushed) when all are active, and on Ctrl-C, SIGTERM, an error, ``--exit-after-plans``
 or ``--timeout`` deactivates and shuts them down, then ends their processes (SIGINT,
 SIGTERM, SIGKILL, in that order, as needed). The children die with the runner even if it is killed.

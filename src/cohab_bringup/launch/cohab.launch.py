@@ -121,31 +121,29 @@ def graph_nodes(context: LaunchContext) -> list:
     return [*actions, manager(names, graph_namespace, autostart, respawn)]
 
 
+ARGUMENTS = (
+    ('scenario', 'usar', 'bundled scenario name or path to scenario.yaml'),
+    ('params_file', None, 'ROS 2 parameters file of all nodes'),
+    ('namespace', '', 'namespace of the graph; belief nodes of several humans run in '
+     '<namespace>/<agent>'),
+    ('agents', '', 'humans with a belief node, comma-separated (default: every human of the '
+     'scenario)'),
+    ('autostart', 'true', 'configure and activate the nodes on start (lifecycle_manager)'),
+    ('viz', 'true', 'also run viz_node: the scene as a MarkerArray on cohab/markers (frame '
+     'map) for RViz2 or Foxglove'),
+    ('respawn', 'false', 'restart a node whose process died and bring it back to active'),
+    ('respawn_delay', '2.0', 'seconds before launch restarts a dead node'),
+)
+"""The launch arguments: name, default (None: the installed config/params.yaml), description."""
+
+
 def generate_launch_description() -> LaunchDescription:
     """The arguments, then the lifecycle nodes (made once the arguments are known)."""
     default_params = os.path.join(get_package_share_directory('cohab_bringup'), 'config',
                                   'params.yaml')
     return LaunchDescription([
-        DeclareLaunchArgument('scenario', default_value='usar',
-                              description='bundled scenario name or path to scenario.yaml'),
-        DeclareLaunchArgument('params_file', default_value=default_params,
-                              description='ROS 2 parameters file of all nodes'),
-        DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the graph; belief nodes of several '
-                              'humans run in <namespace>/<agent>'),
-        DeclareLaunchArgument('agents', default_value='',
-                              description='humans with a belief node, comma-separated '
-                              '(default: every human of the scenario)'),
-        DeclareLaunchArgument('autostart', default_value='true',
-                              description='configure and activate the nodes on start '
-                              '(lifecycle_manager)'),
-        DeclareLaunchArgument('viz', default_value='true',
-                              description='also run viz_node: the scene as a MarkerArray on '
-                              'cohab/markers (frame map) for RViz2 or Foxglove'),
-        DeclareLaunchArgument('respawn', default_value='false',
-                              description='restart a node whose process died and bring it '
-                              'back to active'),
-        DeclareLaunchArgument('respawn_delay', default_value='2.0',
-                              description='seconds before launch restarts a dead node'),
+        *(DeclareLaunchArgument(name, default_value=default_params if default is None
+                                else default, description=text)
+          for name, default, text in ARGUMENTS),
         OpaqueFunction(function=graph_nodes),
     ])

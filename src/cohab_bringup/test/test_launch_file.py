@@ -88,11 +88,8 @@ def _launch_module(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
     return module
 
 
-def _launched(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[dict]:
-    """The LifecycleNodes the launch file makes for these arguments (defaults otherwise).
-
-    Last comes the one lifecycle manager, which brings exactly these nodes up, in order.
-    """
+def _actions(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[_Action]:
+    """The actions the launch file makes for these arguments (defaults otherwise)."""
     module = _launch_module(monkeypatch)
     description = module.generate_launch_description()
     entities = description.args[0]
@@ -102,7 +99,15 @@ def _launched(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[dict]:
     context.update(arguments)
     opaque = [e for e in entities if type(e).__name__ == 'OpaqueFunction']
     assert len(opaque) == 1
-    actions = opaque[0].kwargs['function'](context)
+    return opaque[0].kwargs['function'](context)
+
+
+def _launched(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[dict]:
+    """The LifecycleNodes the launch file makes for these arguments (defaults otherwise).
+
+    Last comes the one lifecycle manager, which brings exactly these nodes up, in order.
+    """
+    actions = _actions(monkeypatch, **arguments)
     nodes = [a.kwargs for a in actions if type(a).__name__ == 'LifecycleNode']
     managers = [a.kwargs for a in actions if type(a).__name__ == 'Node']
     assert len(managers) == 1 and type(actions[-1]).__name__ == 'Node'
@@ -151,3 +156,34 @@ def test_launch_file_keeps_one_root_belief_node_for_one_human(
 def test_launch_file_viz_false_leaves_the_viz_node_out(monkeypatch: pytest.MonkeyPatch) -> None:
     nodes = _launched(monkeypatch, scenario=str(resolve('usar').parent), viz='false')
     assert [n['name'] for n in nodes] == ['belief_node', 'recognition_node', 'planner_node']
+
+
+def _manager_arguments(actions: list[_Action]) -> list[str]:
+    """The command line of the launch's one lifecycle manager."""
+    managers = [a for a in actions if type(a).__name__ == 'Node']
+    assert len(managers) == 1
+    assert managers[0].kwargs['executable'] == 'lifecycle_manager'
+    return managers[0].kwargs['arguments']
+
+
+def test_launch_file_respawn_restarts_and_the_manager_stays(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    actions = _actions(monkeypatch, respawn='true', respawn_delay='30')
+    nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
+    assert [n.kwargs['name'] for n in nodes] == ['belief_node', 'recognition_node',
+                                                 'planner_node', 'viz_node']
+    for node in nodes:
+        assert node.kwargs['respawn'] is True and node.kwargs['respawn_delay'] == 30.0
+    # no --once: the manager keeps walking the nodes and brings a restarted one back up
+    assert _manager_arguments(actions) == ['bringup', '/belief_node', '/recognition_node',
+                                           '/planner_node', '/viz_node']
+
+
+def test_launch_file_without_respawn_brings_up_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    actions = _actions(monkeypatch)
+    nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
+    assert nodes and not any('respawn' in n.kwargs for n in nodes)
+    assert _manager_arguments(actions) == ['bringup', '/belief_node', '/recognition_node',
+                                           '/planner_node', '/viz_node', '--once']
+    with pytest.raises(ValueError, match='respawn_delay'):
+        _actions(monkeypatch, respawn='true', respawn_delay='soon')

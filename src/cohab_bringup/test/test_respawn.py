@@ -5,26 +5,19 @@ blocks are compared); its node processes are found among its children and one is
 with SIGKILL (a crash). With ``--respawn`` the node comes back to active and the graph
 converges to the plan it had (latched topics); without, the run ends with status 1 and the
 other nodes are shut down. Then 20 LifecycleClients ask one node process for its state at
-once while it configures: every request is answered. The waits are hang guards. Last, the
-launch file's ``respawn:=true`` (launch restarts the process, its lifecycle_manager stays to
-bring it back up) against stand-ins for launch and launch_ros (not
-installable here).
+once while it configures: every request is answered. The waits are hang guards. The launch
+file's ``respawn:=true`` is checked in test_launch_file.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import re
 import signal
-import sys
 import threading
 import time
-import types
-from pathlib import Path
 
 import pytest
-from ament_index_python.packages import get_package_share_directory
 from cohab_bringup.lifecycle_client import LifecycleClient, LifecycleError
 from cohab_bringup.testing import Probe, Proc, free_domain, params_yaml, spawn
 
@@ -162,76 +155,3 @@ def test_concurrent_lifecycle_requests_are_all_answered(tmp_path) -> None:
         lost = [a for a in answers if not isinstance(a, tuple)]
         assert not lost, lost
         assert {label for _, label in answers} <= {'unconfigured', 'configuring', 'inactive'}
-
-
-# -- the launch file's respawn:=true, against stand-ins for launch and launch_ros -------------
-class _Made:
-    """Records how a launch entity was made."""
-
-    def __init__(self, *args: object, **kwargs: object) -> None:
-        self.args, self.kwargs = args, kwargs
-
-
-class _Config(_Made):
-    def perform(self, context: dict[str, str]) -> str:
-        return context[self.args[0]]
-
-
-def _launch_actions(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[_Made]:
-    """The actions cohab.launch.py makes for these arguments (defaults otherwise)."""
-    made = {name: type(name, (_Made,), {}) for name in (
-        'DeclareLaunchArgument', 'OpaqueFunction', 'LifecycleNode', 'Node', 'IfCondition',
-        'LaunchDescription')}
-    stubs = {
-        'launch': {'LaunchContext': dict, 'LaunchDescription': made['LaunchDescription']},
-        'launch.actions': {n: made[n] for n in ('DeclareLaunchArgument', 'OpaqueFunction')},
-        'launch.conditions': {'IfCondition': made['IfCondition']},
-        'launch.substitutions': {'LaunchConfiguration': _Config},
-        'launch_ros': {}, 'launch_ros.actions': {n: made[n] for n in ('LifecycleNode', 'Node')},
-    }
-    for name, attrs in stubs.items():
-        module = types.ModuleType(name)
-        module.__dict__.update(attrs)
-        monkeypatch.setitem(sys.modules, name, module)
-    path = Path(get_package_share_directory('cohab_bringup')) / 'launch' / 'cohab.launch.py'
-    spec = importlib.util.spec_from_file_location('cohab_launch_respawn', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    entities = module.generate_launch_description().args[0]
-    context = {e.args[0]: e.kwargs['default_value'] for e in entities
-               if type(e).__name__ == 'DeclareLaunchArgument'}
-    assert set(arguments) <= set(context)
-    context.update(arguments)
-    opaque = next(e for e in entities if type(e).__name__ == 'OpaqueFunction')
-    return opaque.kwargs['function'](context)
-
-
-def _manager_arguments(actions: list[_Made]) -> list[str]:
-    """The command line of the launch's one lifecycle manager."""
-    managers = [a for a in actions if type(a).__name__ == 'Node']
-    assert len(managers) == 1
-    assert managers[0].kwargs['executable'] == 'lifecycle_manager'
-    return managers[0].kwargs['arguments']
-
-
-def test_launch_file_respawn_restarts_and_the_manager_stays(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    actions = _launch_actions(monkeypatch, respawn='true', respawn_delay='30')
-    nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
-    assert [n.kwargs['name'] for n in nodes] == ['belief_node', 'recognition_node',
-                                                 'planner_node', 'viz_node']
-    for node in nodes:
-        assert node.kwargs['respawn'] is True and node.kwargs['respawn_delay'] == 30.0
-    # no --once: the manager keeps walking the nodes and brings a restarted one back up
-    assert _manager_arguments(actions) == ['bringup', '/belief_node', '/recognition_node',
-                                           '/planner_node', '/viz_node']
-
-
-def test_launch_file_without_respawn_brings_up_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    actions = _launch_actions(monkeypatch)
-    nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
-    assert nodes and not any('respawn' in n.kwargs for n in nodes)
-    assert _manager_arguments(actions) == ['bringup', '/belief_node', '/recognition_node',
-                                           '/planner_node', '/viz_node', '--once']
-    with pytest.raises(ValueError, match='respawn_delay'):
-        _launch_actions(monkeypatch, respawn='true', respawn_delay='soon')

@@ -13,7 +13,7 @@ import pytest
 import rclpy
 from cohab_core.errors import SimulationError
 from cohab_ros.lifecycle import GuardedLifecycleNode
-from cohab_ros.node_setup import ScenarioLifecycleNode, own_context
+from cohab_ros.node_setup import ScenarioLifecycleNode
 from cohab_ros.rclpy_internals import state_machine
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
@@ -38,12 +38,6 @@ class Recorder(GuardedLifecycleNode):
 
     def teardown(self) -> None:
         self.ran.append('teardown')
-
-
-@pytest.fixture
-def context() -> Iterator[rclpy.Context]:
-    with own_context() as context:
-        yield context
 
 
 @pytest.fixture

@@ -16,7 +16,6 @@ from pathlib import Path
 import pytest
 import rclpy
 from cohab_ros.lifecycle import TRANSITION_CALLBACKS
-from cohab_ros.node_setup import own_context
 from cohab_ros.rclpy_internals import (
     parameter_overrides,
     problems,
@@ -32,12 +31,6 @@ from std_msgs.msg import String
 pytestmark = pytest.mark.ros
 
 RCLPY = f'rclpy {rclpy_version()}'
-
-
-@pytest.fixture
-def context() -> Iterator[rclpy.Context]:
-    with own_context() as context:
-        yield context
 
 
 @pytest.fixture
