@@ -5,28 +5,21 @@ blocks are compared); its node processes are found among its children and one is
 with SIGKILL (a crash). With ``--respawn`` the node comes back to active and the graph
 converges to the plan it had (latched topics); without, the run ends with status 1 and the
 other nodes are shut down. Then 20 LifecycleClients ask one node process for its state at
-once while it configures: every request is answered. The waits are hang guards. Last, the
-launch file's ``respawn:=true`` against stand-ins for launch and launch_ros (not
-installable here).
+once while it configures: every request is answered. The waits are hang guards. The launch
+file's ``respawn:=true`` is checked in test_launch_file.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import re
 import signal
-import sys
 import threading
 import time
-import types
-from pathlib import Path
 
 import pytest
-from ament_index_python.packages import get_package_share_directory
 from cohab_bringup.harness import Probe, Proc, free_domain, params_yaml, spawn
 from cohab_bringup.lifecycle_client import LifecycleClient, LifecycleError
-from lifecycle_msgs.msg import Transition
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -162,84 +155,3 @@ def test_concurrent_lifecycle_requests_are_all_answered(tmp_path) -> None:
         lost = [a for a in answers if not isinstance(a, tuple)]
         assert not lost, lost
         assert {label for _, label in answers} <= {'unconfigured', 'configuring', 'inactive'}
-
-
-# -- the launch file's respawn:=true, against stand-ins for launch and launch_ros -------------
-class _Made:
-    """Records how a launch entity was made."""
-
-    def __init__(self, *args: object, **kwargs: object) -> None:
-        self.args, self.kwargs = args, kwargs
-
-
-class _Config(_Made):
-    def perform(self, context: dict[str, str]) -> str:
-        return context[self.args[0]]
-
-
-def _launch_actions(monkeypatch: pytest.MonkeyPatch, **arguments: str) -> list[_Made]:
-    """The actions cohab.launch.py makes for these arguments (defaults otherwise)."""
-    made = {name: type(name, (_Made,), {}) for name in (
-        'DeclareLaunchArgument', 'EmitEvent', 'OpaqueFunction', 'RegisterEventHandler',
-        'LifecycleNode', 'OnStateTransition', 'OnProcessStart', 'ChangeState', 'IfCondition',
-        'LaunchDescription')}
-    stubs = {
-        'launch': {'LaunchContext': dict, 'LaunchDescription': made['LaunchDescription']},
-        'launch.actions': {n: made[n] for n in ('DeclareLaunchArgument', 'EmitEvent',
-                                                'OpaqueFunction', 'RegisterEventHandler')},
-        'launch.conditions': {'IfCondition': made['IfCondition']},
-        'launch.event_handlers': {'OnProcessStart': made['OnProcessStart']},
-        'launch.events': {'matches_action': lambda action: action},
-        'launch.substitutions': {'LaunchConfiguration': _Config},
-        'launch_ros': {}, 'launch_ros.actions': {'LifecycleNode': made['LifecycleNode']},
-        'launch_ros.event_handlers': {'OnStateTransition': made['OnStateTransition']},
-        'launch_ros.events': {}, 'launch_ros.events.lifecycle': {'ChangeState':
-                                                               made['ChangeState']},
-    }
-    for name, attrs in stubs.items():
-        module = types.ModuleType(name)
-        module.__dict__.update(attrs)
-        monkeypatch.setitem(sys.modules, name, module)
-    path = Path(get_package_share_directory('cohab_bringup')) / 'launch' / 'cohab.launch.py'
-    spec = importlib.util.spec_from_file_location('cohab_launch_respawn', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    entities = module.generate_launch_description().args[0]
-    context = {e.args[0]: e.kwargs['default_value'] for e in entities
-               if type(e).__name__ == 'DeclareLaunchArgument'}
-    assert set(arguments) <= set(context)
-    context.update(arguments)
-    opaque = next(e for e in entities if type(e).__name__ == 'OpaqueFunction')
-    return opaque.kwargs['function'](context)
-
-
-def _configures_on_every_start(actions: list[_Made], node: _Made) -> bool:
-    handlers = [a.args[0] for a in actions if type(a).__name__ == 'RegisterEventHandler'
-                and type(a.args[0]).__name__ == 'OnProcessStart'
-                and a.args[0].kwargs['target_action'] is node]
-    return len(handlers) == 1 and [
-        e.kwargs['event'].kwargs['transition_id'] for e in handlers[0].kwargs['on_start']
-    ] == [Transition.TRANSITION_CONFIGURE]
-
-
-def test_launch_file_respawn_restarts_and_reconfigures_every_node(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    actions = _launch_actions(monkeypatch, respawn='true', respawn_delay='30')
-    nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
-    assert [n.kwargs['name'] for n in nodes] == ['belief_node', 'recognition_node',
-                                                 'planner_node', 'viz_node']
-    for node in nodes:
-        assert node.kwargs['respawn'] is True and node.kwargs['respawn_delay'] == 30.0
-        assert _configures_on_every_start(actions, node)
-    assert not [a for a in actions if type(a).__name__ == 'EmitEvent']  # no one-shot configure
-
-
-def test_launch_file_without_respawn_configures_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    actions = _launch_actions(monkeypatch)
-    nodes = [a for a in actions if type(a).__name__ == 'LifecycleNode']
-    assert nodes and not any('respawn' in n.kwargs for n in nodes)
-    assert not any(_configures_on_every_start(actions, n) for n in nodes)
-    configures = [a for a in actions if type(a).__name__ == 'EmitEvent']
-    assert len(configures) == len(nodes)
-    with pytest.raises(ValueError, match='respawn_delay'):
-        _launch_actions(monkeypatch, respawn='true', respawn_delay='soon')
