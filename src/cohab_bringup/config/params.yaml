@@ -14,10 +14,12 @@
 
 /**/recognition_node:
   ros__parameters:
-    beta: 1.0                  # rationality beta > 0 (section 2.2.2)
-    method: exact              # exact | fast | landmarks
-    max_plans_per_goal: 8      # predicted plans per goal behind the profiles, 1..1000
-    likelihood: spread         # spread | goal | length: weight of a goal's predicted plans
+    # each of these: the value given here or with -p, else the scenario's parameters.<name>,
+    # else the default in brackets (0 / "" / -1 = not given)
+    beta: 0.0                  # rationality beta > 0 (section 2.2.2) [1.0]
+    method: ""                 # exact | fast | landmarks [exact]
+    max_plans_per_goal: 0      # predicted plans per goal behind the profiles, 1..1000 [8]
+    likelihood: ""             # spread | goal | length: weight of a goal's predicted plans [spread]
 
 /**/planner_node:
   ros__parameters:

@@ -72,6 +72,11 @@ MAX_EXACT_OBSERVATIONS = 1000
 SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood', 'planner', 'jobs',
             'search_seconds', 'plausibility')
 """The recognition settings a scenario's ``parameters`` or the node's parameters name."""
+UNSET: dict[str, object] = {'method': '', 'beta': 0.0, 'max_plans_per_goal': 0,
+                            'likelihood': '', 'planner': '', 'jobs': 0, 'search_seconds': 0.0,
+                            'plausibility': -1.0}
+"""The value of each of SETTINGS that means "not given" (recognition_node's defaults): the
+scenario's ``parameters`` then decide, else RecognitionSettings' defaults."""
 
 
 def check_plausibility(value: object) -> float:

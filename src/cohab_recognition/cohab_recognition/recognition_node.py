@@ -51,7 +51,7 @@ from cohab_belief.belief import HumanBelief, load_beliefs
 from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
 from cohab_core.human import BeliefSnapshot
 from cohab_core.scenario import Scenario
-from cohab_core.search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS, SearchInterruptedError
+from cohab_core.search import MAX_SEARCH_SECONDS, SearchInterruptedError
 from cohab_ros.lifecycle import run_node
 from cohab_ros.msg_convert import (
     belief_from_msg,
@@ -85,17 +85,17 @@ from cohab_msgs.msg import (
     WorldStep,
 )
 
-from .costs import DEFAULT_PLANNER, MAX_JOBS, PLANNERS
+from .costs import MAX_JOBS, PLANNERS
 from .pipeline import (
-    DEFAULT_MAX_PLANS,
-    DEFAULT_PLAUSIBILITY,
+    DEFAULT_SETTINGS,
     SETTINGS,
+    UNSET,
     RecognitionOutput,
     RecognitionPipeline,
     RecognitionSettings,
     scenario_pipelines,
 )
-from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
+from .prediction import LIKELIHOODS
 from .profiles import merge
 from .recognizer import METHODS
 
@@ -113,35 +113,45 @@ class RecognitionNode(ScenarioLifecycleNode):
     def __init__(self, **kwargs: object) -> None:
         super().__init__('recognition_node', work=lambda _, item: self._work(item),
                          failure=lambda agent, _: f'recognition for {agent!r} failed', **kwargs)
-        self.declare_parameter('beta', 1.0, ParameterDescriptor(
+        # each setting's default is UNSET[name]: the scenario's parameters.<name>, else the
+        # pipeline's default (RecognitionSettings.of_scenario), as the in-process runs do
+        self.declare_parameter('beta', UNSET['beta'], ParameterDescriptor(
             type=ParameterType.PARAMETER_DOUBLE,
-            description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
+            description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2); '
+                        f'0 = the scenario\'s, else {DEFAULT_SETTINGS.beta:g}',
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1000.0)]))
-        self.declare_parameter('method', 'exact', choice_descriptor(
+        self.declare_parameter('method', UNSET['method'], choice_descriptor(
             METHODS, 'goal posterior: exact (optimal plans with and without the '
             'observations), fast (plan-graph cost estimates) or landmarks (fact landmarks, '
-            'Pereira et al. 2017)'))
-        self.declare_parameter('max_plans_per_goal', DEFAULT_MAX_PLANS, ParameterDescriptor(
+            f'Pereira et al. 2017); \'\' = the scenario\'s, else {DEFAULT_SETTINGS.method}'))
+        self.declare_parameter('max_plans_per_goal', UNSET['max_plans_per_goal'],
+                               ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
-            description='most predicted plans per goal that the profiles average over',
-            integer_range=[IntegerRange(from_value=1, to_value=1000, step=1)]))
-        self.declare_parameter('likelihood', DEFAULT_LIKELIHOOD, choice_descriptor(
-            LIKELIHOODS, 'weight of each predicted plan of a goal (spread, goal, length)'))
-        self.declare_parameter('planner', DEFAULT_PLANNER, choice_descriptor(
+            description='most predicted plans per goal that the profiles average over; 0 = '
+                        f'the scenario\'s, else {DEFAULT_SETTINGS.max_plans_per_goal}',
+            integer_range=[IntegerRange(from_value=0, to_value=1000, step=1)]))
+        self.declare_parameter('likelihood', UNSET['likelihood'], choice_descriptor(
+            LIKELIHOODS, 'weight of each predicted plan of a goal (spread, goal, length); '
+            f'\'\' = the scenario\'s, else {DEFAULT_SETTINGS.likelihood}'))
+        self.declare_parameter('planner', UNSET['planner'], choice_descriptor(
             PLANNERS, 'search backend of the exact method: auto (in-process, Fast Downward '
-            'past a node budget), internal, fd'))
-        self.declare_parameter('jobs', 1, ParameterDescriptor(
+            f'past a node budget), internal, fd; \'\' = the scenario\'s, else '
+            f'{DEFAULT_SETTINGS.planner}'))
+        self.declare_parameter('jobs', UNSET['jobs'], ParameterDescriptor(
             type=ParameterType.PARAMETER_INTEGER,
-            description='goals searched in parallel (worker processes)',
-            integer_range=[IntegerRange(from_value=1, to_value=MAX_JOBS, step=1)]))
-        self.declare_parameter('search_seconds', DEFAULT_LIMITS.max_seconds, ParameterDescriptor(
+            description='goals searched in parallel (worker processes); 0 = the scenario\'s, '
+                        f'else {DEFAULT_SETTINGS.jobs}',
+            integer_range=[IntegerRange(from_value=0, to_value=MAX_JOBS, step=1)]))
+        self.declare_parameter('search_seconds', UNSET['search_seconds'], ParameterDescriptor(
             type=ParameterType.PARAMETER_DOUBLE,
-            description='time limit of one search; past it the goal is unknown',
-            floating_point_range=[FloatingPointRange(from_value=0.01,
+            description='time limit of one search; past it the goal is unknown; 0 = the '
+                        f'scenario\'s, else {DEFAULT_SETTINGS.search_seconds:g}',
+            floating_point_range=[FloatingPointRange(from_value=0.0,
                                                      to_value=MAX_SEARCH_SECONDS)]))
-        self.declare_parameter('plausibility', DEFAULT_PLAUSIBILITY, double_descriptor(
+        self.declare_parameter('plausibility', UNSET['plausibility'], double_descriptor(
             'goals with a posterior below this fraction of the most likely goal are not '
-            'predicted (their plans leave the profiles); 0 = every goal', 0.0, 1.0))
+            'predicted (their plans leave the profiles); 0 = every goal; -1 = the '
+            f'scenario\'s, else {DEFAULT_SETTINGS.plausibility:g}', -1.0, 1.0))
         self.declare_parameter('clock', 'wall', choice_descriptor(
             CLOCKS, 'wall: recognise on every belief and idle clock step; lockstep: once per '
             'clock step, every human, when the world step and the beliefs are in'))
@@ -164,14 +174,20 @@ class RecognitionNode(ScenarioLifecycleNode):
     def _bad_param(self, p: Parameter) -> str:
         if p.name == 'scenario':
             return scenario_problem(p.value, configured=self._scenario is not None)
+        if p.name in UNSET and p.value == UNSET[p.name]:
+            return ''  # the scenario's, else the default
         if p.name == 'beta' and not p.value > 0.0:
-            return f'{p.value!r} must be > 0'
+            return f'{p.value!r} must be > 0 (0: the scenario\'s)'
         if p.name == 'method':
             return one_of(p.value, METHODS)
         if p.name == 'likelihood':
             return one_of(p.value, LIKELIHOODS)
         if p.name == 'planner':
             return one_of(p.value, PLANNERS)
+        if p.name == 'search_seconds' and p.value < 0.01:
+            return f'{p.value!r} must be >= 0.01 s (0: the scenario\'s)'
+        if p.name == 'plausibility' and p.value < 0.0:
+            return f'{p.value!r} must be in [0, 1] (-1: the scenario\'s)'
         if p.name == 'clock':
             return 'cannot change while configured' if self._scenario else one_of(p.value,
                                                                                   CLOCKS)
@@ -230,9 +246,13 @@ class RecognitionNode(ScenarioLifecycleNode):
             pipeline.close()
 
     def _make_pipelines(self) -> dict[str, RecognitionPipeline]:
-        settings = RecognitionSettings(**{name: self.get_parameter(name).value
-                                          for name in SETTINGS})
-        return scenario_pipelines(self._scenario, settings, self._beliefs, self._stop)
+        return scenario_pipelines(self._scenario, self._settings(), self._beliefs, self._stop)
+
+    def _settings(self) -> RecognitionSettings:
+        """The parameters given, else the scenario's ``parameters``, else the defaults."""
+        given = {name: value for name in SETTINGS
+                 if (value := self.get_parameter(name).value) != UNSET[name]}
+        return RecognitionSettings.of_scenario(self._scenario, **given)
 
     @property
     def _lockstep(self) -> bool:
