@@ -161,3 +161,76 @@ def test_no_module_of_a_package_imports_test_code(package: str) -> None:
     found = imports(code_files(package))
     used = [f'{where}: {name}' for name, where in sorted(found.items()) if name in TEST_ONLY]
     assert not used, f'{package} imports test code:\n' + '\n'.join(used)
+
+
+NODE_SIDE = {'rclpy', 'cohab_msgs', 'cohab_ros'}
+"""What only node-side modules import (docs/architecture.md, Import rules)."""
+
+
+def import_rules() -> dict[str, tuple[set[str], set[str] | None]]:
+    """Package -> (what it may import of cohab and rclpy, its node-side modules or None).
+
+    Read from the table of docs/architecture.md; None: every module is node-side.
+    """
+    text = (ROOT / 'docs' / 'architecture.md').read_text()
+    table = text[text.index('## Import rules'):]
+    rules = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip().strip('|').split('|')]
+        if len(cells) != 3 or not cells[0].startswith('`cohab_'):
+            continue
+        allowed = set(re.findall(r'`(cohab_\w+)`', cells[1])) | (
+            {'rclpy'} if 'rclpy' in cells[1] else set())
+        side = None if cells[2] == 'all' else set(re.findall(r'`(\w+)`', cells[2]))
+        rules[cells[0].strip('`')] = (allowed, side)
+    return rules
+
+
+def module_imports(path: Path) -> set[str]:
+    """The cohab and rclpy modules (dotted) one file imports.
+
+    ``from cohab_x import y`` counts ``cohab_x`` and, if y is a module of it, ``cohab_x.y``.
+    """
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.add(node.module)
+            top = node.module.split('.')[0]
+            found |= {f'{node.module}.{alias.name}' for alias in node.names
+                      if (ROOT / 'src' / top / Path(*node.module.split('.'))
+                          / f'{alias.name}.py').is_file()}
+    return {n for n in found if n.split('.')[0] == 'rclpy' or n.startswith('cohab_')}
+
+
+def test_the_import_rules_name_every_package() -> None:
+    assert set(import_rules()) == set(PACKAGES)
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_imports_follow_the_documented_rules(package: str) -> None:
+    allowed, side = import_rules()[package]
+    wrong = []
+    for path in code_files(package):
+        node_side = side is None or path.stem.endswith('_node') or path.stem in side
+        for name in sorted(module_imports(path)):
+            top = name.split('.')[0]
+            where = f'{path.relative_to(ROOT)}: {name}'
+            if top == package:
+                continue
+            if top not in allowed:
+                wrong.append(f'{where} (not among what {package} may import)')
+            elif top in NODE_SIDE and not node_side:
+                wrong.append(f'{where} (only node-side modules import {top})')
+            elif name.split('.')[-1].endswith('_node') and top.startswith('cohab_'):
+                wrong.append(f"{where} (another package's node module)")
+    assert not wrong, '\n'.join(wrong)
+
+
+def test_the_rules_catch_a_forbidden_import(tmp_path: Path) -> None:
+    module = tmp_path / 'mod.py'
+    module.write_text('from cohab_sim.world_node import WorldNode\nimport rclpy.node\n'
+                      'from cohab_sim import world_node, world\n')
+    assert module_imports(module) == {'cohab_sim', 'cohab_sim.world_node', 'cohab_sim.world',
+                                      'rclpy.node'}

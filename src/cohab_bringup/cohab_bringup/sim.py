@@ -82,8 +82,7 @@ from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
 from cohab_core.search import SearchLimits, astar
 from cohab_sim.human_model import HumanModel
-from cohab_sim.world import World, parse_fault
-from cohab_sim.world_node import MAX_STEPS
+from cohab_sim.world import MAX_STEPS, World, parse_fault
 from cohab_viz.plots import (
     AgentAction,
     Conflict,

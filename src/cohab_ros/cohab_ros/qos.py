@@ -3,7 +3,7 @@
 Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core modules never
 import it. State topics (belief, goals, profiles, plan) are reliable and transient_local
 ("latched") on both ends, so late joiners get the latest sample; event streams
-(observations, negotiation requests) are reliable and volatile (STYLE.md, QoS).
+(observations, negotiation requests) are reliable and volatile.
 """
 
 from __future__ import annotations

@@ -64,6 +64,9 @@ from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario
 from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, State, split_top_level
 from cohab_core.transition import NOOP, apply, unmet_preconditions
 
+MAX_STEPS = 1_000_000
+"""The longest episode the world runs (world_node's ``max_steps`` bound, ``sim --steps``)."""
+
 Action = tuple[str, Sequence[str]]
 """An action as submitted: schema name and ground arguments, e.g. ``('move', ['robot', ...])``."""
 

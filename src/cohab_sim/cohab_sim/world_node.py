@@ -59,7 +59,7 @@ from cohab_msgs.msg import AgentAction, HumanAction, WorldStep
 from .convert import action_from_msg, record_to_msg
 from .step_goals import StepGoals
 from .submissions import Submissions
-from .world import Action, StepRecord, World, describe, parse_fault
+from .world import MAX_STEPS, Action, StepRecord, World, describe, parse_fault
 
 ACTION_QOS = event_qos(100)
 """Every agent's action for a step, and some ahead: deep enough for many agents."""
@@ -70,9 +70,6 @@ subscribes keep_all)."""
 
 STEP_QOS = STATE_QOS
 """The latest step, latched: the clock a late agent starts from."""
-
-MAX_STEPS = 1_000_000
-"""The longest episode the world runs (the ``max_steps`` parameter's bound)."""
 
 LOCKSTEP_POLL = 0.05
 """Seconds between two checks of the lockstep clock's start conditions and timeout."""
