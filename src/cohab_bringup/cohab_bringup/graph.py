@@ -346,7 +346,9 @@ def add_graph_arguments(parser: argparse.ArgumentParser, timeout_help: str,
                         'cohab_bringup config/params.yaml)')
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
                         help='parameter override passed to every node (repeatable)')
-    parser.add_argument('--timeout', type=float, default=0.0, metavar='S', help=timeout_help)
+    parser.add_argument('--timeout', '--time-limit', dest='timeout', type=float, default=0.0,
+                        metavar='S', help=timeout_help + ' (--time-limit: the same; counted '
+                        'once the nodes are up)')
     parser.add_argument('--wait', type=float, default=15.0, metavar='S',
                         help='how long to wait for lifecycle services and transitions')
     parser.add_argument('--log', type=Path, default=None, metavar='FILE',
