@@ -83,13 +83,15 @@ def test_recognition_node(make) -> None:
     from cohab_recognition.recognition_node import RecognitionNode
 
     node = make(RecognitionNode)
-    assert 'beta' in refused(node, 'beta', 0.0)
     assert refused(node, 'beta', -2.0)
     assert refused(node, 'beta', 'high')
     assert 'exact' in refused(node, 'method', 'slow')
     assert refused(node, 'likelihood', 'vibes')
-    assert refused(node, 'max_plans_per_goal', 0)
+    assert refused(node, 'max_plans_per_goal', -1)
+    assert "scenario's" in refused(node, 'search_seconds', 0.001)
+    assert "scenario's" in refused(node, 'plausibility', -0.5)
     accepted(node, 'beta', 2.5)
+    accepted(node, 'beta', 0.0)  # not given: the scenario's, else 1.0
     accepted(node, 'method', 'fast')
     accepted(node, 'method', 'landmarks')
     assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
@@ -144,3 +146,21 @@ def test_planner_node_bad_scenario_fails_configure(make, tmp_path: Path) -> None
     bad.write_text('name: broken\nhumans: []\n')
     node = make(PlannerNode, scenario=str(bad))
     assert node.trigger_configure() == TransitionCallbackReturn.FAILURE
+
+
+def test_recognition_settings_not_given_are_the_scenarios(make, tmp_path) -> None:
+    """A setting left at its "not given" default takes the scenario's parameters.<name>."""
+    import shutil
+
+    from cohab_recognition.recognition_node import RecognitionNode
+
+    folder = shutil.copytree(USAR, tmp_path / 'usar')
+    scenario = folder / 'scenario.yaml'
+    text = scenario.read_text()
+    assert '  method: exact\n' in text
+    scenario.write_text(text.replace('  method: exact\n', '  method: landmarks\n'))
+    node = make(RecognitionNode, scenario=str(scenario))
+    assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
+    assert node._settings().method == 'landmarks'
+    accepted(node, 'method', 'fast')  # given: it wins
+    assert node._settings().method == 'fast'
