@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy
 from cohab_bringup.testing import Probe, free_domain, params_yaml, spawn
 from cohab_core.execution import StepResult
+from cohab_ros.convert.robot import step_goal_from_msg, step_result_to_msg
 from cohab_ros.held_goals import HeldGoals
-from cohab_ros.msg_convert import step_goal_from_msg, step_result_to_msg
 from cohab_ros.params import STEP_ACTION
 from cohab_ros.qos import STATE_QOS, state_qos
 

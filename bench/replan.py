@@ -24,7 +24,7 @@ import numpy
 from cohab_bringup.testing import NodeGraph, Probe, free_domain
 from cohab_core.pddl import load_task
 from cohab_core.scenario import load_scenario
-from cohab_ros.msg_convert import fact_to_msg
+from cohab_ros.convert.goals import fact_to_msg
 from cohab_ros.qos import STATE_QOS
 
 from cohab_msgs.msg import AgentAction, RobotPlan, RobotState

@@ -35,9 +35,9 @@ from __future__ import annotations
 import threading
 
 from cohab_core.errors import BeliefModelError
-from cohab_core.human import BeliefSnapshot, Observation
+from cohab_core.human import Observation
+from cohab_ros.convert.observations import BeliefWriter, observation_from_msg
 from cohab_ros.lifecycle import run_node
-from cohab_ros.msg_convert import belief_to_msg, observation_from_msg, observation_to_msg
 from cohab_ros.node_setup import ScenarioLifecycleNode, Throttle, clipped, scenario_logged
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import OBSERVATION_QOS, STATE_QOS
@@ -47,9 +47,9 @@ from rclpy.subscription import Subscription
 from cohab_msgs.msg import BeliefState, HumanAction
 from cohab_msgs.srv import ResetBelief
 
-from . import belief as progression
 from .belief import HumanBelief, ObservationResult, load_beliefs
 from .intake import Intake
+from .tally import COUNTED, ERROR, WARNING, report, summary
 
 __all__ = ['OBSERVATION_QOS', 'BeliefNode', 'main']
 
@@ -61,14 +61,6 @@ DRAIN_LIMIT = 1000
 
 SUMMARY_PERIOD = 10.0
 """Seconds between two log lines counting the observations received."""
-
-REJECTED = ('malformed', 'stranger', progression.NOT_APPLICABLE, progression.CONFLICT,
-            progression.LATE, progression.AHEAD, 'expired', 'dropped')
-"""The counts of observations not applied, in the summary line's order."""
-
-COUNTED = ('received', 'other human', *progression.OUTCOMES, *REJECTED)
-"""Every count the node keeps (all present from configure on: two threads update them)."""
-
 
 class BeliefNode(ScenarioLifecycleNode):
     """Lifecycle node holding one HumanBelief and publishing it as BeliefState."""
@@ -85,8 +77,7 @@ class BeliefNode(ScenarioLifecycleNode):
         self._counts: dict[str, int] = dict.fromkeys(COUNTED, 0)
         self._summarised: dict[str, int] = dict(self._counts)
         self._intake: Intake[Observation] | None = None
-        self._sent: list[Observation] = []  # the belief's observations as last published...
-        self._sent_msgs: list[HumanAction] = []  # ...and as messages, reused while unchanged
+        self._writer = BeliefWriter()  # reuses the observations' messages while unchanged
         self._pub = None
         self._sub = None
         self._srv = None
@@ -137,7 +128,7 @@ class BeliefNode(ScenarioLifecycleNode):
             self.destroy_timer(self._timer)
         self.destroy_entities(self._pub, self._sub, self._srv)
         self._pub = self._sub = self._srv = self._timer = None
-        self._sent, self._sent_msgs = [], []
+        self._writer = BeliefWriter()
         self._belief = None
         self._humans = frozenset()
 
@@ -242,43 +233,23 @@ class BeliefNode(ScenarioLifecycleNode):
 
     def _report(self, obs: Observation, result: ObservationResult) -> None:
         """Count and log what the belief did with one observation (and to the others)."""
-        topic, log = self._topic, self.get_logger()
         self._counts[result.outcome] += 1
-        label = f'step {result.step} {obs.label}'
-        if result.outcome == progression.AHEAD:
-            log.error(f'{topic}: step {obs.step} of HumanAction {obs.label} rejected: '
-                      f'{result.reason}')
-        elif result.outcome == progression.NOT_APPLICABLE:
-            log.warning(f'{topic}: {obs.label} not applied: {result.reason}')
-        elif result.outcome == progression.PENDING:
-            log.warning(f'{topic}: {label} not applied yet: {result.reason}')
-        elif result.outcome == progression.DUPLICATE:
-            log.info(f'{topic}: {label}: {result.reason}, ignored')
-        elif not result.accepted:
-            log.warning(f'{topic}: {label} rejected: {result.outcome}: {result.reason}')
-        for other in result.applied:
-            log.info(f'{topic}: step {other.step} {other.label} applied: {label} came before it')
-        for other in result.withdrawn:
-            log.warning(f'{topic}: step {other.step} {other.label} withdrawn, pending: not '
-                        f'applicable after {label}')
-        for rejection in result.dropped:
-            self._counts['expired'] += 1
-            log.warning(f'{topic}: step {rejection.observation.step} '
-                        f'{rejection.observation.label} rejected: {rejection.reason}')
+        self._counts['expired'] += len(result.dropped)
+        log = self.get_logger()
+        for severity, text in report(obs, result):  # one call site per severity (rclpy)
+            if severity == ERROR:
+                log.error(f'{self._topic}: {text}')
+            elif severity == WARNING:
+                log.warning(f'{self._topic}: {text}')
+            else:
+                log.info(f'{self._topic}: {text}')
 
     def _summary(self) -> None:
         """Log the counts if observations arrived since the last summary (timer)."""
-        counts = dict(self._counts)
-        belief = self._belief
-        if belief is None or counts == self._summarised:
-            return
-        self._summarised = counts
-        rejected = ', '.join(f'{counts[k]} {k}' for k in REJECTED)
-        self.get_logger().info(
-            f'{self._topic}: {counts["received"]} received, {len(belief.observations)} accepted '
-            f'in the belief (step {belief.step}), {len(belief.pending)} pending, '
-            f'{counts[progression.DUPLICATE]} duplicates, {counts["other human"]} of other '
-            f'humans; not applied: {sum(counts[k] for k in REJECTED)} ({rejected})')
+        counts, belief = dict(self._counts), self._belief
+        if belief is not None and counts != self._summarised:
+            self._summarised = counts
+            self.get_logger().info(f'{self._topic}: {summary(counts, belief)}')
 
     def _on_reset(self, request: ResetBelief.Request,
                   response: ResetBelief.Response) -> ResetBelief.Response:
@@ -302,23 +273,11 @@ class BeliefNode(ScenarioLifecycleNode):
         return response
 
     def _publish(self) -> None:
-        """Publish the belief (the caller holds ``_lock``).
-
-        The HumanAction messages of the observations published before are reused: their
-        conversion is most of the cost of a BeliefState holding thousands of them.
-        """
+        """Publish the belief (the caller holds ``_lock``)."""
         belief = self._belief
         if belief is None or self._pub is None or not self._active:
             return
-        observations = belief.observations
-        kept = next((i for i, (a, b) in enumerate(zip(self._sent, observations, strict=False))
-                     if a is not b), min(len(self._sent), len(observations)))
-        self._sent_msgs[kept:] = [observation_to_msg(o) for o in observations[kept:]]
-        self._sent = list(observations)
-        snapshot = belief.snapshot()
-        msg = belief_to_msg(BeliefSnapshot(snapshot.agent, snapshot.state, snapshot.hypotheses,
-                                           (), snapshot.step, snapshot.heard_step))
-        msg.observations = list(self._sent_msgs)
+        msg = self._writer.to_msg(belief.snapshot())
         msg.header.stamp = self.get_clock().now().to_msg()
         self._pub.publish(msg)
 

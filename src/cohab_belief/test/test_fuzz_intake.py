@@ -15,7 +15,8 @@ import pytest
 from cohab_belief.belief import load_beliefs
 from cohab_core.errors import BeliefModelError, CohabError
 from cohab_core.scenario import load_scenario
-from cohab_ros.msg_convert import MAX_ARGUMENTS, MAX_NAME_LENGTH, observation_from_msg
+from cohab_ros.convert.names import MAX_ARGUMENTS, MAX_NAME_LENGTH
+from cohab_ros.convert.observations import observation_from_msg
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 

@@ -78,15 +78,17 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cohab_core.errors import CohabError, SimulationError
+from cohab_core.execution import PlanView
+from cohab_core.plan import NegotiationAnswer, NegotiationRequest
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
+from cohab_core.world_step import Conflict, StepRecord
 from cohab_recognition.search import SearchLimits, astar
 from cohab_sim.human_model import HumanModel
 from cohab_sim.world import World, parse_fault
 from cohab_sim.world_node import MAX_STEPS
 from cohab_viz.plots import (
     AgentAction,
-    Conflict,
     EpisodeRecord,
     Replan,
     episode_figure,
@@ -152,7 +154,7 @@ class Plan:
 
 
 @dataclass
-class Step:
+class EpisodeStep:
     """One world step as the timeline shows it."""
 
     step: int
@@ -193,12 +195,12 @@ class Negotiation:
 
 
 class Episode:
-    """What happened in an episode, fed message by message (duck-typed cohab_msgs)."""
+    """What happened in an episode, fed message by message (converted: ``cohab_ros.convert``)."""
 
     def __init__(self, robot: str, humans: list[str]) -> None:
         self.robot = robot
         self.humans = humans
-        self.timeline: list[Step] = []
+        self.timeline: list[EpisodeStep] = []
         self.plans: list[Plan] = []
         self.pending: list[Plan] = []  # plans since the last step
         self.current: Plan | None = None  # the latest plan received
@@ -220,33 +222,30 @@ class Episode:
         return {(p.source_agent or default, p.resource): p.at(max(0, step - origin))
                 for p in self.profiles.profiles if p.kind is ProfileKind.USAGE}
 
-    def on_plan(self, msg: Any) -> None:
+    def on_plan(self, view: PlanView) -> None:
         """A RobotPlan: a re-plan of the coming step."""
-        plan = Plan(float(msg.solve_time), msg.status, int(msg.origin_step),
-                    [(int(s.index), s.action, tuple(s.arguments), float(s.cost))
-                     for s in msg.steps], int(msg.awaiting_answers))
+        plan = Plan(view.seconds, view.status, view.origin_step,
+                    [(s.index, s.action, s.args, s.cost) for s in view.steps], view.awaiting)
         self.plans.append(plan)
         self.pending.append(plan)
 
-    def on_step(self, msg: Any) -> Step | None:
+    def on_step(self, record: StepRecord, goals_reached: tuple[str, ...] = ()
+                ) -> EpisodeStep | None:
         """A WorldStep; the new timeline entry (None for step 0 or a repeated step)."""
-        for agent in msg.goals_reached:
-            self.reached.setdefault(agent, int(msg.step))
-        if msg.step == 0 or msg.step <= self.last_step:
+        for agent in goals_reached:
+            self.reached.setdefault(agent, record.step)
+        if record.step == 0 or record.step <= self.last_step:
             return None
-        self.last_step = int(msg.step)
-        actions = {}
-        for out in msg.outcomes:
-            actions[out.action.agent] = {'action': out.action.action or 'noop',
-                                         'arguments': list(out.action.arguments),
-                                         'succeeded': bool(out.succeeded),
-                                         'reason': out.reason}
+        self.last_step = record.step
+        actions = {o.agent: {'action': o.action, 'arguments': list(o.args),
+                             'succeeded': o.succeeded, 'reason': o.reason}
+                   for o in record.outcomes}
         # The plan the executor used for this step: the latest one before this WorldStep.
         plans_before = [*self.plans]
-        step = Step(int(msg.step), actions, {h.resource: h.holder for h in msg.holders},
-                    [{'step': int(c.step), 'resource': c.resource, 'agents': list(c.agents)}
-                     for c in msg.conflicts], sorted(msg.goals_reached), self.pending,
-                    usage=self._usage(int(msg.step)))
+        step = EpisodeStep(record.step, actions, dict(record.holders),
+                           [{'step': c.step, 'resource': c.resource, 'agents': list(c.agents)}
+                            for c in record.conflicts], sorted(goals_reached), self.pending,
+                           usage=self._usage(record.step))
         self.pending = []
         robot = actions.get(self.robot)
         if robot and robot['succeeded'] and robot['action'] != 'noop':
@@ -268,17 +267,17 @@ class Episode:
         reached = set(self.timeline[-1].goals_reached)
         return self.robot in reached and all(h in reached for h in self.humans)
 
-    def on_request(self, msg: Any) -> None:
+    def on_request(self, request: NegotiationRequest) -> None:
         """A NegotiationRequest."""
         self.negotiations.append(Negotiation(
-            msg.agent, msg.resource, [(int(i.first), int(i.last)) for i in msg.intervals],
-            msg.sentence, self.last_step))
+            request.agent, request.resource, [(i.first, i.last) for i in request.intervals],
+            request.sentence, self.last_step))
 
-    def on_response(self, msg: Any) -> None:
+    def on_response(self, request: NegotiationRequest, answer: NegotiationAnswer) -> None:
         """A NegotiationResponse: answers the oldest unanswered request of its agent."""
         for n in self.negotiations:
-            if n.accepted is None and n.agent == msg.agent and n.resource == msg.resource:
-                n.accepted, n.reason = bool(msg.accepted), msg.reason
+            if n.accepted is None and n.agent == request.agent and n.resource == request.resource:
+                n.accepted, n.reason = answer.accepted, answer.reason
                 return
 
     def record(self, title: str = '') -> EpisodeRecord:
@@ -361,7 +360,7 @@ def _action_text(action: dict[str, Any]) -> str:
     return text
 
 
-def format_step(step: Step, order: list[str], newly_reached: list[str]) -> str:
+def format_step(step: EpisodeStep, order: list[str], newly_reached: list[str]) -> str:
     """One timeline line: every agent's action, holders, conflicts, re-plans."""
     agents = [a for a in order if a in step.actions]
     agents += sorted(a for a in step.actions if a not in order)
@@ -434,11 +433,11 @@ class SimRunner(Runner):
 
         latched = state_qos(1)
         self.node.create_subscription(WorldStep, '/world/steps', self._on_step, latched)
-        self.node.create_subscription(RobotPlan, '/robot/plan', self.episode.on_plan, latched)
+        self.node.create_subscription(RobotPlan, '/robot/plan', self._on_plan, latched)
         self.node.create_subscription(NegotiationRequest, '/robot/negotiation',
                                       self._on_request, EVENT_QOS)
         self.node.create_subscription(NegotiationResponse, '/human/negotiation_response',
-                                      self.episode.on_response, EVENT_QOS)
+                                      self._on_response, EVENT_QOS)
         if self.args.plot:
             from cohab_msgs.msg import ResourceProfiles
             self.node.create_subscription(ResourceProfiles, '/recognition/profiles',
@@ -457,11 +456,26 @@ class SimRunner(Runner):
         self.log(f'{self.stop_reason} at step {self.episode.last_step}: shutting down')
         return 0
 
+    def _read(self, convert: Any, msg: Any, topic: str) -> Any:
+        """``convert(msg)``; None, logged, for a malformed message."""
+        from cohab_core.errors import MessageError
+
+        try:
+            return convert(msg)
+        except MessageError as err:
+            self.log(f'{topic}: {err} (dropped)')
+            return None
+
     def _on_step(self, msg: Any) -> None:
+        from cohab_ros.convert.world import step_from_msg
+
         if self.stop_reason:
             return  # the episode is over; the world may step on until it is shut down
+        decoded = self._read(step_from_msg, msg, '/world/steps')
+        if decoded is None:
+            return
         before = set(self.episode.reached)
-        step = self.episode.on_step(msg)
+        step = self.episode.on_step(*decoded)
         if step is None:
             return
         if not self.args.json:
@@ -473,19 +487,36 @@ class SimRunner(Runner):
         elif step.step >= self.args.steps:
             self.stop_reason = f'{self.args.steps} steps run'
 
-    def _on_profiles(self, msg: Any) -> None:
-        from cohab_core.errors import ProfileError
-        from cohab_ros.msg_convert import profiles_from_msg
+    def _on_plan(self, msg: Any) -> None:
+        from cohab_ros.convert.robot import plan_view_from_msg
 
-        try:
-            self.episode.on_profiles(profiles_from_msg(msg))
-        except ProfileError as err:
-            self.log(f'/recognition/profiles: {err} (dropped)')
+        plan = self._read(plan_view_from_msg, msg, '/robot/plan')
+        if plan is not None:
+            self.episode.on_plan(plan)
+
+    def _on_profiles(self, msg: Any) -> None:
+        from cohab_ros.convert.profiles import profiles_from_msg
+
+        profiles = self._read(profiles_from_msg, msg, '/recognition/profiles')
+        if profiles is not None:
+            self.episode.on_profiles(profiles)
 
     def _on_request(self, msg: Any) -> None:
-        self.episode.on_request(msg)
+        from cohab_ros.convert.negotiation import request_from_msg
+
+        request = self._read(request_from_msg, msg, '/robot/negotiation')
+        if request is None:
+            return
+        self.episode.on_request(request)
         if not self.args.json:
-            self.out(f'negotiation after step {self.episode.last_step}: {msg.sentence}')
+            self.out(f'negotiation after step {self.episode.last_step}: {request.sentence}')
+
+    def _on_response(self, msg: Any) -> None:
+        from cohab_ros.convert.negotiation import answer_from_msg
+
+        answer = self._read(answer_from_msg, msg, '/human/negotiation_response')
+        if answer is not None:
+            self.episode.on_response(*answer)
 
 
 # -- command line ---------------------------------------------------------------------------

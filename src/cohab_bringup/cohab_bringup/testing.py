@@ -475,7 +475,7 @@ def long_update(search: str, folder: Path) -> tuple[dict[str, Any], Any, str]:
     from cohab_core.building import BuildingSpec, generate, write
     from cohab_core.human import Observation
     from cohab_core.scenario import load_scenario
-    from cohab_ros.msg_convert import belief_to_msg
+    from cohab_ros.convert.observations import belief_to_msg
 
     params: dict[str, Any] = {'method': 'exact', 'search_seconds': 600.0,
                               **LONG_SEARCHES[search]}

@@ -125,7 +125,7 @@ def core_result(profiles: ResourceProfiles, horizon: int, behaviour: str):
     from cohab_core.scenario import load_scenario
     from cohab_planner.problem import PlanningProblem, preset
     from cohab_planner.solve import solve
-    from cohab_ros.msg_convert import profiles_from_msg
+    from cohab_ros.convert.profiles import profiles_from_msg
 
     scenario = load_scenario('usar')
     task = load_task(scenario.robot.domain, scenario.robot.problem)

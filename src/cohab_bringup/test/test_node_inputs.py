@@ -17,7 +17,8 @@ from cohab_core.human import Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.scenario import load_scenario, resolve
 from cohab_core.task import Fact
-from cohab_ros.msg_convert import belief_to_msg, profiles_to_msg
+from cohab_ros.convert.observations import belief_to_msg
+from cohab_ros.convert.profiles import profiles_to_msg
 from cohab_ros.qos import STATE_QOS
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn

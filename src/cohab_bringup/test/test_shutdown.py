@@ -27,8 +27,8 @@ from cohab_core.scenario import load_scenario
 from cohab_planner.cli import recognised
 from cohab_planner.problem import PlanningProblem, preset
 from cohab_planner.solve import Planner
+from cohab_ros.convert.profiles import profiles_to_msg
 from cohab_ros.held_goals import HeldGoals
-from cohab_ros.msg_convert import profiles_to_msg
 from cohab_ros.params import STEP_ACTION
 from cohab_ros.qos import STATE_QOS
 

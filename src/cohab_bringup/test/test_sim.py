@@ -6,55 +6,53 @@ import json
 import struct
 import time
 from pathlib import Path
-from types import SimpleNamespace as NS  # noqa: N814 - short for test messages
 
 import pytest
 from cohab_bringup.sim import Episode, format_step
 from cohab_bringup.testing import free_domain, run
+from cohab_core.execution import PlanView
+from cohab_core.plan import NegotiationAnswer, NegotiationRequest, Step, StepInterval
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
+from cohab_core.world_step import ActionOutcome, Conflict, StepRecord
 
 from cohab_bringup import sim
 
 
-# -- the episode record, fed duck-typed messages --------------------------------------------
-def _action(agent: str, action: str = 'noop', *args: str) -> NS:
-    return NS(agent=agent, action=action, arguments=list(args), step=0)
-
-
+# -- the episode record, fed converted messages ----------------------------------------------
 def _outcome(agent: str, action: str = 'noop', *args: str, ok: bool = True,
-             reason: str = '') -> NS:
-    return NS(action=_action(agent, action, *args), succeeded=ok, reason=reason)
+             reason: str = '') -> ActionOutcome:
+    return ActionOutcome(agent, action, args, ok, (), reason)
 
 
-def _step(step: int, outcomes: list[NS], holders: dict[str, str] | None = None,
-          conflicts: list[NS] = (), reached: list[str] = ()) -> NS:
-    return NS(step=step, outcomes=outcomes,
-              holders=[NS(resource=r, holder=h) for r, h in (holders or {}).items()],
-              conflicts=list(conflicts), goals_reached=list(reached))
+def _step(step: int, outcomes: list[ActionOutcome], holders: dict[str, str] | None = None,
+          conflicts: tuple[Conflict, ...] = (), reached: tuple[str, ...] = ()
+          ) -> tuple[StepRecord, tuple[str, ...]]:
+    return StepRecord(step, tuple(outcomes), holders or {}, conflicts), tuple(reached)
 
 
-def _plan(origin: int, *steps: tuple[str, tuple[str, ...], float], solve: float = 0.01) -> NS:
-    return NS(solve_time=solve, status='OPTIMAL', origin_step=origin, awaiting_answers=0,
-              steps=[NS(index=i + 1, action=a, arguments=list(args), cost=c)
-                     for i, (a, args, c) in enumerate(steps)])
+def _plan(origin: int, *steps: tuple[str, tuple[str, ...], float],
+          solve: float = 0.01) -> PlanView:
+    return PlanView('OPTIMAL', origin, tuple(Step(i + 1, a, args, c)
+                                             for i, (a, args, c) in enumerate(steps)),
+                    seconds=solve)
 
 
 def test_replans_cost_conflicts_and_negotiation_are_recorded() -> None:
     ep = Episode('robot', ['commander'])
     ep.on_plan(_plan(0, ('move', ('robot', 'a', 'b'), 2.0), ('pick', ('robot', 'mk1'), 1.0)))
-    assert ep.on_step(_step(0, [])) is None  # step 0: the initial state, not a step
-    s1 = ep.on_step(_step(1, [_outcome('commander'), _outcome('robot', 'move', 'robot', 'a',
+    assert ep.on_step(*_step(0, [])) is None  # step 0: the initial state, not a step
+    s1 = ep.on_step(*_step(1, [_outcome('commander'), _outcome('robot', 'move', 'robot', 'a',
                                                               'b')]))
     assert [p.solve_time for p in s1.replans] == [0.01] and s1.robot_cost == 2.0
     ep.on_plan(_plan(1, ('pick', ('robot', 'mk1'), 3.0), solve=0.02))
-    ep.on_request(NS(agent='commander', resource='mk1', intervals=[NS(first=7, last=9)],
-                     sentence='Can you please not use mk1 from step 7 to 9?'))
-    ep.on_response(NS(agent='commander', resource='mk1', accepted=False, reason='busy'))
-    conflict = NS(step=2, resource='mk1', agents=['commander', 'robot'])
-    s2 = ep.on_step(_step(2, [_outcome('commander', 'pick', 'commander', 'mk1', ok=False,
+    request = NegotiationRequest('mk1', (StepInterval(7, 9),), 'commander')
+    ep.on_request(request)
+    ep.on_response(request, NegotiationAnswer(False, 'busy'))
+    conflict = Conflict(2, 'mk1', ('commander', 'robot'))
+    s2 = ep.on_step(*_step(2, [_outcome('commander', 'pick', 'commander', 'mk1', ok=False,
                                        reason='unmet (at mk1 r)'),
                               _outcome('robot', 'pick', 'robot', 'mk1')],
-                          {'mk1': 'robot'}, [conflict], ['robot']))
+                          {'mk1': 'robot'}, (conflict,), ('robot',)))
     assert s2.robot_cost == 3.0  # the latest plan's cost for the action
     assert not ep.done()  # the commander has not reached his goal
     line = format_step(s2, ['commander', 'robot'], ['robot'])
@@ -65,8 +63,8 @@ def test_replans_cost_conflicts_and_negotiation_are_recorded() -> None:
     assert summary['robot_goal_step'] == 2 and summary['executed_plan_cost'] == 5.0
     assert summary['actual_conflicts'] == 1 and summary['replans'] == 1
     assert summary['negotiation'][0]['answer'] == 'refused'
-    ep.on_step(_step(3, [_outcome('commander'), _outcome('robot')], reached=['commander',
-                                                                             'robot']))
+    ep.on_step(*_step(3, [_outcome('commander'), _outcome('robot')],
+                      reached=('commander', 'robot')))
     assert ep.done()
 
 
@@ -75,14 +73,14 @@ def test_the_plot_record_reads_the_latest_profiles_and_marks_changed_plans() -> 
     move = ('move', ('robot', 'a', 'b'), 1.0)
     noop = ('noop', (), 0.0)
     ep.on_plan(_plan(0, move, noop, noop))
-    ep.on_step(_step(1, [_outcome('commander'), _outcome('robot', *move[:1], *move[1])]))
+    ep.on_step(*_step(1, [_outcome('commander'), _outcome('robot', *move[:1], *move[1])]))
     usage = ResourceProfile('mk1', ProfileKind.USAGE, (0.0, 0.25, 1.0), source_agent='commander')
     ep.on_profiles(ProfileSet(1, (usage,)))  # origin 1: steps 1, 2, 3 (and after)
     ep.on_plan(_plan(1, noop, noop))  # the same plan from step 1 on
-    ep.on_step(_step(2, [_outcome('commander', 'pick', 'commander', 'mk1')],
+    ep.on_step(*_step(2, [_outcome('commander', 'pick', 'commander', 'mk1')],
                      {'mk1': 'commander'}))
     ep.on_plan(_plan(2, move))  # changed: a move at step 3 instead of a noop
-    ep.on_step(_step(4, [_outcome('robot', 'move', 'robot', 'a', 'b', ok=False)]))
+    ep.on_step(*_step(4, [_outcome('robot', 'move', 'robot', 'a', 'b', ok=False)]))
     record = ep.record('title')
     assert record.steps == (1, 2, 4) and record.title == 'title'
     assert list(record.actions) == ['commander', 'robot']

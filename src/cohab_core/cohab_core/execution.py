@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
+from .plan import Step
 from .task import Fact
 from .validate import NOOP
 
@@ -89,14 +90,16 @@ class StepResult:
 class PlanView:
     """What the robot executes of a RobotPlan: its steps by index from ``origin_step``.
 
-    ``steps`` are (index, action, args), index 1..T: plan step i is executed at clock step
-    ``origin_step + i``; ``awaiting``: negotiation requests not answered yet (0: settled).
+    ``steps``: index 1..T, plan step i is executed at clock step ``origin_step + i``;
+    ``awaiting``: negotiation requests not answered yet (0: settled); ``seconds``: the
+    solve's wall time.
     """
 
     status: str
     origin_step: int
-    steps: tuple[tuple[int, str, tuple[str, ...]], ...]
+    steps: tuple[Step, ...]
     awaiting: int = 0
+    seconds: float = 0.0
 
     @property
     def runnable(self) -> bool:
@@ -108,7 +111,7 @@ class PlanView:
         if not self.runnable:
             return NOOP, ()
         index = step - self.origin_step
-        for i, action, args in self.steps:
-            if i == index:
-                return (NOOP, ()) if action == NOOP else (action, args)
+        for step in self.steps:
+            if step.index == index:
+                return (NOOP, ()) if step.noop else (step.action, step.args)
         return NOOP, ()

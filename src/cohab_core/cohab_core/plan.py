@@ -1,6 +1,9 @@
 """A solved plan: steps, status, objective terms, and the negotiation requests (section 3).
 
-Core types shared by the planner, which makes them, and the node-side conversions.
+Core types shared by the planner, which makes them, the node-side conversions, the
+executive, the simulated humans and the scene: ``Step`` is one plan step by name (as a
+RobotPlan or PredictedPlan carries it), ``NegotiationRequest`` and ``NegotiationAnswer``
+the negotiation of section 3.3.
 """
 
 from __future__ import annotations
@@ -8,8 +11,32 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from cohab_core.task import Operator
+from cohab_core.validate import NOOP
 
 STATUSES = ('OPTIMAL', 'FEASIBLE', 'INFEASIBLE', 'UNKNOWN', 'MODEL_INVALID')
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One plan step by name: ``index`` (1-based from the plan's origin), schema, arguments.
+
+    ``cost``: the action's cost C (a RobotPlan's; 0 for NOOP and where none is known).
+    """
+
+    index: int
+    action: str
+    args: tuple[str, ...] = ()
+    cost: float = 0.0
+
+    @property
+    def noop(self) -> bool:
+        """Whether the step does nothing."""
+        return self.action in ('', NOOP)
+
+    @property
+    def label(self) -> str:
+        """The action as text, e.g. ``(move robot room1 hall1)``, or ``noop``."""
+        return NOOP if self.noop else '(' + ' '.join((self.action, *self.args)) + ')'
 
 
 @dataclass(frozen=True)
@@ -34,6 +61,25 @@ class NegotiationRequest:
         spans = [f'at step {i.first}' if i.first == i.last else f'from step {i.first} to {i.last}'
                  for i in self.intervals]
         return f'Can you please not use {self.resource} {" and ".join(spans)}?'
+
+    @property
+    def promise(self) -> str:
+        """What accepting it promises, e.g. "not use mk1 in step(s) 7 to 9"."""
+        spans = ', '.join(f'{i.first}' if i.first == i.last else f'{i.first} to {i.last}'
+                          for i in self.intervals)
+        return f'not use {self.resource} in step(s) {spans}'
+
+    def covers(self, step: int) -> bool:
+        """Whether ``step`` is in one of the intervals (inclusive)."""
+        return any(i.first <= step <= i.last for i in self.intervals)
+
+
+@dataclass(frozen=True, slots=True)
+class NegotiationAnswer:
+    """A human's answer to a NegotiationRequest."""
+
+    accepted: bool
+    reason: str = ''
 
 
 def intervals(steps: list[int]) -> tuple[StepInterval, ...]:
@@ -68,6 +114,11 @@ class PlanResult:
     def cost(self) -> float:
         """Σ C_a over the plan's actions."""
         return float(sum(op.cost for op in self.steps if op is not None))
+
+    @property
+    def summary(self) -> str:
+        """E.g. ``OPTIMAL T=12 compromise cost 9``."""
+        return f'{self.status} T={self.horizon} {self.behaviour} cost {self.cost:g}'
 
     @property
     def solved(self) -> bool:

@@ -36,6 +36,7 @@ from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import Scenario
 from cohab_core.task import Operator
+from cohab_core.world_step import StepRecord
 from cohab_planner.clairvoyant import Clairvoyant, Regret, clairvoyant, regret
 from cohab_planner.replanning import Replan, Replanner, resolve_settings
 from cohab_recognition.pipeline import (
@@ -45,8 +46,8 @@ from cohab_recognition.pipeline import (
 )
 from cohab_recognition.profiles import merge
 from cohab_sim.actual import actual_profiles, human_timeline
-from cohab_sim.human_model import HumanModel, Request
-from cohab_sim.world import StepRecord, World, parse_fault
+from cohab_sim.human_model import HumanModel
+from cohab_sim.world import World, parse_fault
 
 MAX_ROUNDS = 8
 """Negotiation rounds (ask, answer, re-plan) at most per clock step."""
@@ -100,10 +101,6 @@ class EpisodeResult:
         return [r.outcome(robot).label for r in self.records]
 
 
-def _request(r) -> Request:
-    return Request(r.resource, tuple((i.first, i.last) for i in r.intervals))
-
-
 class Episode:
     """Runs an :class:`EpisodeSetup` step by step (module docstring)."""
 
@@ -141,7 +138,7 @@ class Episode:
                 human = self.setup.humans.get(request.agent)
                 if human is None:
                     continue
-                answer = human.answer(_request(request))
+                answer = human.answer(request)
                 replanner.answer(request, answer.accepted)
                 if answer.accepted:
                     self._decide(request.agent)

@@ -25,7 +25,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cohab_core.task import Operator
-from cohab_sim.world import Conflict, Outcome, StepRecord, World
+from cohab_core.world_step import ActionOutcome, Conflict, StepRecord
+from cohab_sim.world import World
 
 
 @dataclass(frozen=True)
@@ -35,9 +36,9 @@ class Execution:
     steps: int
     conflicts: tuple[Conflict, ...]
     """The world's conflicts involving the robot."""
-    gone: tuple[Outcome, ...]
+    gone: tuple[ActionOutcome, ...]
     """The robot's failed resource actions that found a resource fluent gone."""
-    failures: tuple[Outcome, ...]
+    failures: tuple[ActionOutcome, ...]
     """Every failed robot action."""
     robot_goal: bool
     human_goal: bool
@@ -61,8 +62,8 @@ class Recorder:
         self.agent = agent
         self.steps = 0
         self.conflicts: list[Conflict] = []
-        self.gone: list[Outcome] = []
-        self.failures: list[Outcome] = []
+        self.gone: list[ActionOutcome] = []
+        self.failures: list[ActionOutcome] = []
         self._seen = world.state  # every fluent that held at some step so far
 
     def add(self, record: StepRecord) -> None:
@@ -109,7 +110,7 @@ def execute(world: World, human: str, human_plan: Sequence[Operator],
     return recorder.execution(human)
 
 
-def _found_gone(world: World, out: Outcome, seen: int) -> bool:
+def _found_gone(world: World, out: ActionOutcome, seen: int) -> bool:
     """Whether an unmet precondition of ``out`` is a resource fluent that held before."""
     for literal in out.unmet:
         i = world.task.index.get(literal.fact)

@@ -44,7 +44,7 @@ from cohab_core.human import Hypothesis
 from cohab_core.relaxed import INF
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 from cohab_recognition.compile import ObservationMode
-from cohab_recognition.prediction import GoalPrediction, PredictedPlan
+from cohab_recognition.prediction import GoalPrediction, WeightedPlan
 from cohab_recognition.search import DEFAULT_LIMITS, HmaxCache, SearchLimits, astar
 
 BETA = 1.0
@@ -154,7 +154,7 @@ def pipss_posterior(task: GroundTask, hypotheses: Sequence[Hypothesis],
 def pipss_predictions(task: GroundTask, goals: Sequence[PipssGoal]) -> list[GoalPrediction]:
     """One predicted plan per goal of positive posterior, from s_0, weighted by it."""
     return [GoalPrediction(g.goal, g.posterior,
-                           (PredictedPlan(g.plan, task.init, g.posterior),) if g.posterior > 0
+                           (WeightedPlan(g.plan, task.init, g.posterior),) if g.posterior > 0
                            else ()) for g in goals]
 
 

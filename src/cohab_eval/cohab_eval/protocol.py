@@ -42,7 +42,7 @@ from cohab_core.task import Goal, GroundTask, Operator, goal_name
 from cohab_planner.problem import PlanningProblem, Weights
 from cohab_recognition.benchmark import Instance
 from cohab_recognition.pipeline import RecognitionPipeline, RecognitionSettings
-from cohab_recognition.prediction import GoalPrediction, PredictedPlan
+from cohab_recognition.prediction import GoalPrediction, WeightedPlan
 from cohab_recognition.profiles import resource_profiles
 from cohab_recognition.search import astar
 from cohab_sim.world import World
@@ -222,7 +222,7 @@ def _paper_recognition(instance: Instance, robot: RobotSide, posterior: str,
                                    settings_for('paper', robot, posterior))
     out = pipeline.run(instance.hypotheses, instance.observations)
     predictions = [GoalPrediction(g.goal, g.posterior, tuple(
-        PredictedPlan((*theta, *p.actions), task.init, p.weight) for p in g.plans),
+        WeightedPlan((*theta, *p.actions), task.init, p.weight) for p in g.plans),
         g.complete) for g in out.predictions]
     found = next((g.posterior for g in out.posterior if g.name == real), None)
     return predictions, out.rank_of(real), found

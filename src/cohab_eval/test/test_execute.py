@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import pytest
 from cohab_core.task import Fact, Operator
+from cohab_core.world_step import Conflict
 from cohab_eval.execute import execute
 from cohab_eval.instances import generate_set, robot_dir
 from cohab_eval.protocol import robot_side, world_of
 from cohab_recognition.benchmark import load_instance
-from cohab_sim.world import Conflict, World
+from cohab_sim.world import World
 
 HUMAN_MK1 = ('(move human room7 room6)', '(move human room6 hall1)', '(move human hall1 hall2)',
              '(move_reverse human hall2 room2)', '(pick_up_medkit human mk1 room2)')

@@ -26,7 +26,7 @@ from typing import Any
 from action_msgs.msg import GoalStatus
 from cohab_core.errors import CohabError, clipped
 from cohab_core.execution import StepGoal, StepResult
-from cohab_ros.msg_convert import step_goal_to_msg, step_result_from_msg
+from cohab_ros.convert.robot import step_goal_to_msg, step_result_from_msg
 from rclpy.action import ActionClient
 from rclpy.node import Node
 from rclpy.task import Future

@@ -34,8 +34,8 @@ from typing import Any
 from cohab_core.errors import ExecutiveError
 from cohab_core.execution import NOOP, StepGoal, StepResult
 from cohab_core.names import load_agent_task
+from cohab_ros.convert.robot import plan_view_from_msg, robot_state_to_msg
 from cohab_ros.lifecycle import run_node
-from cohab_ros.msg_convert import plan_view_from_msg, robot_state_to_msg
 from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import (
     CLOCKS,

@@ -20,9 +20,9 @@ from typing import Any
 
 from cohab_core.errors import CohabError, clipped
 from cohab_core.execution import StepResult
+from cohab_ros.convert.robot import pose_to_msg, step_goal_from_msg, step_result_to_msg
 from cohab_ros.held_goals import HeldGoals
 from cohab_ros.lifecycle import run_node
-from cohab_ros.msg_convert import pose_to_msg, step_goal_from_msg, step_result_to_msg
 from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import (
     UNCONFIGURED,

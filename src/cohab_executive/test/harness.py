@@ -15,8 +15,8 @@ from typing import Any
 import rclpy
 from cohab_core.execution import StepGoal, StepResult
 from cohab_executive.plan_executive_node import PlanExecutive
+from cohab_ros.convert.robot import step_goal_from_msg, step_result_to_msg
 from cohab_ros.held_goals import HeldGoals
-from cohab_ros.msg_convert import step_goal_from_msg, step_result_to_msg
 from cohab_ros.params import STEP_ACTION
 from cohab_ros.qos import state_qos
 from rclpy.context import Context

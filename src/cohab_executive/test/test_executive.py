@@ -8,11 +8,12 @@ import pytest
 from cohab_core.errors import ExecutiveError
 from cohab_core.execution import Outcome, PlanView, StepGoal, StepResult
 from cohab_core.names import load_agent_task
+from cohab_core.plan import Step
 from cohab_core.scenario import load_scenario
 from cohab_core.task import Fact
 from cohab_executive.executive import Execution, assignments, seconds
 from cohab_executive.poses import move_pose
-from cohab_ros.msg_convert import (
+from cohab_ros.convert.robot import (
     plan_view_from_msg,
     robot_state_from_msg,
     robot_state_to_msg,
@@ -36,7 +37,7 @@ def task():
 
 def plan(origin: int, *actions: tuple[str, tuple[str, ...]], status: str = 'OPTIMAL',
          awaiting: int = 0) -> PlanView:
-    return PlanView(status, origin, tuple((i, a, args) for i, (a, args) in
+    return PlanView(status, origin, tuple(Step(i, a, args) for i, (a, args) in
                                           enumerate(actions, start=1)), awaiting)
 
 

@@ -11,7 +11,7 @@ import pytest
 from cohab_core.execution import StepGoal, StepResult
 from cohab_core.task import Fact
 from cohab_executive.plan_executive_node import PlanExecutive
-from cohab_ros.msg_convert import robot_state_from_msg
+from cohab_ros.convert.robot import robot_state_from_msg
 from cohab_ros.params import STEP_ACTION
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
-from cohab_core.plan import NegotiationRequest, intervals
+from cohab_core.plan import NegotiationAnswer, NegotiationRequest, intervals
 
 from .problem import USAGE_LIMIT, PlanningProblem
 
@@ -32,6 +32,16 @@ def requests(problem: PlanningProblem,
                                           for p in sources)]
             out.append(NegotiationRequest(lam, intervals(mine), agent))
     return tuple(out)
+
+
+def answer_text(request: NegotiationRequest, answer: NegotiationAnswer) -> str:
+    """What a human answered, for the log: accepted, or refused (with the reason)."""
+    steps = ', '.join(f'{i.first}-{i.last}' for i in request.intervals)
+    if answer.accepted:
+        return f'{request.agent} accepted to leave {request.resource} free at steps {steps}'
+    reason = f': {answer.reason}' if answer.reason else ''
+    return (f'{request.agent} refused {request.resource} at steps {steps}{reason}; falling '
+            'back to compromise')
 
 
 def asked_steps(problem: PlanningProblem, plan: Sequence[int | None]) -> dict[str, list[int]]:

@@ -54,9 +54,26 @@ from cohab_core.task import Fact, GroundTask, Operator, bits, matches
 SCALE = 10_000
 """Integer scale of weights x profile values in CP-SAT (coefficients are rounded)."""
 WEIGHTS = ('k1', 'k2', 'k3', 'k4', 'epsilon', 'demand_cost', 'usage_limit')
+"""The real-valued weights of :class:`Weights`, settable by name (CLI, node parameters)."""
 MAX_WEIGHT = 1e6
 """The largest weight: SCALE x weight x the tie-break factor must stay far inside int64."""
-"""The real-valued weights of :class:`Weights`, settable by name (CLI, node parameters)."""
+WEIGHT_TEXTS = {
+    'k1': 'weight of action cost', 'k2': 'weight of conflicts',
+    'k3': 'reward of demanded resource fluents', 'k4': 'weight of negotiation deviation G - H',
+    'epsilon': 'least G^f(t) a demanded fluent needs (11), <= 1',
+    'demand_cost': "cost of each demand h_{f,t} = 1 (the authors' evaluation code: 0.01)",
+    'usage_limit': 'the robot never holds λ where G^λ(t) >= this (a chance constraint on '
+                   'conflicts), <= 1; 0 = none'}
+"""What each weight of WEIGHTS is (the planner node's parameter descriptions)."""
+
+
+def weight_problem(name: str, value: float) -> str:
+    """Why ``value`` cannot be the weight ``name`` ('' if it can; -1 = the preset's value)."""
+    if math.isnan(value) or (value < 0 and value != -1.0):
+        return f'{value!r} must be >= 0, or -1 for the preset value'
+    if name in ('epsilon', 'usage_limit') and value > 1:
+        return f'{value!r} must be in [0, 1], or -1 for the preset value'
+    return ''
 
 
 def tiebreak_weight(horizon: int) -> int:

@@ -206,6 +206,16 @@ class Replan:
         """The absolute step the plan starts from (its step 0)."""
         return self.problem.profiles.origin_step
 
+    @property
+    def summary(self) -> str:
+        """One log line: the plan's status, cost, objective and solve time, and why kept."""
+        result = self.result
+        return (f'plan at step {self.origin}: {result.summary} objective '
+                f'{result.objective:.3f} in {result.seconds:.3f} s'
+                + (' (plan in effect kept)' if self.kept else '')
+                + (f' ({result.reason})' if result.reason else '')
+                + (f'; negotiated plan not acted on: {self.fallback}' if self.fallback else ''))
+
 
 def objective_tolerance(value: float) -> float:
     """How far apart two real objectives may be and still be equal (floating-point sums)."""

@@ -26,7 +26,8 @@ from cohab_planner.execution import forget_fluents, keep_agreements
 from cohab_planner.negotiation import without_negotiation
 from cohab_planner.problem import BEHAVIOURS, MAX_HORIZON, PlanningProblem, preset
 from cohab_planner.profiles_io import loads
-from cohab_ros.msg_convert import MAX_PROFILE_STEPS, profiles_from_msg
+from cohab_ros.convert.names import MAX_PROFILE_STEPS
+from cohab_ros.convert.profiles import profiles_from_msg
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

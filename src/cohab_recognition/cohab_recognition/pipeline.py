@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from cohab_belief.belief import HumanBelief, load_beliefs
 from cohab_core.errors import BeliefModelError, RecognitionError
 from cohab_core.human import Hypothesis, Observation
+from cohab_core.prediction import PredictedPlan
 from cohab_core.profile import ProfileSet
 from cohab_core.scenario import ResourceSpec, Scenario
 from cohab_core.task import Fact, Goal, GroundTask, State
@@ -60,6 +61,7 @@ from .prediction import (
     check_likelihood,
     check_max_plans,
     predict,
+    published,
 )
 from .profiles import resource_profiles
 from .recognizer import GoalPosterior, Recognizer, check_beta, check_method
@@ -69,9 +71,24 @@ DEFAULT_MAX_PLANS = 8
 DEFAULT_PLAUSIBILITY = 0.2
 MAX_EXACT_OBSERVATIONS = 1000
 """Most observations the exact method takes (``RecognitionPipeline.run``)."""
+MAX_PLAN_STEPS = 200
+"""Most actions of a published predicted plan when there are no profiles to cap it."""
 SETTINGS = ('method', 'beta', 'max_plans_per_goal', 'likelihood', 'planner', 'jobs',
             'search_seconds', 'plausibility')
 """The recognition settings a scenario's ``parameters`` or the node's parameters name."""
+SETTING_TEXTS = {
+    'method': 'goal posterior: exact (optimal plans with and without the observations), fast '
+              '(plan-graph cost estimates) or landmarks (fact landmarks, Pereira et al. 2017)',
+    'beta': 'rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
+    'max_plans_per_goal': 'most predicted plans per goal that the profiles average over',
+    'likelihood': 'weight of each predicted plan of a goal (spread, goal, length)',
+    'planner': 'search backend of the exact method: auto (in-process, Fast Downward past a '
+               'node budget), internal, fd',
+    'jobs': 'goals searched in parallel (worker processes)',
+    'search_seconds': 'time limit of one search; past it the goal is unknown',
+    'plausibility': 'goals with a posterior below this fraction of the most likely goal are '
+                    'not predicted (their plans leave the profiles); 0 = every goal'}
+"""What each of SETTINGS is (the recognition node's parameter descriptions)."""
 
 
 def check_plausibility(value: object) -> float:
@@ -154,6 +171,16 @@ class RecognitionOutput:
     method: str
     beta: float
     seconds: float
+
+    def published_plans(self, max_plans_per_goal: int) -> tuple[PredictedPlan, ...]:
+        """The predicted plans published (``prediction.published``).
+
+        At most ``max_plans_per_goal`` × |predictions| of them, each capped at the profiles'
+        length, or at MAX_PLAN_STEPS actions.
+        """
+        return published(self.agent, self.profiles.origin_step, self.predictions,
+                         max_plans=max_plans_per_goal * len(self.predictions),
+                         max_steps=min(self.profiles.length or MAX_PLAN_STEPS, MAX_PLAN_STEPS))
 
     def ranked(self) -> list[GoalPosterior]:
         """Goals by decreasing posterior (ties: order of Ψ)."""
@@ -334,3 +361,9 @@ def scenario_pipelines(scenario: Scenario, settings: RecognitionSettings,
                                          settings, priority=h.priority,
                                          zero_conflict=h.zero_conflict, stop=stop)
             for h in scenario.humans}
+
+
+def close_all(pipelines: Mapping[str, RecognitionPipeline]) -> None:
+    """Close every pipeline (their worker processes end)."""
+    for pipeline in pipelines.values():
+        pipeline.close()

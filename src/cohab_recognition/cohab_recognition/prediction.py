@@ -36,6 +36,8 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 from cohab_core.errors import RecognitionError
+from cohab_core.plan import Step
+from cohab_core.prediction import PredictedPlan
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 
 from . import fd
@@ -51,8 +53,12 @@ DEFAULT_LIKELIHOOD = 'spread'
 
 
 @dataclass(frozen=True, slots=True)
-class PredictedPlan:
-    """A predicted remainder of the human's plan from ``start`` ("now"), with l(π)."""
+class WeightedPlan:
+    """A predicted remainder of the human's plan from ``start`` ("now"), with l(π).
+
+    The ground operators the profiles are computed from; what is published of it is a
+    ``cohab_core.prediction.PredictedPlan`` (``published``).
+    """
 
     actions: tuple[Operator, ...]
     start: State
@@ -75,7 +81,7 @@ class GoalPrediction:
 
     goal: Goal
     posterior: float
-    plans: tuple[PredictedPlan, ...]
+    plans: tuple[WeightedPlan, ...]
     complete: bool = True
     optimal: bool = True
 
@@ -278,7 +284,27 @@ def predict(task: GroundTask, goals: Sequence[Goal], posteriors: Sequence[float]
     lengths = [[n + len(actions) for _, actions in c.plans] for c in found]
     weights = plan_weights(posteriors, lengths, likelihood)
     return tuple(
-        GoalPrediction(goal, p, tuple(PredictedPlan(actions, start, w, n)
+        GoalPrediction(goal, p, tuple(WeightedPlan(actions, start, w, n)
                                       for (start, actions), w in zip(c.plans, ws, strict=True)),
                        c.complete, c.optimal)
         for goal, p, c, ws in zip(goals, posteriors, found, weights, strict=True))
+
+
+def published(agent: str, origin_step: int, predictions: Sequence[GoalPrediction], *,
+              max_plans: int, max_steps: int) -> tuple[PredictedPlan, ...]:
+    """The predicted plans of a human as published (``recognition/plans``).
+
+    Plans of weight 0 are left out; the rest go heaviest first (ties: the given order), at
+    most ``max_plans`` of them, each with its first ``max_steps`` actions (``length`` keeps
+    the whole plan's). Action ``i`` (1-based) is executed at clock step ``origin_step + i``.
+    """
+    if max_plans < 0 or max_steps < 0:
+        raise ValueError(f'max_plans = {max_plans}, max_steps = {max_steps} must be >= 0')
+    plans = [(g, p) for g in predictions for p in g.plans if p.weight > 0.0]
+    kept = sorted(plans, key=lambda gp: -gp[1].weight)[:max_plans]
+    return tuple(
+        PredictedPlan(agent, g.goal, g.posterior, p.weight,
+                      tuple(Step(i, op.schema, op.args)
+                            for i, op in enumerate(p.actions[:max_steps], start=1)),
+                      len(p.actions), int(origin_step))
+        for g, p in kept)

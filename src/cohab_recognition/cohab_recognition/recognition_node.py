@@ -1,44 +1,21 @@
 """recognition_node: goal recognition and predicted resource profiles (section 2.2-2.3).
 
 Subscribes ``belief/state`` (BeliefState, latched) and keeps the latest belief of every
-human of the scenario: several belief nodes (one per human, each in its own namespace,
-publishing on the shared ``/belief/state``) feed this one node. For each new belief it
-runs that human's RecognitionPipeline on it (posterior from its observations,
-predictions from its believed state, profiles from its step) and publishes
-``recognition/goals`` (GoalDistribution of that human), ``recognition/plans``
-(PredictedPlans of that human: his predicted plans with their weights l(π), heaviest first,
-at most ``max_plans_per_goal`` × |Ψ| of them, each capped at the profiles' length or
-MAX_PLAN_STEPS actions) and ``recognition/profiles`` (ResourceProfiles: the latest profiles
-of every human, each tagged with its source agent and the scenario's priority and
-zero-conflict flag). All outputs are latched, so a restarted recognition node picks up the
-latched beliefs and republishes.
+human of the scenario (one belief node per human feeds this one node). For each new belief
+it runs that human's RecognitionPipeline (posterior from its observations, predictions from
+its believed state, profiles from its step) and publishes, all latched: ``recognition/goals``
+(GoalDistribution of that human: the whole posterior), ``recognition/plans`` (PredictedPlans
+of that human, ``RecognitionOutput.published_plans``: only the plausible goals',
+``plausibility``) and ``recognition/profiles`` (ResourceProfiles: the latest profiles of
+every human, tagged with its source agent and the scenario's priority and zero-conflict
+flag). A restarted node picks up the latched beliefs. The step clock (``clock``: wall, or
+lockstep in simulation, where every human is recognised once per step) is ``clock``'s.
 
-The pipeline runs in a worker thread with one pending slot per human: beliefs that
-arrive while it runs are coalesced, the newest wins (a run is never abandoned for a newer
-belief: a stream faster than one run would then publish nothing). Each configuration has
-a stop event that every search of its pipelines watches (``SearchLimits.stop``): cleanup,
-shutdown and the end of the process (SIGINT, SIGTERM) set it, which ends the run at hand
-within a check of its searches (A* at every node, Fast Downward killed within 50 ms,
-worker processes killed) and publishes nothing of it.
-
-The step clock: ``robot/state`` (RobotState, latched) carries the shared clock. A human whose
-belief is more than one step behind it has been seen doing nothing (an observation may
-arrive up to one step late, so the first step of silence is not counted): he is recognised
-again at every clock step with ``idle`` = the steps of silence beyond that one
-(``Recognizer.posterior``: waiting speaks against the goals he has not achieved), and his
-profiles start at the clock (he waited, his predicted plans start now). Without a
-RobotState (open loop) nobody idles.
-
-The lockstep clock (``clock`` = lockstep, simulation, docs/closed_loop.md): recognition runs
-once per clock step t, for every human at once, and publishes one ResourceProfiles (origin t):
-when the RobotState of step t has arrived, and the ``/world/steps`` WorldStep of step t, and
-the belief of every human the world saw act at step t has heard of that step
-(``BeliefState.heard_step``). Nothing arrives late on that clock, so every step of silence
-counts: ``idle`` = t minus the step of his last observation.
-
-Only the *plausible* goals (``plausibility``: a posterior at least that fraction of the most
-likely goal's, ``pipeline.plausible``) are predicted and enter the profiles; the posterior on
-``recognition/goals`` is the whole one.
+The pipeline runs in a worker thread with one pending slot per human: beliefs that arrive
+while it runs are coalesced, the newest wins (a run is never abandoned for a newer one).
+Each configuration has a stop event that every search of its pipelines watches
+(``SearchLimits.stop``): cleanup, shutdown and SIGINT / SIGTERM set it, which ends the run
+at hand within a check of its searches and publishes nothing of it.
 """
 
 from __future__ import annotations
@@ -48,32 +25,27 @@ import time
 
 from builtin_interfaces.msg import Time
 from cohab_belief.belief import HumanBelief, load_beliefs
-from cohab_core.errors import BeliefModelError, ProfileError, RecognitionError
+from cohab_core.errors import BeliefModelError, MessageError, ProfileError, RecognitionError
 from cohab_core.human import BeliefSnapshot
 from cohab_core.scenario import Scenario
+from cohab_ros.convert.goals import goal_distribution_to_msg
+from cohab_ros.convert.observations import belief_from_msg
+from cohab_ros.convert.predicted import predicted_plans_to_msg
+from cohab_ros.convert.profiles import profiles_to_msg
+from cohab_ros.convert.robot import robot_state_from_msg
+from cohab_ros.convert.world import step_from_msg
 from cohab_ros.lifecycle import WorkerLifecycleNode, run_node
-from cohab_ros.msg_convert import (
-    belief_from_msg,
-    goal_to_msg,
-    predicted_plans_to_msg,
-    profiles_to_msg,
-)
 from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import (
     CLOCKS,
     choice_descriptor,
     double_descriptor,
+    integer_descriptor,
     one_of,
     scenario_descriptor,
     scenario_problem,
 )
 from cohab_ros.qos import STATE_QOS, state_qos
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-)
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
@@ -86,14 +58,17 @@ from cohab_msgs.msg import (
     WorldStep,
 )
 
+from .clock import RecognitionClock
 from .costs import DEFAULT_PLANNER, MAX_JOBS, PLANNERS
 from .pipeline import (
     DEFAULT_MAX_PLANS,
     DEFAULT_PLAUSIBILITY,
+    SETTING_TEXTS,
     SETTINGS,
     RecognitionOutput,
     RecognitionPipeline,
     RecognitionSettings,
+    close_all,
     scenario_pipelines,
 )
 from .prediction import DEFAULT_LIKELIHOOD, LIKELIHOODS
@@ -101,10 +76,7 @@ from .profiles import merge
 from .recognizer import METHODS
 from .search import DEFAULT_LIMITS, MAX_SEARCH_SECONDS, SearchInterruptedError
 
-MAX_PLAN_STEPS = 200
-"""Most actions of a predicted plan on ``recognition/plans`` when there are no profiles."""
-KEPT_STEPS = 64
-"""World steps whose observed humans the lockstep clock remembers."""
+CHOICES = {'method': METHODS, 'likelihood': LIKELIHOODS, 'planner': PLANNERS, 'clock': CLOCKS}
 CLOCK_KEY = ' clock'
 """The worker slot of the lockstep clock's jobs (no agent name has a blank)."""
 
@@ -116,35 +88,20 @@ class RecognitionNode(WorkerLifecycleNode):
         super().__init__('recognition_node', work=lambda _, item: self._work(item),
                          failure=lambda agent, _: f'recognition for {agent!r} failed', **kwargs)
         self.declare_parameter('scenario', 'usar', scenario_descriptor())
-        self.declare_parameter('beta', 1.0, ParameterDescriptor(
-            type=ParameterType.PARAMETER_DOUBLE,
-            description='rationality beta > 0 of the cost-gap likelihood (section 2.2.2)',
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1000.0)]))
-        self.declare_parameter('method', 'exact', choice_descriptor(
-            METHODS, 'goal posterior: exact (optimal plans with and without the '
-            'observations), fast (plan-graph cost estimates) or landmarks (fact landmarks, '
-            'Pereira et al. 2017)'))
-        self.declare_parameter('max_plans_per_goal', DEFAULT_MAX_PLANS, ParameterDescriptor(
-            type=ParameterType.PARAMETER_INTEGER,
-            description='most predicted plans per goal that the profiles average over',
-            integer_range=[IntegerRange(from_value=1, to_value=1000, step=1)]))
+        text = SETTING_TEXTS
+        self.declare_parameter('beta', 1.0, double_descriptor(text['beta'], 0.0, 1000.0))
+        self.declare_parameter('method', 'exact', choice_descriptor(METHODS, text['method']))
+        self.declare_parameter('max_plans_per_goal', DEFAULT_MAX_PLANS, integer_descriptor(
+            text['max_plans_per_goal'], 1, 1000))
         self.declare_parameter('likelihood', DEFAULT_LIKELIHOOD, choice_descriptor(
-            LIKELIHOODS, 'weight of each predicted plan of a goal (spread, goal, length)'))
+            LIKELIHOODS, text['likelihood']))
         self.declare_parameter('planner', DEFAULT_PLANNER, choice_descriptor(
-            PLANNERS, 'search backend of the exact method: auto (in-process, Fast Downward '
-            'past a node budget), internal, fd'))
-        self.declare_parameter('jobs', 1, ParameterDescriptor(
-            type=ParameterType.PARAMETER_INTEGER,
-            description='goals searched in parallel (worker processes)',
-            integer_range=[IntegerRange(from_value=1, to_value=MAX_JOBS, step=1)]))
-        self.declare_parameter('search_seconds', DEFAULT_LIMITS.max_seconds, ParameterDescriptor(
-            type=ParameterType.PARAMETER_DOUBLE,
-            description='time limit of one search; past it the goal is unknown',
-            floating_point_range=[FloatingPointRange(from_value=0.01,
-                                                     to_value=MAX_SEARCH_SECONDS)]))
+            PLANNERS, text['planner']))
+        self.declare_parameter('jobs', 1, integer_descriptor(text['jobs'], 1, MAX_JOBS))
+        self.declare_parameter('search_seconds', DEFAULT_LIMITS.max_seconds, double_descriptor(
+            text['search_seconds'], 0.01, MAX_SEARCH_SECONDS))
         self.declare_parameter('plausibility', DEFAULT_PLAUSIBILITY, double_descriptor(
-            'goals with a posterior below this fraction of the most likely goal are not '
-            'predicted (their plans leave the profiles); 0 = every goal', 0.0, 1.0))
+            text['plausibility'], 0.0, 1.0))
         self.declare_parameter('clock', 'wall', choice_descriptor(
             CLOCKS, 'wall: recognise on every belief and idle clock step; lockstep: once per '
             'clock step, every human, when the world step and the beliefs are in'))
@@ -155,9 +112,7 @@ class RecognitionNode(WorkerLifecycleNode):
         self._pipelines: dict[str, RecognitionPipeline] = {}
         self._outputs: dict[str, RecognitionOutput] = {}
         self._latest: dict[str, BeliefSnapshot] = {}  # agent -> its latest belief
-        self._clock_step = 0  # the shared step clock, from robot/state
-        self._observed: dict[int, frozenset[str]] = {}  # lockstep: world step -> humans seen
-        self._recognised: int | None = None  # lockstep: the clock step last recognised
+        self._clock = RecognitionClock()
         self._rebuild = False  # the parameters changed: new pipelines before the next run
         self._stop = threading.Event()  # this configuration's searches end once it is set
         self._goals_pub = self._plans_pub = self._profiles_pub = None
@@ -169,16 +124,9 @@ class RecognitionNode(WorkerLifecycleNode):
             return scenario_problem(p.value, configured=self._scenario is not None)
         if p.name == 'beta' and not p.value > 0.0:
             return f'{p.value!r} must be > 0'
-        if p.name == 'method':
-            return one_of(p.value, METHODS)
-        if p.name == 'likelihood':
-            return one_of(p.value, LIKELIHOODS)
-        if p.name == 'planner':
-            return one_of(p.value, PLANNERS)
-        if p.name == 'clock':
-            return 'cannot change while configured' if self._scenario else one_of(p.value,
-                                                                                  CLOCKS)
-        return ''
+        if p.name == 'clock' and self._scenario:
+            return 'cannot change while configured'
+        return one_of(p.value, CHOICES[p.name]) if p.name in CHOICES else ''
 
     def _after_params(self, params: list[Parameter]) -> None:
         if self._scenario is not None and any(p.name in SETTINGS for p in params):
@@ -199,13 +147,10 @@ class RecognitionNode(WorkerLifecycleNode):
             self._scenario = None
             self.get_logger().error(f'configure: scenario {name!r}: {err}')
             return TransitionCallbackReturn.FAILURE
-        humans = len(scenario.humans)
-        self._goals_pub = self.create_lifecycle_publisher(
-            GoalDistribution, 'recognition/goals', state_qos(humans))
-        self._plans_pub = self.create_lifecycle_publisher(
-            PredictedPlans, 'recognition/plans', state_qos(humans))
-        self._profiles_pub = self.create_lifecycle_publisher(
-            ResourceProfiles, 'recognition/profiles', STATE_QOS)
+        humans, publisher = len(scenario.humans), self.create_lifecycle_publisher
+        self._goals_pub = publisher(GoalDistribution, 'recognition/goals', state_qos(humans))
+        self._plans_pub = publisher(PredictedPlans, 'recognition/plans', state_qos(humans))
+        self._profiles_pub = publisher(ResourceProfiles, 'recognition/profiles', STATE_QOS)
         self._sub = self.create_subscription(BeliefState, 'belief/state', self._on_belief,
                                              state_qos(max(10, humans)))
         self._clock_sub = self.create_subscription(RobotState, 'robot/state', self._on_clock,
@@ -213,6 +158,7 @@ class RecognitionNode(WorkerLifecycleNode):
         if self._lockstep:
             self._world_sub = self.create_subscription(WorldStep, '/world/steps',
                                                        self._on_world_step, STATE_QOS)
+        self._clock = RecognitionClock((h.agent for h in scenario.humans), self._lockstep)
         self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, humans '
                                f'{", ".join(h.agent for h in scenario.humans)}')
@@ -230,15 +176,10 @@ class RecognitionNode(WorkerLifecycleNode):
                               self._clock_sub, self._world_sub)
         self._goals_pub = self._plans_pub = self._profiles_pub = None
         self._sub = self._clock_sub = self._world_sub = None
-        self._clock_step = 0
-        self._observed, self._recognised = {}, None
+        self._clock = RecognitionClock()
         self._scenario = None
-        self._close_pipelines()
+        close_all(self._pipelines)
         self._pipelines, self._outputs, self._latest = {}, {}, {}
-
-    def _close_pipelines(self) -> None:
-        for pipeline in self._pipelines.values():
-            pipeline.close()
 
     def _make_pipelines(self) -> dict[str, RecognitionPipeline]:
         settings = RecognitionSettings(**{name: self.get_parameter(name).value
@@ -269,59 +210,42 @@ class RecognitionNode(WorkerLifecycleNode):
             self.worker.put(snapshot, key=snapshot.agent)
 
     def _on_clock(self, msg: RobotState) -> None:
-        clock = int(msg.step)
-        if clock == self._clock_step and (clock or not self._lockstep):
+        try:
+            status = robot_state_from_msg(msg)
+        except MessageError as err:
+            self.get_logger().error(f'{self._clock_sub.topic_name}: rejected: {err}')
             return
-        self._clock_step = clock
+        if not self._clock.tick(status.step):
+            return
         if self._lockstep:
             self._lockstep_ready()
-            return
-        for agent, snapshot in self._latest.items():
-            if self._idle(snapshot) > 0:
-                self.worker.put(snapshot, key=agent)
+        else:  # the silent humans again, one more step idle
+            self.worker.put_all(self._clock.idle_humans(self._latest))
 
     def _on_world_step(self, msg: WorldStep) -> None:
-        humans = {h.agent for h in self._scenario.humans}
-        self._observed[int(msg.step)] = frozenset(
-            o.action.agent.strip().lower() for o in msg.outcomes
-            if o.succeeded and o.action.action.strip().lower() not in ('', 'noop')
-            and o.action.agent.strip().lower() in humans)
-        while len(self._observed) > KEPT_STEPS:
-            self._observed.pop(min(self._observed))
+        try:
+            record, _ = step_from_msg(msg)
+        except MessageError as err:
+            self.get_logger().error(f'{self._world_sub.topic_name}: rejected: {err}')
+            return
+        self._clock.world_step(record)
         self._lockstep_ready()
 
     def _lockstep_ready(self) -> None:
-        """Lockstep: recognise every human once the clock step's inputs are in (module doc)."""
-        t = self._clock_step
-        seen = self._observed.get(t)
-        if self._recognised == t or seen is None:
-            return
-        if any(h.agent not in self._latest for h in self._scenario.humans):
-            return
-        if any(self._latest[agent].heard_step < t for agent in seen):
-            return
-        self._recognised = t
-        self.worker.put((t, dict(self._latest)), key=CLOCK_KEY)
-
-    def _idle(self, snapshot: BeliefSnapshot) -> int:
-        """Steps of silence of a human beyond the first (module docstring)."""
-        return max(0, self._clock_step - snapshot.step - 1)
+        """Lockstep: recognise every human once the clock step's inputs are in (``clock``)."""
+        t = self._clock.round(self._latest)
+        if t is not None:
+            self.worker.put((t, dict(self._latest)), key=CLOCK_KEY)
 
     # -- worker -----------------------------------------------------------------------------
     def _work(self, item: BeliefSnapshot | tuple[int, dict[str, BeliefSnapshot]]) -> None:
         if self._rebuild:
             self._rebuild = False
-            self._close_pipelines()
+            close_all(self._pipelines)
             self._pipelines = self._make_pipelines()
-        if isinstance(item, BeliefSnapshot):
-            stamp = self._recognize(item, self._idle(item))
-            if stamp is not None:
-                self._publish_profiles(stamp)
-            return
-        clock, snapshots = item
-        stamps = [self._recognize(snapshots[h.agent], clock - snapshots[h.agent].step)
-                  for h in self._scenario.humans]
-        stamps = [s for s in stamps if s is not None]
+        jobs = ([(item, self._clock.idle(item))] if isinstance(item, BeliefSnapshot)
+                else self._clock.round_jobs(*item))
+        stamps = [s for s in (self._recognize(b, idle) for b, idle in jobs) if s is not None]
         if stamps:
             self._publish_profiles(stamps[-1])
 
@@ -347,17 +271,12 @@ class RecognitionNode(WorkerLifecycleNode):
         if not self.worker.active:
             return None
         stamp = self.get_clock().now().to_msg()
-        goals = GoalDistribution(
-            agent=snapshot.agent, observation_count=int(output.observation_count),
-            method=str(output.method), beta=float(output.beta),
-            goals=[goal_to_msg(p.goal, p.posterior) for p in output.posterior])
+        goals = goal_distribution_to_msg(
+            snapshot.agent, ((p.goal, p.posterior) for p in output.posterior),
+            observations=output.observation_count, method=str(output.method), beta=output.beta)
         goals.header.stamp = stamp
-        plans = predicted_plans_to_msg(
-            snapshot.agent, output.profiles.origin_step,
-            ((g.goal, g.posterior, p.weight, p.actions)
-             for g in output.predictions for p in g.plans),
-            max_plans=pipeline.settings.max_plans_per_goal * len(output.predictions),
-            max_steps=min(output.profiles.length or MAX_PLAN_STEPS, MAX_PLAN_STEPS))
+        plans = predicted_plans_to_msg(snapshot.agent, output.profiles.origin_step,
+                                       output.published_plans(pipeline.settings.max_plans_per_goal))
         plans.header.stamp = stamp
         self._goals_pub.publish(goals)
         self._plans_pub.publish(plans)

@@ -16,7 +16,7 @@ from cohab_recognition.pipeline import (
     RecognitionSettings,
     scenario_pipelines,
 )
-from cohab_ros.msg_convert import belief_from_msg, belief_to_msg
+from cohab_ros.convert.observations import belief_from_msg, belief_to_msg
 
 # The commander is observed at clock steps 1, 2 and 5: he waited, unobserved, at 3 and 4.
 THETA = (('(move commander room8 room5)', 1), ('(move commander room5 hall5)', 2),

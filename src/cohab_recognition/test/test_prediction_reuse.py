@@ -11,7 +11,7 @@ from cohab_core.task import parse_goal
 from cohab_recognition.prediction import (
     Continuations,
     GoalPrediction,
-    PredictedPlan,
+    WeightedPlan,
     continuations,
     followed,
     predict,
@@ -92,7 +92,7 @@ def test_profiles_of_a_prediction(diamond):
     """
     spec = ResourceSpec(('r',), ('(s)', '(g)'), ('(m1)',))
     plans = astar(diamond, G, max_plans=8).plans
-    pred = GoalPrediction(G, 1.0, tuple(PredictedPlan(p, diamond.init, 0.5) for p in plans))
+    pred = GoalPrediction(G, 1.0, tuple(WeightedPlan(p, diamond.init, 0.5) for p in plans))
     out = resource_profiles(diamond, spec, 'h', [pred], 0)
     fluents = {str(p.fluent): p.values for p in out.profiles if p.fluent is not None}
     assert fluents == {'(s)': (1.0, 0.0, 0.0, 0.0), '(g)': (0.0, 0.0, 0.0, 1.0)}

@@ -8,7 +8,7 @@ from cohab_core.human import Hypothesis, Observation
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.task import Fact, parse_goal
 from cohab_recognition.pipeline import RecognitionPipeline
-from cohab_recognition.prediction import GoalPrediction, PredictedPlan
+from cohab_recognition.prediction import GoalPrediction, WeightedPlan
 from cohab_recognition.profiles import combine, merge, resource_profiles
 from cohab_recognition.search import astar
 
@@ -50,7 +50,7 @@ def test_profile_sums_over_a_mixture(gr_task, res):
     room2 = parse_goal('(conducted_triage commander room2),(not (has_medkit commander))')
     room3 = parse_goal('(conducted_triage commander room3),(not (has_medkit commander))')
     plans = [astar(gr_task, g).plans[0] for g in (room2, room3)]
-    preds = [GoalPrediction(g, w, (PredictedPlan(p, gr_task.init, w),))
+    preds = [GoalPrediction(g, w, (WeightedPlan(p, gr_task.init, w),))
              for g, w, p in zip((room2, room3), (0.75, 0.25), plans, strict=True)]
     out = resource_profiles(gr_task, res, 'commander', preds, 0)
     assert max(out.usage('mk1')[0].values) == pytest.approx(0.75)
@@ -67,7 +67,7 @@ def test_weights_must_sum_to_one(gr_task, res):
     """Likelihoods that are not a distribution are refused."""
     goal = parse_goal('(conducted_triage commander room2),(not (has_medkit commander))')
     plan = astar(gr_task, goal).plans[0]
-    preds = [GoalPrediction(goal, 0.5, (PredictedPlan(plan, gr_task.init, 0.5),))]
+    preds = [GoalPrediction(goal, 0.5, (WeightedPlan(plan, gr_task.init, 0.5),))]
     with pytest.raises(RecognitionError, match='sum to 0.5'):
         resource_profiles(gr_task, res, 'commander', preds, 0)
 
@@ -114,7 +114,7 @@ def test_paper_convention_reads_the_state_after_t_actions(usar_belief, res):
     pick = next(t for t, op in enumerate(plan, start=1) if op.schema == 'pick_up_medkit')
     drop = next(t for t, op in enumerate(plan, start=1) if op.schema == 'drop_off')
     states = task.simulate(plan)
-    preds = [GoalPrediction(task.goal, 1.0, (PredictedPlan(plan, task.init, 1.0),))]
+    preds = [GoalPrediction(task.goal, 1.0, (WeightedPlan(plan, task.init, 1.0),))]
     live = resource_profiles(task, res, 'commander', preds, 0)
     paper = resource_profiles(task, res, 'commander', preds, 0, convention='paper')
     usage = paper.usage('mk1')[0]
@@ -142,6 +142,6 @@ def test_paper_convention_reads_the_state_after_t_actions(usar_belief, res):
 def test_unknown_convention_is_refused(gr_task, res):
     goal = parse_goal('(conducted_triage commander room2),(not (has_medkit commander))')
     plan = astar(gr_task, goal).plans[0]
-    preds = [GoalPrediction(goal, 1.0, (PredictedPlan(plan, gr_task.init, 1.0),))]
+    preds = [GoalPrediction(goal, 1.0, (WeightedPlan(plan, gr_task.init, 1.0),))]
     with pytest.raises(RecognitionError, match='convention'):
         resource_profiles(gr_task, res, 'commander', preds, 0, convention='other')

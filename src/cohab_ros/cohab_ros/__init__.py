@@ -1,1 +1,1 @@
-"""cohab_ros: node-side helpers (lifecycle, scenario nodes, worker, QoS, params, msg_convert)."""
+"""cohab_ros: node-side helpers (lifecycle, scenario nodes, worker, QoS, params, convert)."""

@@ -19,13 +19,10 @@ import array
 from cohab_core.errors import BeliefModelError, CohabError
 from cohab_core.pddl import load_domain, load_problem
 from cohab_core.testing import USAR
-from cohab_ros.msg_convert import (
-    MAX_ARGUMENTS,
-    MAX_NAME_LENGTH,
-    observation_from_msg,
-    profiles_from_msg,
-    robot_state_from_msg,
-)
+from cohab_ros.convert.names import MAX_ARGUMENTS, MAX_NAME_LENGTH
+from cohab_ros.convert.observations import observation_from_msg
+from cohab_ros.convert.profiles import profiles_from_msg
+from cohab_ros.convert.robot import robot_state_from_msg
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

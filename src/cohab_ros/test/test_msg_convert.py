@@ -1,27 +1,24 @@
-"""Round trips between cohab_msgs messages and core types (msg_convert)."""
+"""Round trips between cohab_msgs messages and core types (cohab_ros.convert)."""
 
 import math
 
 import pytest
-from cohab_core.errors import BeliefModelError, ProfileError
+from cohab_core.errors import MessageError
 from cohab_core.human import BeliefSnapshot, Hypothesis, Observation
+from cohab_core.plan import Step
+from cohab_core.prediction import PredictedPlan
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.scenario import resolve
-from cohab_core.task import Fact, Literal, Operator
-from cohab_ros.msg_convert import (
+from cohab_core.task import Fact, Literal
+from cohab_ros.convert.goals import fact_from_msg, fact_to_msg, goal_from_msg, goal_to_msg
+from cohab_ros.convert.observations import (
     belief_from_msg,
     belief_to_msg,
-    fact_from_msg,
-    fact_to_msg,
-    goal_from_msg,
-    goal_to_msg,
     observation_from_msg,
     observation_to_msg,
-    predicted_plans_from_msg,
-    predicted_plans_to_msg,
-    profiles_from_msg,
-    profiles_to_msg,
 )
+from cohab_ros.convert.predicted import predicted_plans_from_msg, predicted_plans_to_msg
+from cohab_ros.convert.profiles import profiles_from_msg, profiles_to_msg
 
 from cohab_msgs.msg import GroundAtom, HumanAction, PredictedPlans
 
@@ -40,9 +37,9 @@ def test_fact_round_trip_and_bad_name() -> None:
     fact = Fact('at', ('mk1', 'room1'))
     assert fact_from_msg(fact_to_msg(fact)) == fact
     assert fact_from_msg(GroundAtom(predicate='AT', arguments=['MK1', 'Room1'])) == fact
-    with pytest.raises(BeliefModelError, match=r'GroundAtom\.predicate'):
+    with pytest.raises(MessageError, match=r'GroundAtom\.predicate'):
         fact_from_msg(GroundAtom(predicate='', arguments=['mk1']))
-    with pytest.raises(BeliefModelError, match=r'GroundAtom\.arguments\[1\]'):
+    with pytest.raises(MessageError, match=r'GroundAtom\.arguments\[1\]'):
         fact_from_msg(GroundAtom(predicate='at', arguments=['mk1', 'a b']))
 
 
@@ -54,7 +51,7 @@ def test_goal_round_trip() -> None:
     assert [lit.negated for lit in msg.literals] == [False, True]
     assert goal_from_msg(msg) == (goal, 0.25)
     msg.probability = math.nan
-    with pytest.raises(BeliefModelError, match=r'Goal\.probability'):
+    with pytest.raises(MessageError, match=r'Goal\.probability'):
         goal_from_msg(msg)
 
 
@@ -62,7 +59,7 @@ def test_observation_round_trip_and_blank_argument() -> None:
     obs = Observation('commander', 'move', ('commander', 'room8', 'room5'), 1)
     assert observation_from_msg(observation_to_msg(obs)) == obs
     msg = HumanAction(agent='commander', action='move', arguments=['commander', ''], step=1)
-    with pytest.raises(BeliefModelError, match=r'HumanAction\.arguments\[1\]'):
+    with pytest.raises(MessageError, match=r'HumanAction\.arguments\[1\]'):
         observation_from_msg(msg)
 
 
@@ -77,7 +74,7 @@ def test_belief_round_trip() -> None:
     assert (msg.step, msg.heard_step) == (1, 3)
     assert belief_from_msg(msg) == belief
     msg.step = 5
-    with pytest.raises(BeliefModelError, match=r'BeliefState\.step'):
+    with pytest.raises(MessageError, match=r'BeliefState\.step'):
         belief_from_msg(msg)
 
 
@@ -93,7 +90,7 @@ def test_profiles_round_trip() -> None:
 def test_nan_profile_is_rejected_naming_the_field() -> None:
     msg = profiles_to_msg(profile_set())
     msg.profiles[1].probability = [1.0, math.nan, 0.0]
-    with pytest.raises(ProfileError,
+    with pytest.raises(MessageError,
                        match=r'ResourceProfiles\.profiles\[1\]\.probability\[1\]: nan'):
         profiles_from_msg(msg)
 
@@ -111,54 +108,38 @@ def test_nan_profile_is_rejected_naming_the_field() -> None:
 def test_bad_profiles_are_rejected(field: str, value: object, error: str) -> None:
     msg = profiles_to_msg(profile_set())
     setattr(msg.profiles[0], field, value)
-    with pytest.raises(ProfileError, match=error):
+    with pytest.raises(MessageError, match=error):
         profiles_from_msg(msg)
 
 
-def op(label: str) -> Operator:
-    schema, *args = label.split()
-    return Operator.make(schema, args, 1, (), (), (), ())
-
-
-MOVES = tuple(op(f'move commander hall{i} hall{i + 1}') for i in range(1, 5))
 TRIAGE = (Literal(Fact('conducted_triage', ('commander', 'room1')), True),)
 MEDKIT = (Literal(Fact('has_medkit', ('commander',)), False),
           Literal(Fact('at', ('commander', 'hall4')), True))
 
 
-def plan_entries() -> list:
-    return [(TRIAGE, 0.6, 0.3, MOVES[:2]), (TRIAGE, 0.6, 0.3, MOVES[1:3]),
-            (MEDKIT, 0.4, 0.4, MOVES), (MEDKIT, 0.4, 0.0, MOVES[:1])]
+def moves(*halls: int) -> tuple[Step, ...]:
+    return tuple(Step(i, 'move', ('commander', f'hall{h}', f'hall{h + 1}'))
+                 for i, h in enumerate(halls, start=1))
+
+
+def predicted() -> tuple[PredictedPlan, ...]:
+    return (PredictedPlan('commander', MEDKIT, 0.4, 0.4, moves(1, 2, 3, 4), 4, 5),
+            PredictedPlan('commander', TRIAGE, 0.6, 0.3, moves(1, 2), 2, 5),
+            PredictedPlan('commander', TRIAGE, 0.6, 0.3, moves(2, 3), 3, 5))
 
 
 def test_predicted_plans_round_trip() -> None:
-    """Heaviest first, weight-0 plans left out, clock steps from the origin."""
-    msg = predicted_plans_to_msg('commander', 5, plan_entries(), max_plans=10, max_steps=10)
+    """Step i of a plan is the action of clock step origin + i; capped plans keep length."""
+    msg = predicted_plans_to_msg('commander', 5, predicted())
     assert isinstance(msg, PredictedPlans)
     assert (msg.agent, msg.origin_step, len(msg.plans)) == ('commander', 5, 3)
     assert [p.weight for p in msg.plans] == [0.4, 0.3, 0.3]
     assert [s.step for s in msg.plans[0].steps] == [6, 7, 8, 9]
     assert msg.plans[0].steps[0].agent == 'commander'
-    assert msg.plans[0].goal.probability == 0.4
+    assert msg.plans[0].goal.probability == 0.4 and msg.plans[2].length == 3
     agent, origin, plans = predicted_plans_from_msg(msg)
-    assert (agent, origin) == ('commander', 5)
-    assert [(p.goal, p.posterior, p.weight, p.length) for p in plans] == [
-        (MEDKIT, 0.4, 0.4, 4), (TRIAGE, 0.6, 0.3, 2), (TRIAGE, 0.6, 0.3, 2)]
-    assert plans[1].steps == ((6, 'move', ('commander', 'hall1', 'hall2')),
-                              (7, 'move', ('commander', 'hall2', 'hall3')))
-    assert plans[2].steps[0] == (6, 'move', ('commander', 'hall2', 'hall3'))
-
-
-def test_predicted_plans_are_capped() -> None:
-    """At most max_plans plans (the heaviest), max_steps actions each; length is the whole."""
-    msg = predicted_plans_to_msg('commander', 0, plan_entries(), max_plans=2, max_steps=3)
-    assert [p.weight for p in msg.plans] == [0.4, 0.3]
-    assert [(len(p.steps), p.length) for p in msg.plans] == [(3, 4), (2, 2)]
-    _, _, plans = predicted_plans_from_msg(msg)
-    assert [s[0] for s in plans[0].steps] == [1, 2, 3]
-    assert predicted_plans_to_msg('commander', 0, [], max_plans=2, max_steps=3).plans == []
-    with pytest.raises(ValueError):
-        predicted_plans_to_msg('commander', 0, [], max_plans=-1, max_steps=3)
+    assert (agent, origin, plans) == ('commander', 5, predicted())
+    assert predicted_plans_to_msg('commander', 0, ()).plans == []
 
 
 @pytest.mark.parametrize(('change', 'error'), [
@@ -175,9 +156,9 @@ def test_predicted_plans_are_capped() -> None:
     (lambda m: m.plans[0].goal.literals.clear(), r'plans\[0\].goal.literals: empty goal'),
 ])
 def test_bad_predicted_plans_are_rejected(change, error: str) -> None:
-    msg = predicted_plans_to_msg('commander', 5, plan_entries(), max_plans=10, max_steps=10)
+    msg = predicted_plans_to_msg('commander', 5, predicted())
     change(msg)
-    with pytest.raises(BeliefModelError, match=error):
+    with pytest.raises(MessageError, match=error):
         predicted_plans_from_msg(msg)
 
 

@@ -34,6 +34,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cohab_core.errors import SimulationError
+from cohab_core.plan import NegotiationAnswer, NegotiationRequest
 from cohab_core.scenario import ResourceSpec
 from cohab_core.task import Goal, GroundTask, Operator, State, goal_name
 from cohab_recognition.search import DEFAULT_LIMITS, SearchLimits, astar
@@ -74,30 +75,6 @@ ACCEPT_ALWAYS = AcceptPolicy(1.0)
 """Say yes to every request."""
 
 
-@dataclass(frozen=True, slots=True)
-class Request:
-    """A negotiation request to one human: leave ``resource`` free in the (absolute) steps."""
-
-    resource: str
-    intervals: tuple[tuple[int, int], ...]
-
-    def covers(self, step: int) -> bool:
-        """Whether ``step`` is in one of the intervals (inclusive)."""
-        return any(first <= step <= last for first, last in self.intervals)
-
-    def __str__(self) -> str:
-        spans = ', '.join(f'{a}' if a == b else f'{a} to {b}' for a, b in self.intervals)
-        return f'not use {self.resource} in step(s) {spans}'
-
-
-@dataclass(frozen=True, slots=True)
-class Answer:
-    """A human's answer to a Request."""
-
-    accepted: bool
-    reason: str
-
-
 class HumanModel:
     """One simulated human: chooses his action for each step of the world."""
 
@@ -118,8 +95,8 @@ class HumanModel:
         self._rng = random.Random(seed)
         self._owners = fact_resources(task, resources, agent)
         self._usage = usage_masks(task, resources, agent)
-        self.accepted: list[Request] = []
-        self.answers: list[tuple[Request, Answer]] = []
+        self.accepted: list[NegotiationRequest] = []
+        self.answers: list[tuple[NegotiationRequest, NegotiationAnswer]] = []
         self._plan: list[Operator] = []
         self._failed = False
         self._waited = False
@@ -226,7 +203,7 @@ class HumanModel:
         self._consume = self.script is not None
         return op
 
-    def _blocking(self, op: Operator, state: State, step: int) -> Request | None:
+    def _blocking(self, op: Operator, state: State, step: int) -> NegotiationRequest | None:
         """The accepted request that makes him postpone ``op`` at ``step``, if any."""
         demanded = action_demands(op, self._owners)
         for request in self.accepted:
@@ -253,7 +230,7 @@ class HumanModel:
         self._consume = False
 
     # -- negotiation ------------------------------------------------------------------------
-    def answer(self, request: Request) -> Answer:
+    def answer(self, request: NegotiationRequest) -> NegotiationAnswer:
         """Answer a request by the policy (one seeded draw per request; a repeat, the same)."""
         for asked, given in self.answers:
             if asked == request:
@@ -262,11 +239,11 @@ class HumanModel:
         accepted = draw < self.policy.probability
         if accepted:
             self.accepted.append(request)
-            answer = Answer(True, f'ok, I will {request}')
+            answer = NegotiationAnswer(True, f'ok, I will {request.promise}')
         else:
-            answer = Answer(False, f'sorry, I need {request.resource}')
+            answer = NegotiationAnswer(False, f'sorry, I need {request.resource}')
         self.answers.append((request, answer))
         return answer
 
 
-__all__ = ['ACCEPT_ALWAYS', 'AcceptPolicy', 'Answer', 'HumanModel', 'Request']
+__all__ = ['ACCEPT_ALWAYS', 'AcceptPolicy', 'HumanModel']

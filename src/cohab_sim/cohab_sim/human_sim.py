@@ -26,6 +26,8 @@ from __future__ import annotations
 
 from cohab_core.errors import CohabError, SimulationError
 from cohab_core.validate import NOOP
+from cohab_ros.convert.negotiation import answer_to_msg, request_from_msg
+from cohab_ros.convert.world import action_to_msg, step_from_msg
 from cohab_ros.lifecycle import run_node
 from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import UNCONFIGURED, scenario_problem, string_array
@@ -36,7 +38,6 @@ from rclpy.parameter import Parameter
 from cohab_msgs.msg import NegotiationRequest, NegotiationResponse, WorldStep
 
 from .agent_node import AgentNode
-from .convert import action_to_msg, answer_to_msg, record_from_msg, request_from_msg
 from .human_model import AcceptPolicy, HumanModel
 from .world import World, parse_action
 from .world_node import STEP_QOS
@@ -167,7 +168,7 @@ class HumanSim(AgentNode):
                 'it together with the world)')
             return
         try:
-            record = world.replay(record_from_msg(msg))
+            record = world.replay(step_from_msg(msg)[0])
         except CohabError as err:
             self._in_sync = False
             self.get_logger().error(f'{topic}: {err}; this human stops acting')
@@ -198,12 +199,11 @@ class HumanSim(AgentNode):
         model = self._model
         if model is None:
             return
-        decoded = self.decode(request_from_msg, msg, f'{topic}: request')
-        if decoded is None:
+        request = self.decode(request_from_msg, msg, f'{topic}: request')
+        if request is None:
             return
-        agent, request = decoded
-        if agent != self._agent:
-            self.get_logger().debug(f'{topic}: request for {agent!r} ignored')
+        if request.agent != self._agent:
+            self.get_logger().debug(f'{topic}: request for {request.agent!r} ignored')
             return
         if not self._active:
             self.get_logger().warning(f'{topic}: inactive, request {msg.sentence!r} dropped')
@@ -211,10 +211,10 @@ class HumanSim(AgentNode):
         answer = model.answer(request)
         if answer.accepted and self._decided == self._world.current_step + 1:
             self._decide()  # the pending step may be one he agreed to leave free: choose again
-        response = answer_to_msg(self._agent, request, answer)
+        response = answer_to_msg(request, answer)
         response.header.stamp = self.get_clock().now().to_msg()
         self._answer_pub.publish(response)
-        self.get_logger().info(f'{topic}: {msg.sentence or request} -> '
+        self.get_logger().info(f'{topic}: {msg.sentence or request.sentence} -> '
                                f'{"yes" if answer.accepted else "no"}: {answer.reason}')
 
 

@@ -18,8 +18,8 @@ from collections.abc import Callable
 from cohab_core.errors import CohabError, clipped
 from cohab_core.execution import StepGoal, StepResult
 from cohab_core.task import Fact
+from cohab_ros.convert.robot import step_goal_from_msg, step_result_to_msg
 from cohab_ros.held_goals import HeldGoals
-from cohab_ros.msg_convert import step_goal_from_msg, step_result_to_msg
 from rclpy.action.server import ServerGoalHandle
 from rclpy.node import Node
 

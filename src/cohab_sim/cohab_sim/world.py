@@ -53,14 +53,23 @@ from __future__ import annotations
 import random
 import re
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from cohab_core.errors import CohabError, SimulationError
+from cohab_core.execution import action_text
 from cohab_core.pddl import Domain, Problem, ground, ground_problem, load_domain, load_problem
 from cohab_core.scenario import AgentSpec, ResourceSpec, Scenario, load_scenario
 from cohab_core.task import Fact, Goal, GroundTask, Literal, Operator, State, split_top_level
 from cohab_core.validate import NOOP, unmet_preconditions
+from cohab_core.world_step import (
+    SOMEONE,
+    ActionOutcome,
+    Conflict,
+    Fault,
+    FaultEvent,
+    StepRecord,
+)
 
 Action = tuple[str, Sequence[str]]
 """An action as submitted: schema name and ground arguments, e.g. ``('move', ['robot', ...])``."""
@@ -68,10 +77,6 @@ Action = tuple[str, Sequence[str]]
 ActionLike = Action | str | Operator | None
 """What ``World.step`` accepts per agent: an Action, ``'(move robot room1 hall1)'``, an
 Operator of the world task, or None / ``'noop'`` for NOOP."""
-
-SOMEONE = 'someone'
-"""Default taker of a fault: someone outside the world."""
-
 
 # -- actions ----------------------------------------------------------------------------------
 def parse_action(text: str) -> Action | None:
@@ -100,11 +105,6 @@ def _action_words(action: ActionLike) -> tuple[str, tuple[str, ...]] | None:
     return schema, args
 
 
-def action_label(schema: str, args: Sequence[str]) -> str:
-    """PDDL form of an action; ``noop`` for NOOP."""
-    return '(' + ' '.join((schema, *args)) + ')' if schema != NOOP else NOOP
-
-
 def parse_goal_text(text: str) -> Goal:
     """A goal as ``goal_name`` writes it (``(a x) & (not (b y))``) or comma-separated."""
     parts = [p for p in split_top_level(text, '&,') if p.strip()]
@@ -117,25 +117,6 @@ def parse_goal_text(text: str) -> Goal:
 
 
 # -- faults -----------------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class Fault:
-    """A scheduled take of ``resource`` by ``by``: at the start of ``step``, or at random.
-
-    ``step`` >= 1: the take happens at the start of that step, before the agents act.
-    ``step`` == 0: at the start of every step the take happens with ``probability``
-    (a draw from the world's seeded RNG), once.
-    """
-
-    resource: str
-    by: str = SOMEONE
-    step: int = 0
-    probability: float = 1.0
-
-    def __str__(self) -> str:
-        when = f'at {self.step}' if self.step else f'with probability {self.probability:g}'
-        return f'take {self.resource} by {self.by} {when}'
-
-
 _FAULT_RE = re.compile(
     r'^take\s+(?P<resource>[^\s()]+)(?:\s+by\s+(?P<by>[^\s()]+))?\s+'
     r'(?:at\s+(?:step\s+)?(?P<step>\d+)|with\s+probability\s+(?P<p>[0-9.eE+-]+))$')
@@ -160,76 +141,6 @@ def parse_fault(text: str) -> Fault:
     if not 0.0 < p <= 1.0:
         raise SimulationError(f'fault {text!r}: probability must be in (0, 1]')
     return Fault(match.group('resource'), by, 0, p)
-
-
-@dataclass(frozen=True, slots=True)
-class FaultEvent:
-    """A fault that fired at a step: applied, or not (and why)."""
-
-    fault: Fault
-    applied: bool
-    reason: str = ''
-
-
-# -- step records -----------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class Outcome:
-    """What the world did with one agent's action at one step."""
-
-    agent: str
-    action: str
-    args: tuple[str, ...] = ()
-    succeeded: bool = True
-    unmet: tuple[Literal, ...] = ()
-    reason: str = ''
-
-    @property
-    def noop(self) -> bool:
-        """Whether the agent did NOOP."""
-        return self.action == NOOP
-
-    @property
-    def label(self) -> str:
-        """PDDL form of the action (``noop`` for NOOP)."""
-        return action_label(self.action, self.args)
-
-    @property
-    def submitted(self) -> Action | None:
-        """The action as ``World.step`` takes it (None for NOOP)."""
-        return None if self.noop else (self.action, self.args)
-
-
-@dataclass(frozen=True, slots=True)
-class Conflict:
-    """An actual conflict: two or more agents demand one resource at one step."""
-
-    step: int
-    resource: str
-    agents: tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class StepRecord:
-    """One applied step: every agent's outcome, demands, holders after it, conflicts, faults."""
-
-    step: int
-    outcomes: tuple[Outcome, ...]
-    holders: dict[str, str]
-    conflicts: tuple[Conflict, ...] = ()
-    demands: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    faults: tuple[FaultEvent, ...] = ()
-
-    def outcome(self, agent: str) -> Outcome:
-        """The outcome of one agent's action."""
-        for out in self.outcomes:
-            if out.agent == agent:
-                return out
-        raise SimulationError(f'step {self.step}: no outcome for agent {agent!r}')
-
-    @property
-    def actions(self) -> dict[str, Action | None]:
-        """The actions as submitted, per agent (what ``World.step`` took)."""
-        return {o.agent: o.submitted for o in self.outcomes}
 
 
 # -- building the world -------------------------------------------------------------------------
@@ -599,7 +510,7 @@ class World:
         schema, args = words
         op = self.task.operator(schema, args)
         if op is None:
-            return None, (f'no action {action_label(schema, args)} in this world (unknown, or '
+            return None, (f'no action {action_text(schema, args)} in this world (unknown, or '
                           'a static precondition such as a connection is false)')
         if op not in self._ops_sets[agent]:
             return None, f'{op.label} is not an action of {agent}'
@@ -625,21 +536,21 @@ class World:
             submitted = actions.get(agent)
             words = _action_words(submitted)
             if words is None:
-                outcomes.append(Outcome(agent, NOOP))
+                outcomes.append(ActionOutcome(agent, NOOP))
                 continue
             op, problem = self.resolve(agent, submitted)
             if problem:
-                outcomes.append(Outcome(agent, words[0], words[1], False, (), problem))
+                outcomes.append(ActionOutcome(agent, words[0], words[1], False, (), problem))
                 continue
             for resource in self.demands(agent, op):  # rule 1, whether it succeeds or not
                 demands.setdefault(resource, set()).add(agent)
             unmet = unmet_preconditions(self.task, op, state)
             if unmet:
                 reason = 'unmet ' + ', '.join(str(u) for u in unmet)
-                outcomes.append(Outcome(agent, op.schema, op.args, False, unmet, reason))
+                outcomes.append(ActionOutcome(agent, op.schema, op.args, False, unmet, reason))
                 continue
             state = op.apply(state)
-            outcomes.append(Outcome(agent, op.schema, op.args))
+            outcomes.append(ActionOutcome(agent, op.schema, op.args))
         self._state, self._step = state, t
         conflicts = tuple(Conflict(t, r, tuple(sorted(demands[r])))
                           for r in self.resources.objects if len(demands.get(r, ())) >= 2)
@@ -685,7 +596,6 @@ def describe(record: StepRecord) -> str:
     return text
 
 
-__all__ = ['Action', 'ActionLike', 'AgentModel', 'Conflict', 'Fault', 'FaultEvent', 'Outcome',
-           'SOMEONE', 'StepRecord', 'World', 'action_demands', 'action_label', 'describe',
+__all__ = ['Action', 'ActionLike', 'AgentModel', 'World', 'action_demands', 'describe',
            'fact_resources', 'parse_action', 'parse_fault',
            'parse_goal_text', 'union_problem', 'usage_masks']

@@ -36,6 +36,8 @@ import time
 
 from cohab_core.errors import SimulationError
 from cohab_core.execution import StepGoal
+from cohab_core.world_step import StepRecord
+from cohab_ros.convert.world import action_from_msg, observation_msgs, step_to_msg
 from cohab_ros.lifecycle import run_node
 from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import (
@@ -56,10 +58,9 @@ from rclpy.parameter import Parameter
 
 from cohab_msgs.msg import AgentAction, HumanAction, WorldStep
 
-from .convert import action_from_msg, record_to_msg
 from .step_goals import StepGoals
 from .submissions import Submissions
-from .world import Action, StepRecord, World, describe, parse_fault
+from .world import Action, World, describe, parse_fault
 
 ACTION_QOS = event_qos(100)
 """Every agent's action for a step, and some ahead: deep enough for many agents."""
@@ -283,16 +284,12 @@ class WorldNode(ScenarioLifecycleNode):
             return
         self._published_at = time.monotonic()
         stamp = self.get_clock().now().to_msg()
-        msg = record_to_msg(record)
+        msg = step_to_msg(record, [agent for agent in world.agents if world.reached(agent)])
         msg.header.stamp = stamp
-        msg.goals_reached = [agent for agent in world.agents if world.reached(agent)]
         self._step_pub.publish(msg)
-        for out in record.outcomes:
-            if out.agent in world.humans and out.succeeded and not out.noop:
-                obs = HumanAction(agent=out.agent, action=out.action, arguments=list(out.args),
-                                  step=record.step)
-                obs.header.stamp = stamp
-                self._obs_pub.publish(obs)
+        for obs in observation_msgs(record, world.humans):
+            obs.header.stamp = stamp
+            self._obs_pub.publish(obs)
 
 
 def main(args: list[str] | None = None) -> None:

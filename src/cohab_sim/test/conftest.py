@@ -6,9 +6,10 @@ from collections.abc import Callable, Mapping, Sequence
 
 import pytest
 from cohab_core.testing import USAR, commander_problem, usar_domain, usar_scenario, write
+from cohab_core.world_step import StepRecord
 from cohab_sim.human_model import HumanModel
 from cohab_sim.paper_plans import PLANS
-from cohab_sim.world import StepRecord, World
+from cohab_sim.world import World
 
 __all__ = ['USAR', 'commander_problem', 'usar_domain', 'usar_scenario', 'write']
 

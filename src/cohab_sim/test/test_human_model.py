@@ -1,8 +1,10 @@
 import pytest
 from cohab_core.errors import SimulationError
+from cohab_core.plan import NegotiationRequest, StepInterval
+from cohab_core.world_step import Conflict, Fault
 from cohab_recognition.search import astar
-from cohab_sim.human_model import AcceptPolicy, HumanModel, Request
-from cohab_sim.world import Conflict, Fault, World
+from cohab_sim.human_model import AcceptPolicy, HumanModel
+from cohab_sim.world import World
 
 ROOM4 = '(conducted_triage commander room4) & (not (has_medkit commander))'
 
@@ -40,7 +42,7 @@ def test_on_accept_he_waits_out_the_interval_and_then_goes_on(world, run, robot_
     # the robot borrows mk1 (steps 4-10) and asks for steps 7 to 10: it drops mk1 back in
     # room2 at step 10, so the commander, waiting in room2, can pick it up at step 11
     human = HumanModel.for_world(world, 'commander', accept='yes')
-    assert human.answer(Request('mk1', ((7, 10),))).accepted
+    assert human.answer(NegotiationRequest('mk1', (StepInterval(7, 10),))).accepted
     records = run(world, 16, {'robot': robot_plans['negotiation']}, {'commander': human})
     got = labels(records)
     assert got[6:10] == ['noop'] * 4  # steps 7-10: waiting in room2
@@ -55,7 +57,7 @@ def test_the_papers_request_leaves_mk1_with_the_robot_one_step_too_long(world, r
     # "not use mk1 from step 7 to 9" (section 3.3): at step 10 the robot still has mk1 in
     # s_9, so his plan no longer applies after the wait and he re-plans via mk2
     human = HumanModel.for_world(world, 'commander', accept='yes')
-    human.answer(Request('mk1', ((7, 9),)))
+    human.answer(NegotiationRequest('mk1', (StepInterval(7, 9),)))
     records = run(world, 24, {'robot': robot_plans['negotiation']}, {'commander': human})
     got = labels(records)
     assert got[6:9] == ['noop'] * 3
@@ -67,7 +69,7 @@ def test_the_papers_request_leaves_mk1_with_the_robot_one_step_too_long(world, r
 def test_on_refusal_his_plan_is_unchanged_and_the_pick_up_conflicts(world, run, robot_plans):
     human = HumanModel.for_world(world, 'commander', accept='no')
     before = human.plan
-    answer = human.answer(Request('mk1', ((7, 9),)))
+    answer = human.answer(NegotiationRequest('mk1', (StepInterval(7, 9),)))
     assert not answer.accepted and 'mk1' in answer.reason
     assert human.plan == before and not human.accepted
     records = run(world, 24, {'robot': robot_plans['negotiation']}, {'commander': human})
@@ -81,7 +83,7 @@ def test_on_refusal_his_plan_is_unchanged_and_the_pick_up_conflicts(world, run, 
 def test_an_action_on_a_held_resource_is_not_postponed(world, run):
     # he already holds mk1 when the interval starts: dropping it is not delayed
     human = HumanModel.for_world(world, 'commander')
-    human.answer(Request('mk1', ((8, 30),)))
+    human.answer(NegotiationRequest('mk1', (StepInterval(8, 30),)))
     records = run(world, 13, humans={'commander': human})
     assert labels(records)[11] == '(drop_off commander mk1 room1)'
     assert world.reached('commander')
@@ -90,7 +92,8 @@ def test_an_action_on_a_held_resource_is_not_postponed(world, run):
 def test_the_acceptance_policy_is_seeded(world):
     def answers(seed: int, p: str = '0.5') -> list[bool]:
         human = HumanModel.for_world(World(world.scenario), 'commander', accept=p, seed=seed)
-        return [human.answer(Request('mk1', ((t, t),))).accepted for t in range(1, 41)]
+        return [human.answer(NegotiationRequest('mk1', (StepInterval(t, t),))).accepted
+                for t in range(1, 41)]
 
     assert answers(3) == answers(3)
     assert answers(3) != answers(4)
@@ -115,7 +118,7 @@ def test_a_scripted_human_does_his_list_and_waits_when_asked(world, run):
     walk = [op.label for op in astar(w2.planning_task('commander'),
                                      w2.goal('commander')).plans[0]][:7]
     human = HumanModel.for_world(w2, 'commander', script=walk)
-    human.answer(Request('mk1', ((7, 8),)))
+    human.answer(NegotiationRequest('mk1', (StepInterval(7, 8),)))
     records = run(w2, 9, humans={'commander': human})
     assert labels(records)[6:] == ['noop', 'noop', '(pick_up_medkit commander mk1 room2)']
 

@@ -3,15 +3,9 @@ import shutil
 import pytest
 from cohab_core.errors import CohabError, SimulationError
 from cohab_core.task import Fact, Literal
+from cohab_core.world_step import Conflict, Fault
 from cohab_recognition.search import astar
-from cohab_sim.world import (
-    Conflict,
-    Fault,
-    World,
-    parse_action,
-    parse_fault,
-    parse_goal_text,
-)
+from cohab_sim.world import World, parse_action, parse_fault, parse_goal_text
 
 
 @pytest.fixture

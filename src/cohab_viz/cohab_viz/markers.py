@@ -34,7 +34,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
+from cohab_core.execution import PlanView
 from cohab_core.pddl import ground_problem, load_domain, load_problem
+from cohab_core.plan import Step
+from cohab_core.prediction import PredictedPlan
 from cohab_core.scenario import ResourceSpec, Scenario
 from cohab_core.task import Fact, Goal, GroundTask
 
@@ -42,8 +45,6 @@ from .layout import LocationGraph, Point2, location_graph, scenario_layout
 
 Point = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
-
-NOOP = 'noop'
 
 # Colours.
 ROBOT: RGBA = (0.12, 0.47, 0.95, 1.0)
@@ -91,37 +92,6 @@ class MarkerSpec:
 
 
 # -- the scene ------------------------------------------------------------------------------
-@dataclass(frozen=True, slots=True)
-class Step:
-    """One plan step: ``index`` (1-based), the action's schema and arguments."""
-
-    index: int
-    action: str
-    args: tuple[str, ...] = ()
-
-    @property
-    def noop(self) -> bool:
-        """Whether the step does nothing."""
-        return self.action in ('', NOOP)
-
-
-@dataclass(frozen=True)
-class PlanView:
-    """The robot's plan: steps 1..T from ``origin_step`` (the RobotPlan's)."""
-
-    steps: tuple[Step, ...]
-    origin_step: int = 0
-
-
-@dataclass(frozen=True)
-class PredictedPlan:
-    """A predicted plan of a human and its weight (its likelihood, section 2.3)."""
-
-    agent: str
-    weight: float
-    steps: tuple[Step, ...]
-
-
 @dataclass(frozen=True)
 class GoalView:
     """A goal hypothesis of a human and its posterior (a GoalDistribution entry)."""

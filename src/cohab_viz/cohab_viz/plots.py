@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 from cohab_core.errors import CohabError
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.textfile import check_path
+from cohab_core.world_step import Conflict
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -66,15 +67,6 @@ class AgentAction:
     def idle(self) -> bool:
         """Whether the agent did nothing."""
         return self.action in ('', 'noop', 'NOOP')
-
-
-@dataclass(frozen=True, slots=True)
-class Conflict:
-    """An actual conflict: several agents demanded ``resource`` in ``step``."""
-
-    step: int
-    resource: str
-    agents: tuple[str, ...]
 
 
 @dataclass(frozen=True, slots=True)

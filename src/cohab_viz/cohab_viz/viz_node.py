@@ -22,13 +22,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from cohab_core.execution import PlanView
+from cohab_core.prediction import PredictedPlan
+from cohab_ros.convert.goals import goal_distribution_from_msg
+from cohab_ros.convert.observations import belief_from_msg
+from cohab_ros.convert.predicted import predicted_plans_from_msg
+from cohab_ros.convert.robot import plan_view_from_msg, robot_state_from_msg
+from cohab_ros.convert.world import step_from_msg
 from cohab_ros.lifecycle import run_node
-from cohab_ros.msg_convert import (
-    fact_from_msg,
-    goal_from_msg,
-    predicted_plans_from_msg,
-    robot_state_from_msg,
-)
 from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
 from cohab_ros.params import RECONFIGURE, scenario_problem
 from cohab_ros.qos import STATE_QOS, state_qos
@@ -47,18 +48,7 @@ from cohab_msgs.msg import (
     WorldStep,
 )
 
-from .markers import (
-    GoalView,
-    Kind,
-    MarkerSpec,
-    PlanView,
-    PredictedPlan,
-    Scene,
-    Step,
-    VizModel,
-    build_markers,
-    load_model,
-)
+from .markers import GoalView, Kind, MarkerSpec, Scene, VizModel, build_markers, load_model
 
 FRAME = 'map'
 """The default ``frame_id``: RViz2's fixed frame, Foxglove's display frame."""
@@ -67,7 +57,7 @@ TYPES = {Kind.SPHERE: Marker.SPHERE, Kind.CUBE: Marker.CUBE, Kind.LINE_LIST: Mar
          Kind.LINE_STRIP: Marker.LINE_STRIP, Kind.TEXT: Marker.TEXT_VIEW_FACING}
 
 
-# -- conversions ----------------------------------------------------------------------------
+# -- markers (visualization_msgs; the cohab_msgs conversions are cohab_ros.convert's) ------
 def _point(p: tuple[float, float, float]) -> Point:
     return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
 
@@ -93,38 +83,6 @@ def markers_to_msg(specs: Sequence[MarkerSpec], frame: str, stamp: object) -> Ma
     clear.header.frame_id = frame
     clear.header.stamp = stamp
     return MarkerArray(markers=[clear, *(marker_to_msg(s, frame, stamp) for s in specs)])
-
-
-def plan_from_msg(msg: RobotPlan) -> PlanView:
-    """RobotPlan -> PlanView (names lower-cased)."""
-    return PlanView(tuple(Step(int(s.index), s.action.strip().lower(),
-                               tuple(a.strip().lower() for a in s.arguments))
-                          for s in msg.steps), int(msg.origin_step))
-
-
-def goals_from_msg(msg: GoalDistribution) -> tuple[str, tuple[GoalView, ...]]:
-    """GoalDistribution -> (agent, its goals with their posteriors)."""
-    agent = msg.agent.strip().lower()
-    views = []
-    for i, goal in enumerate(msg.goals):
-        literals, p = goal_from_msg(goal, f'GoalDistribution.goals[{i}]')
-        views.append(GoalView(agent, literals, p))
-    return agent, tuple(views)
-
-
-def predicted_from_msg(msg: PredictedPlans) -> tuple[str, tuple[PredictedPlan, ...]]:
-    """PredictedPlans -> (agent, its predicted plans); steps indexed 1.. from the origin."""
-    agent, origin, plans = predicted_plans_from_msg(msg)
-    return agent, tuple(
-        PredictedPlan(agent, plan.weight, tuple(Step(step - origin, action, args)
-                                                for step, action, args in plan.steps))
-        for plan in plans)
-
-
-def belief_facts_from_msg(msg: BeliefState) -> tuple[str, tuple]:
-    """BeliefState -> (agent, believed state); only the state is read."""
-    return msg.agent.strip().lower(), tuple(
-        fact_from_msg(a, f'BeliefState.state[{i}]') for i, a in enumerate(msg.state))
 
 
 # -- the node -------------------------------------------------------------------------------
@@ -204,10 +162,10 @@ class VizNode(ScenarioLifecycleNode):
 
     # -- input ----------------------------------------------------------------------------
     def _on_belief(self, msg: BeliefState) -> None:
-        decoded = self.decode(belief_facts_from_msg, msg, 'belief/state')
-        if decoded is None or self._model is None:
+        belief = self.decode(belief_from_msg, msg, 'belief/state')
+        if belief is None or self._model is None:
             return
-        agent, facts = decoded
+        agent, facts = belief.agent, belief.state
         if agent not in self._model.humans:
             self.get_logger().warning(f'belief/state: agent {agent!r} is not a human of the '
                                       'scenario; ignored', throttle_duration_sec=5.0)
@@ -223,22 +181,24 @@ class VizNode(ScenarioLifecycleNode):
         self._publish()
 
     def _on_plan(self, msg: RobotPlan) -> None:
-        self._plan = plan_from_msg(msg)
-        self._publish()
+        plan = self.decode(plan_view_from_msg, msg, 'robot/plan')
+        if plan is not None:
+            self._plan = plan
+            self._publish()
 
     def _on_goals(self, msg: GoalDistribution) -> None:
-        decoded = self.decode(goals_from_msg, msg, 'recognition/goals')
+        decoded = self.decode(goal_distribution_from_msg, msg, 'recognition/goals')
         if decoded is None:
             return
-        agent, views = decoded
-        self._goals[agent] = views
+        agent, goals = decoded
+        self._goals[agent] = tuple(GoalView(agent, goal, p) for goal, p in goals)
         self._publish()
 
     def _on_plans(self, msg: PredictedPlans) -> None:
-        decoded = self.decode(predicted_from_msg, msg, 'recognition/plans')
+        decoded = self.decode(predicted_plans_from_msg, msg, 'recognition/plans')
         if decoded is None or self._model is None:
             return
-        agent, plans = decoded
+        agent, _, plans = decoded
         if agent not in self._model.humans:
             self.get_logger().warning(f'recognition/plans: agent {agent!r} is not a human of '
                                       'the scenario; ignored', throttle_duration_sec=5.0)
@@ -247,9 +207,10 @@ class VizNode(ScenarioLifecycleNode):
         self._publish()
 
     def _on_step(self, msg: WorldStep) -> None:
-        self._holders = {h.resource.strip().lower(): h.holder.strip().lower()
-                         for h in msg.holders}
-        self._publish()
+        decoded = self.decode(step_from_msg, msg, 'world/steps')
+        if decoded is not None:
+            self._holders = dict(decoded[0].holders)
+            self._publish()
 
     # -- output ---------------------------------------------------------------------------
     def scene(self) -> Scene:

@@ -6,15 +6,15 @@ import math
 from collections import Counter
 
 import pytest
+from cohab_core.execution import PlanView
+from cohab_core.plan import Step
+from cohab_core.prediction import PredictedPlan
 from cohab_core.scenario import load_scenario
 from cohab_core.task import Fact, Literal
 from cohab_viz.markers import (
     GoalView,
     Kind,
-    PlanView,
-    PredictedPlan,
     Scene,
-    Step,
     build_markers,
     load_model,
     step_locations,
@@ -34,6 +34,14 @@ OPPORTUNISM = ['noop'] * 13 + [
 def steps(actions: list[str]) -> tuple[Step, ...]:
     return tuple(Step(i, text.split()[0], tuple(text.split()[1:]))
                  for i, text in enumerate(actions, start=1))
+
+
+def robot_plan(actions: list[str], origin_step: int = 0) -> PlanView:
+    return PlanView('OPTIMAL', origin_step, steps(actions))
+
+
+def predicted(agent: str, weight: float, plan: tuple[Step, ...]) -> PredictedPlan:
+    return PredictedPlan(agent, (), 1.0, weight, plan, len(plan))
 
 
 def facts(*texts: str) -> tuple[Fact, ...]:
@@ -132,7 +140,7 @@ def test_the_worlds_holders_win(usar):
 
 # -- the robot's plan ---------------------------------------------------------------------------
 def test_the_compromise_plan_as_a_path_with_step_numbers(usar):
-    scene = Scene(plan=PlanView(steps(COMPROMISE)))
+    scene = Scene(plan=robot_plan(COMPROMISE))
     ns = by_ns(build_markers(usar, scene))
     [path] = ns['robot_plan']
     assert path.kind is Kind.LINE_STRIP
@@ -155,7 +163,7 @@ def test_the_compromise_plan_as_a_path_with_step_numbers(usar):
 
 def test_noops_get_no_label_and_executed_steps_fade(usar):
     scene = Scene(robot_state=facts('(at robot room1)'), robot_step=15,
-                  plan=PlanView(steps(OPPORTUNISM), origin_step=0))
+                  plan=robot_plan(OPPORTUNISM, origin_step=0))
     ns = by_ns(build_markers(usar, scene))
     labels = ns['robot_plan_steps']
     assert [m.id for m in labels] == list(range(14, 20))
@@ -164,7 +172,7 @@ def test_noops_get_no_label_and_executed_steps_fade(usar):
 
 
 def test_a_plan_without_moves_has_no_path(usar):
-    scene = Scene(plan=PlanView(steps(['noop', 'noop'])))
+    scene = Scene(plan=robot_plan(['noop', 'noop']))
     ns = by_ns(build_markers(usar, scene))
     assert 'robot_plan' not in ns and 'robot_plan_steps' not in ns
 
@@ -173,8 +181,8 @@ def test_a_plan_without_moves_has_no_path(usar):
 def test_predicted_plans_alpha_is_their_weight(usar):
     plan = steps(['move commander room8 room5', 'move commander room5 hall5',
                   'move_reverse commander hall5 hall4'])
-    scene = Scene(predicted=(PredictedPlan('commander', 0.25, plan),
-                             PredictedPlan('commander', 0.75, plan[:2])))
+    scene = Scene(predicted=(predicted('commander', 0.25, plan),
+                             predicted('commander', 0.75, plan[:2])))
     ns = by_ns(build_markers(usar, scene))
     first, second = ns['predicted_plans']
     assert (first.rgba[3], second.rgba[3]) == (0.25, 0.75)
@@ -198,8 +206,8 @@ def test_goal_posteriors_at_their_locations(usar):
 
 
 def test_every_marker_has_a_unique_id_in_its_namespace(usar):
-    scene = Scene(plan=PlanView(steps(COMPROMISE)),
-                  predicted=(PredictedPlan('commander', 1.0, steps(
+    scene = Scene(plan=robot_plan(COMPROMISE),
+                  predicted=(predicted('commander', 1.0, steps(
                       ['move commander room8 room5'])),))
     markers = build_markers(usar, scene)
     assert len({(m.namespace, m.id) for m in markers}) == len(markers)
@@ -253,8 +261,8 @@ def test_another_domain(write):
     assert model.graph.locations == ('east', 'north', 'south')
     assert model.graph.connections == (('east', 'south'), ('north', 'south'))
     assert model.positions['south'] == (0.0, 0.0)
-    scene = Scene(plan=PlanView(steps(['drive bot1 north south', 'drive bot1 south east',
-                                       'lift bot1 c1 east'])),
+    scene = Scene(plan=robot_plan(['drive bot1 north south', 'drive bot1 south east',
+                                       'lift bot1 c1 east']),
                   holders={'c1': 'worker'})
     ns = by_ns(build_markers(model, scene))
     assert len(ns['locations']) == 3 and len(ns['connections'][0].points) == 4

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.task import Fact
+from cohab_core.world_step import Conflict
 from cohab_viz.plots import (
     AgentAction,
-    Conflict,
     EpisodeRecord,
     Replan,
     episode_figure,
