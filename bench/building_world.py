@@ -17,7 +17,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from cohab_core.building import Building, BuildingSpec, Step, generate, plan, write
+from cohab_core.building import Building, BuildingSpec, RouteStep, generate, plan, write
 from cohab_core.names import load_agent_task
 from cohab_core.profile import ProfileKind, ResourceProfile, make_set
 from cohab_core.scenario import load_scenario
@@ -34,7 +34,7 @@ class Case:
     resources: object
     horizon: int
     behaviour: str
-    plans: dict[str, list[Step]]
+    plans: dict[str, list[RouteStep]]
 
     @property
     def locations(self) -> int:
@@ -64,7 +64,7 @@ def building_case(spec: BuildingSpec, horizon: int, behaviour: str = 'compromise
 
 
 def _states(building: Building, start: str,
-            steps: list[Step]) -> list[tuple[str, str | None, dict[str, str]]]:
+            steps: list[RouteStep]) -> list[tuple[str, str | None, dict[str, str]]]:
     """s_0, s_1, ...: (location, held item, item -> location) after each step."""
     where = {item: loc for item, (_, loc) in building.items.items()}
     out = [(start, None, dict(where))]
@@ -77,7 +77,7 @@ def _states(building: Building, start: str,
     return out
 
 
-def _profiles(building: Building, agent: str, start: str, steps: list[Step], update: int,
+def _profiles(building: Building, agent: str, start: str, steps: list[RouteStep], update: int,
               horizon: int, priority: float) -> list[ResourceProfile]:
     """The agent's usage and fluent profiles over T + 1 steps from his state s_update."""
     states = _states(building, start, steps)

@@ -294,7 +294,7 @@ def _search(building: Building, source: str) -> tuple[dict[str, int], dict[str, 
 
 
 @dataclass(frozen=True)
-class Step:
+class RouteStep:
     """One action of a plan (PDDL text) and where the agent is and what he holds after it."""
 
     action: str
@@ -303,7 +303,7 @@ class Step:
 
 
 def plan(building: Building, agent: str, start: str,
-         goals: tuple[tuple[str, str], ...]) -> list[Step]:
+         goals: tuple[tuple[str, str], ...]) -> list[RouteStep]:
     """An optimal plan for ``goals`` alone: per task, fetch the best item, act, drop it there.
 
     The tasks are tried in every order with every item of the needed kind (ties: the first
@@ -335,7 +335,7 @@ def plan(building: Building, agent: str, start: str,
     length, route = best(start, goals)
     if not math.isfinite(length):
         raise BeliefModelError(f'{agent}: no plan reaches the goal')
-    steps: list[Step] = []
+    steps: list[RouteStep] = []
     here = start
     linked = set(building.links)
     for kind, item, where, room in route:
@@ -347,13 +347,14 @@ def plan(building: Building, agent: str, start: str,
                 path.append(parent[path[-1]])
             for a, b in zip(path[::-1], path[-2::-1], strict=False):
                 move = 'move' if (a, b) in linked else 'move_reverse'
-                steps.append(Step(f'({move} {agent} {a} {b})', b, held))
+                steps.append(RouteStep(f'({move} {agent} {a} {b})', b, held))
             here = target
             if held is None:
-                steps.append(Step(f'(pick_up_{item_kind} {agent} {item} {where})', here, item))
-        steps.append(Step(f'({kind if kind == "repair" else "conduct_triage"} {agent} {room})',
-                          room, item))
-        steps.append(Step(f'(drop_{item_kind} {agent} {item} {room})', room, None))
+                steps.append(RouteStep(f'(pick_up_{item_kind} {agent} {item} {where})', here,
+                                       item))
+        act = 'repair' if kind == 'repair' else 'conduct_triage'
+        steps.append(RouteStep(f'({act} {agent} {room})', room, item))
+        steps.append(RouteStep(f'(drop_{item_kind} {agent} {item} {room})', room, None))
     return steps
 
 

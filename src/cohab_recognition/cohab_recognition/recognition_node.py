@@ -112,7 +112,7 @@ class RecognitionNode(WorkerLifecycleNode):
         self._pipelines: dict[str, RecognitionPipeline] = {}
         self._outputs: dict[str, RecognitionOutput] = {}
         self._latest: dict[str, BeliefSnapshot] = {}  # agent -> its latest belief
-        self._clock = RecognitionClock()
+        self._steps = RecognitionClock()
         self._rebuild = False  # the parameters changed: new pipelines before the next run
         self._stop = threading.Event()  # this configuration's searches end once it is set
         self._goals_pub = self._plans_pub = self._profiles_pub = None
@@ -158,7 +158,7 @@ class RecognitionNode(WorkerLifecycleNode):
         if self._lockstep:
             self._world_sub = self.create_subscription(WorldStep, '/world/steps',
                                                        self._on_world_step, STATE_QOS)
-        self._clock = RecognitionClock((h.agent for h in scenario.humans), self._lockstep)
+        self._steps = RecognitionClock((h.agent for h in scenario.humans), self._lockstep)
         self.worker.start()
         self.get_logger().info(f'configured: scenario {scenario.name!r}, humans '
                                f'{", ".join(h.agent for h in scenario.humans)}')
@@ -176,7 +176,7 @@ class RecognitionNode(WorkerLifecycleNode):
                               self._clock_sub, self._world_sub)
         self._goals_pub = self._plans_pub = self._profiles_pub = None
         self._sub = self._clock_sub = self._world_sub = None
-        self._clock = RecognitionClock()
+        self._steps = RecognitionClock()
         self._scenario = None
         close_all(self._pipelines)
         self._pipelines, self._outputs, self._latest = {}, {}, {}
@@ -215,12 +215,12 @@ class RecognitionNode(WorkerLifecycleNode):
         except MessageError as err:
             self.get_logger().error(f'{self._clock_sub.topic_name}: rejected: {err}')
             return
-        if not self._clock.tick(status.step):
+        if not self._steps.tick(status.step):
             return
         if self._lockstep:
             self._lockstep_ready()
         else:  # the silent humans again, one more step idle
-            self.worker.put_all(self._clock.idle_humans(self._latest))
+            self.worker.put_all(self._steps.idle_humans(self._latest))
 
     def _on_world_step(self, msg: WorldStep) -> None:
         try:
@@ -228,12 +228,12 @@ class RecognitionNode(WorkerLifecycleNode):
         except MessageError as err:
             self.get_logger().error(f'{self._world_sub.topic_name}: rejected: {err}')
             return
-        self._clock.world_step(record)
+        self._steps.world_step(record)
         self._lockstep_ready()
 
     def _lockstep_ready(self) -> None:
         """Lockstep: recognise every human once the clock step's inputs are in (``clock``)."""
-        t = self._clock.round(self._latest)
+        t = self._steps.round(self._latest)
         if t is not None:
             self.worker.put((t, dict(self._latest)), key=CLOCK_KEY)
 
@@ -243,8 +243,8 @@ class RecognitionNode(WorkerLifecycleNode):
             self._rebuild = False
             close_all(self._pipelines)
             self._pipelines = self._make_pipelines()
-        jobs = ([(item, self._clock.idle(item))] if isinstance(item, BeliefSnapshot)
-                else self._clock.round_jobs(*item))
+        jobs = ([(item, self._steps.idle(item))] if isinstance(item, BeliefSnapshot)
+                else self._steps.round_jobs(*item))
         stamps = [s for s in (self._recognize(b, idle) for b, idle in jobs) if s is not None]
         if stamps:
             self._publish_profiles(stamps[-1])
