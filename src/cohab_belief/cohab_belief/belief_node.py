@@ -16,13 +16,10 @@ makes the executor wait, which pushes back on the publisher through DDS; an obse
 intake still could not take is counted and logged as dropped.
 
 Steps (README, "Observations on the clock"): ``HumanAction.step`` is the clock step the human
-acted in, and the belief applies observations in step order (``belief`` module docstring):
-gaps are steps he waited and are never waited for; within the last REORDER_WINDOW steps an
-observation of an earlier step is put in its place; a step already held takes a duplicate
-(ignored) or a conflict (rejected), a closed step a late one (rejected); a step more than
-MAX_STEP_GAP after the belief's is rejected, naming the field. Every observation not applied
-is logged with the topic, and every SUMMARY_PERIOD seconds in which some arrived one line
-counts them all.
+acted in, and the belief applies observations in step order (``belief`` module docstring:
+gaps, reordering within REORDER_WINDOW, duplicates, conflicts, late ones, MAX_STEP_GAP).
+Every observation not applied is logged with the topic (``tally``), and every SUMMARY_PERIOD
+seconds in which some arrived one line counts them all.
 
 Topic names are relative: in the root namespace they are ``/human/observations`` and
 ``/belief/state``. Several humans = several belief nodes, one per namespace, each with

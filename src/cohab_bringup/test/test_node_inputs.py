@@ -169,6 +169,33 @@ def test_planner_node_keeps_last_plan_on_bad_profiles(graph, capfd) -> None:
     assert "'mk9' is not a resource of the scenario" in err
 
 
+def test_planner_node_names_topic_and_field_of_bad_states_and_answers(graph, capfd) -> None:
+    from cohab_planner.planner_node import PlannerNode
+
+    from cohab_msgs.msg import NegotiationResponse, RobotState, StepInterval
+
+    _, executor, probe, start = graph
+    state_pub = probe.create_publisher(RobotState, '/robot/state', STATE_QOS)
+    answer_pub = probe.create_publisher(NegotiationResponse, '/human/negotiation_response',
+                                        STATE_QOS)
+    start(PlannerNode)
+    assert spin_until(executor, lambda: answer_pub.get_subscription_count() and
+                      state_pub.get_subscription_count())
+    state_pub.publish(RobotState(agent='commander', step=1))
+    answer_pub.publish(NegotiationResponse(agent='commander', resource='mk1', accepted=True,
+                                           intervals=[StepInterval(first=5, last=4)]))
+    err = ''
+
+    def logged() -> bool:
+        nonlocal err
+        err += capfd.readouterr().err
+        return all(line in err for line in (
+            "/robot/state: rejected: RobotState.agent: 'commander' is not the robot 'robot'",
+            '/human/negotiation_response: rejected: NegotiationResponse.intervals[0]: last 4 '
+            '< first 5'))
+    assert spin_until(executor, logged, timeout=30.0), err
+
+
 def call(executor: SingleThreadedExecutor, client: object, request: object) -> object:
     assert spin_until(executor, client.service_is_ready)
     future = client.call_async(request)
