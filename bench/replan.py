@@ -22,12 +22,13 @@ import time
 
 import numpy
 from cohab_bringup.testing import NodeGraph, Probe, free_domain
+from cohab_core.execution import Outcome, RobotStatus
 from cohab_core.pddl import load_task
 from cohab_core.scenario import load_scenario
-from cohab_ros.convert.goals import fact_to_msg
+from cohab_ros.convert.robot import robot_state_to_msg
 from cohab_ros.qos import STATE_QOS
 
-from cohab_msgs.msg import AgentAction, RobotPlan, RobotState
+from cohab_msgs.msg import RobotPlan, RobotState
 
 
 def main(argv: list[str]) -> int:
@@ -44,7 +45,7 @@ def main(argv: list[str]) -> int:
 
     scenario = load_scenario(args.scenario)
     task = load_task(scenario.robot.domain, scenario.robot.problem)
-    atoms = [fact_to_msg(f) for f in task.facts_of(task.init)]
+    atoms = tuple(task.facts_of(task.init))
     # no chance constraints: with the whole hypothesis goal set every step then has a plan
     params = {'/**': {'scenario': args.scenario},
               'planner_node': {'horizon': args.horizon, 'usage_limit': 0.0, 'epsilon': 0.01}}
@@ -61,11 +62,9 @@ def main(argv: list[str]) -> int:
             action = next(s for s in first.steps if s.action != 'noop')
             for step in range(1, args.count + 1):
                 plans.clear()
-                msg = RobotState(agent=scenario.robot.agent, step=step, state=atoms,
-                                 last_action=AgentAction(agent=scenario.robot.agent,
-                                                         action=action.action,
-                                                         arguments=action.arguments, step=step),
-                                 outcome=RobotState.FAILED, reason='bench: blocked')
+                msg = robot_state_to_msg(RobotStatus(
+                    scenario.robot.agent, step, atoms, action.action, tuple(action.arguments),
+                    Outcome.FAILED, 'bench: blocked'))
                 msg.header.stamp = probe.node.get_clock().now().to_msg()
                 sent = time.monotonic()
                 pub.publish(msg)

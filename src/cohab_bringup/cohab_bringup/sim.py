@@ -82,13 +82,12 @@ from cohab_core.execution import PlanView
 from cohab_core.plan import NegotiationAnswer, NegotiationRequest
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.scenario import Scenario, load_scenario
-from cohab_core.world_step import Conflict, StepRecord
+from cohab_core.world_step import ActionOutcome, Conflict, StepRecord
 from cohab_recognition.search import SearchLimits, astar
 from cohab_sim.human_model import HumanModel
 from cohab_sim.world import World, parse_fault
 from cohab_sim.world_node import MAX_STEPS
 from cohab_viz.plots import (
-    AgentAction,
     EpisodeRecord,
     Replan,
     episode_figure,
@@ -287,12 +286,12 @@ class Episode:
         resources = sorted({r for s in self.timeline for r in s.holders})
         keys = sorted({k for s in self.timeline for k in s.usage},
                       key=lambda k: (order.index(k[0]) if k[0] in order else len(order), k[1]))
-        actions: dict[str, list[AgentAction | None]] = {a: [] for a in order}
+        actions: dict[str, list[ActionOutcome | None]] = {a: [] for a in order}
         for s in self.timeline:
             for agent in order:
                 done = s.actions.get(agent)
-                actions[agent].append(None if done is None else AgentAction(
-                    done['action'], tuple(done['arguments']), done['succeeded'],
+                actions[agent].append(None if done is None else ActionOutcome(
+                    agent, done['action'], tuple(done['arguments']), done['succeeded'], (),
                     done['reason']))
         replans: list[Replan] = []
         previous: Plan | None = None

@@ -84,7 +84,7 @@ def test_the_plot_record_reads_the_latest_profiles_and_marks_changed_plans() -> 
     record = ep.record('title')
     assert record.steps == (1, 2, 4) and record.title == 'title'
     assert list(record.actions) == ['commander', 'robot']
-    assert record.actions['commander'][0].idle and record.actions['robot'][1] is None
+    assert record.actions['commander'][0].noop and record.actions['robot'][1] is None
     assert not record.actions['robot'][2].succeeded
     assert record.usage == {('commander', 'mk1'): [None, 0.25, 1.0]}
     assert record.holders == {'mk1': ['', 'commander', '']}

@@ -20,7 +20,12 @@ from typing import Any
 
 from cohab_core.errors import CohabError, clipped
 from cohab_core.execution import StepResult
-from cohab_ros.convert.robot import pose_to_msg, step_goal_from_msg, step_result_to_msg
+from cohab_ros.convert.robot import (
+    feedback_to_msg,
+    pose_to_msg,
+    step_goal_from_msg,
+    step_result_to_msg,
+)
 from cohab_ros.held_goals import HeldGoals
 from cohab_ros.lifecycle import run_node
 from cohab_ros.node_setup import ScenarioLifecycleNode, scenario_logged
@@ -113,8 +118,8 @@ class PoseServer(ScenarioLifecycleNode):
         msg = pose_to_msg(pose.x, pose.y, pose.quaternion(), self.get_parameter('frame').value)
         msg.header.stamp = self.get_clock().now().to_msg()
         self._pose_pub.publish(msg)  # with Nav2: send NavigateToPose(pose=msg) here instead
-        handle.publish_feedback(ExecutePlanStep.Feedback(
-            phase=f'moving to {goal.args[-1]} ({pose.x:g}, {pose.y:g})', progress=0.0))
+        handle.publish_feedback(feedback_to_msg(
+            f'moving to {goal.args[-1]} ({pose.x:g}, {pose.y:g})'))
         key = bytes(handle.goal_id.uuid)
         self._travels[key] = (handle, self.create_timer(
             max(self.get_parameter('travel_time').value, 1e-3),

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from cohab_core.errors import CohabError, clipped
 from cohab_core.execution import StepGoal, StepResult
 from cohab_core.task import Fact
-from cohab_ros.convert.robot import step_goal_from_msg, step_result_to_msg
+from cohab_ros.convert.robot import feedback_to_msg, step_goal_from_msg, step_result_to_msg
 from cohab_ros.held_goals import HeldGoals
 from rclpy.action.server import ServerGoalHandle
 from rclpy.node import Node
@@ -67,8 +67,7 @@ class StepGoals:
         if reason:
             self._end(key, self._failure(reason))
         else:
-            handle.publish_feedback(ExecutePlanStep.Feedback(
-                phase=f'waiting for step {goal.step}', progress=0.0))
+            handle.publish_feedback(feedback_to_msg(f'waiting for step {goal.step}'))
 
     def supersede(self, agent: str, step: int, by: str) -> None:
         """A newer submission for (agent, step) arrived ``by``: that goal ends failed."""

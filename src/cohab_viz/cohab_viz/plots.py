@@ -23,14 +23,14 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cohab_core.errors import CohabError
 from cohab_core.profile import ProfileKind, ProfileSet
 from cohab_core.textfile import check_path
-from cohab_core.world_step import Conflict
+from cohab_core.world_step import ActionOutcome, Conflict
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -55,21 +55,6 @@ VERBS = {'pick_up_medkit': 'pick', 'drop_off': 'drop', 'conduct_triage': 'triage
 
 # -- the episode record -----------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
-class AgentAction:
-    """What one agent did in one step: the action (``noop`` or '' when idle) and its outcome."""
-
-    action: str
-    arguments: tuple[str, ...] = ()
-    succeeded: bool = True
-    reason: str = ''
-
-    @property
-    def idle(self) -> bool:
-        """Whether the agent did nothing."""
-        return self.action in ('', 'noop', 'NOOP')
-
-
-@dataclass(frozen=True, slots=True)
 class Replan:
     """A robot plan after the first one, made for ``step`` (received after step - 1 ran)."""
 
@@ -85,7 +70,7 @@ class EpisodeRecord:
     """What ``episode_figure`` draws: one simulated episode, step by step.
 
     Every per-step sequence has one entry per element of ``steps`` (absolute world steps,
-    ascending). ``actions`` maps each agent, in row order, to its AgentAction per step (None:
+    ascending). ``actions`` maps each agent, in row order, to its ActionOutcome per step (None:
     not reported); ``holders`` each resource to its holder after each step ('' = nobody);
     ``usage`` maps (human, resource) to his usage probability for each step from the latest
     profiles published before that step ran (None: no profiles yet). ``goals_reached``: the
@@ -93,7 +78,7 @@ class EpisodeRecord:
     """
 
     steps: tuple[int, ...]
-    actions: Mapping[str, Sequence[AgentAction | None]]
+    actions: Mapping[str, Sequence[ActionOutcome | None]]
     holders: Mapping[str, Sequence[str]] = field(default_factory=dict)
     conflicts: tuple[Conflict, ...] = ()
     replans: tuple[Replan, ...] = ()
@@ -147,15 +132,15 @@ def plot_path_problem(path: str | os.PathLike[str]) -> str | None:
     return None
 
 
-def short_label(action: AgentAction, agent: str = '', resources: Sequence[str] = ()) -> str:
+def short_label(action: ActionOutcome, agent: str = '', resources: Sequence[str] = ()) -> str:
     """A few characters for a timeline cell: ``→hall5``, ``pick mk1``, ``triage room1``.
 
     The agent's own name is left out; a move shows its destination; an action on a resource
     shows the resource, any other its last argument; idle is ''. Failed actions start with ✗.
     """
-    if action.idle:
+    if action.noop:
         return ''
-    args = [a for a in action.arguments if a != agent]
+    args = [a for a in action.args if a != agent]
     name = action.action.lower()
     if name.startswith('move') or name.startswith('go'):
         text = '→' + args[-1] if args else name
@@ -348,15 +333,15 @@ def episode_figure(record: EpisodeRecord, path: str | os.PathLike[str],
             text = key + (f'\n(goal at step {reached})' if reached is not None else '')
             _row_label(ax, y0 + h / 2, text, 9, 'bold', agent_colour[key])
             actions = record.actions.get(key, [None] * n)
-            idle = [x is None or x.idle for x in actions]
+            idle = [x is None or x.noop for x in actions]
             for first, last, is_idle in _spans(idle):
                 if is_idle:
                     ax.add_artist(Rectangle((steps[first] - 0.5, y0 + 2), last - first + 1,
                                            h - 4, facecolor=IDLE, edgecolor='none'))
             for i, x in enumerate(actions):
-                if x is None or x.idle:
+                if x is None or x.noop:
                     continue
-                verb = short_label(AgentAction(x.action, x.arguments), key, resources)
+                verb = short_label(replace(x, succeeded=True), key, resources)
                 verb = verb.split(' ')[0] if not verb.startswith('→') else '→'
                 colour = verb_colour.setdefault(verb, _PALETTE[len(verb_colour) % len(_PALETTE)])
                 ax.add_artist(Rectangle((steps[i] - 0.5, y0 + 2), 1, h - 4, facecolor=colour,

@@ -8,9 +8,8 @@ from pathlib import Path
 import pytest
 from cohab_core.profile import ProfileKind, ProfileSet, ResourceProfile
 from cohab_core.task import Fact
-from cohab_core.world_step import Conflict
+from cohab_core.world_step import ActionOutcome, Conflict
 from cohab_viz.plots import (
-    AgentAction,
     EpisodeRecord,
     Replan,
     episode_figure,
@@ -33,14 +32,15 @@ def record(steps: int = 14, humans: int = 1) -> EpisodeRecord:
     """A synthetic episode: humans carry mk1 for a while, the robot moves, fails once."""
     names = [f'human{i}' for i in range(humans)]
     span = range(1, steps + 1)
-    actions: dict[str, list[AgentAction | None]] = {}
+    actions: dict[str, list[ActionOutcome | None]] = {}
     for h in names:
-        actions[h] = [AgentAction('move', (h, f'room{t}', f'room{t + 1}')) if t % 3 else
-                      AgentAction('pick_up_medkit', (h, 'mk1', f'room{t}')) for t in span]
-    actions['robot'] = [AgentAction('noop') if t < 4 else
-                        AgentAction('drop_off', ('robot', 'mk1', 'hall3'), succeeded=False,
-                                    reason='unmet (has robot mk1)') if t == 5 else
-                        AgentAction('move_reverse', ('robot', 'hall2', 'hall1')) for t in span]
+        actions[h] = [ActionOutcome(h, 'move', (h, f'room{t}', f'room{t + 1}')) if t % 3 else
+                      ActionOutcome(h, 'pick_up_medkit', (h, 'mk1', f'room{t}')) for t in span]
+    actions['robot'] = [ActionOutcome('robot', 'noop') if t < 4 else
+                        ActionOutcome('robot', 'drop_off', ('robot', 'mk1', 'hall3'), False, (),
+                                      'unmet (has robot mk1)') if t == 5 else
+                        ActionOutcome('robot', 'move_reverse', ('robot', 'hall2', 'hall1'))
+                        for t in span]
     actions['robot'][-1] = None  # not reported
     holders = {'mk1': [names[0] if 3 <= t <= 8 else 'robot' if t > 10 else '' for t in span],
                'mk2': [''] * steps}
@@ -85,7 +85,7 @@ def test_episode_figure_grows_with_the_rows(tmp_path: Path) -> None:
 
 def test_a_long_episode_and_a_one_step_episode(tmp_path: Path) -> None:
     assert png_size(episode_figure(record(steps=200), tmp_path / 'long.png'))[0] == 1600
-    single = EpisodeRecord(steps=(1,), actions={'robot': [AgentAction('noop')]})
+    single = EpisodeRecord(steps=(1,), actions={'robot': [ActionOutcome('robot', 'noop')]})
     assert png_size(episode_figure(single, tmp_path / 'single.png'))[0] == 1600
 
 
@@ -115,14 +115,14 @@ def test_record_checks_its_lengths() -> None:
 
 def test_short_labels() -> None:
     res = ('mk1', 'mk2')
-    assert short_label(AgentAction('move', ('c', 'room8', 'room5')), 'c', res) == '→room5'
-    assert short_label(AgentAction('pick_up_medkit', ('c', 'mk1', 'room2')), 'c', res) \
+    assert short_label(ActionOutcome('c', 'move', ('c', 'room8', 'room5')), 'c', res) == '→room5'
+    assert short_label(ActionOutcome('c', 'pick_up_medkit', ('c', 'mk1', 'room2')), 'c', res) \
         == 'pick mk1'
-    assert short_label(AgentAction('conduct_triage', ('c', 'room1')), 'c', res) \
+    assert short_label(ActionOutcome('c', 'conduct_triage', ('c', 'room1')), 'c', res) \
         == 'triage room1'
-    assert short_label(AgentAction('drop_off', ('r', 'mk1', 'h3'), False), 'r', res) \
+    assert short_label(ActionOutcome('r', 'drop_off', ('r', 'mk1', 'h3'), False), 'r', res) \
         == '✗ drop mk1'
-    assert short_label(AgentAction('noop'), 'c', res) == ''
+    assert short_label(ActionOutcome('c', 'noop'), 'c', res) == ''
 
 
 def test_plot_path_problem(tmp_path: Path) -> None:

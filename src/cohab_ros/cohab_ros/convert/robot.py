@@ -142,6 +142,14 @@ def step_result_from_msg(msg: ExecutePlanStep.Result,
         facts_from_msgs(msg.absent, f'{where}.absent'), bool(msg.complete))
 
 
+def feedback_to_msg(phase: str, progress: float = 0.0) -> ExecutePlanStep.Feedback:
+    """What a server is doing for a goal, e.g. "waiting for step 4" -> ExecutePlanStep.Feedback.
+
+    ``progress``: the fraction done, 0..1, or -1 for unknown.
+    """
+    return ExecutePlanStep.Feedback(phase=phase, progress=float(progress))
+
+
 def pose_to_msg(x: float, y: float, quaternion: Sequence[float], frame: str) -> PoseStamped:
     """A 2-D pose (x, y, heading quaternion x y z w) in ``frame`` -> PoseStamped (z = 0)."""
     msg = PoseStamped()
