@@ -174,7 +174,7 @@ class PlannerNode(WorkerLifecycleNode):
                                      self._on_answer, EVENT_QOS)]
         self._service = ServiceThread(self, PlanRequest, 'robot/plan_request',
                                       answer=self._answer_request, capacity=MAX_REQUESTS,
-                                      thread_name='planner_plan_request')
+                                      thread_name='planner_plan_request', what='plan requests')
         self.worker.start()
         settings = core.settings
         self.get_logger().info(f'configured: scenario {scenario.name!r}, robot '

@@ -5,8 +5,8 @@ in a callback group of its own, that queues the request and awaits a future whic
 thread completes. No other callback of the node waits for the answer, and no second node is
 needed. ``answer(request)`` makes the response in the thread. The responses have cohab's
 ``success`` and ``message`` fields: at most ``capacity`` requests wait, more are answered
-``busy: ...`` at once, and an exception ``answer`` raises is the answer's message, so every
-request gets an answer.
+``busy: too many {what} waiting`` at once, and an exception ``answer`` raises is the
+answer's message, so every request gets an answer.
 """
 
 from __future__ import annotations
@@ -25,10 +25,11 @@ class ServiceThread:
     """A service of ``node`` answered by one thread (module docstring)."""
 
     def __init__(self, node: Node, srv_type: Any, name: str, *,
-                 answer: Callable[[Any], Any], capacity: int, thread_name: str) -> None:
+                 answer: Callable[[Any], Any], capacity: int, thread_name: str,
+                 what: str = 'requests') -> None:
         self._node = node
         self._answer = answer
-        self._busy = f'busy: more than {capacity} requests waiting'
+        self._busy = f'busy: too many {what} waiting'
         self._requests: queue.Queue = queue.Queue(maxsize=capacity)
         self._thread: threading.Thread | None = threading.Thread(
             target=self._serve, name=thread_name, daemon=True)
