@@ -6,8 +6,9 @@ from collections.abc import Callable, Mapping, Sequence
 
 import pytest
 from cohab_core.scenario import Scenario, load_scenario
+from cohab_core.world_step import StepRecord
 from cohab_sim.human_model import HumanModel
-from cohab_sim.world import StepRecord, World
+from cohab_sim.world import World
 from cohab_testing.fixtures import USAR, write
 from cohab_testing.paper_plans import PLANS
 
