@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from cohab_core.task import Operator
-from cohab_core.validate import NOOP
+from cohab_core.transition import NOOP
 
 STATUSES = ('OPTIMAL', 'FEASIBLE', 'INFEASIBLE', 'UNKNOWN', 'MODEL_INVALID')
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from .errors import SimulationError
 from .execution import action_text
 from .task import Literal
-from .validate import NOOP
+from .transition import NOOP
 
 SOMEONE = 'someone'
 """Default taker of a fault: someone outside the world."""
