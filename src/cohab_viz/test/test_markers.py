@@ -11,6 +11,7 @@ from cohab_core.plan import Step
 from cohab_core.prediction import PredictedPlan
 from cohab_core.scenario import load_scenario
 from cohab_core.task import Fact, Literal
+from cohab_testing.paper_plans import COMPROMISE, OPPORTUNISM
 from cohab_viz.markers import (
     GoalView,
     Kind,
@@ -19,16 +20,6 @@ from cohab_viz.markers import (
     load_model,
     step_locations,
 )
-
-# Section 3.1's compromise plan (cohab_testing.paper_plans.COMPROMISE), written out here.
-COMPROMISE = [
-    'move robot room1 hall1', 'move robot hall1 hall2', 'move robot hall2 hall3',
-    'move robot hall3 hall4', 'move_reverse robot hall4 room4', 'move_reverse robot room4 room3',
-    'pick_up_medkit robot mk2 room3', 'move robot room3 room4', 'move robot room4 hall4',
-    'move_reverse robot hall4 hall3', 'conduct_triage robot hall3', 'drop_off robot mk2 hall3']
-OPPORTUNISM = ['noop'] * 13 + [
-    'pick_up_medkit robot mk1 room1', 'move robot room1 hall1', 'move robot hall1 hall2',
-    'move robot hall2 hall3', 'conduct_triage robot hall3', 'drop_off robot mk1 hall3']
 
 
 def steps(actions: list[str]) -> tuple[Step, ...]:
