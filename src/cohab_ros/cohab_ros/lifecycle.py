@@ -429,7 +429,7 @@ def run_node(node_cls: Callable[[], Node], args: list[str] | None = None) -> Non
         raise SystemExit(2) from None
     spinner = SingleThreadedExecutor()
     spinner.add_node(node)
-    watch.attach(node)
+    watch.attach(node, node.interrupt if isinstance(node, GuardedLifecycleNode) else None)
     try:
         while not watch.received:
             spinner.spin_once()

@@ -17,6 +17,7 @@ from __future__ import annotations
 import signal
 import socket
 import threading
+from collections.abc import Callable
 
 from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
@@ -33,8 +34,9 @@ class SignalWatch:
 
     Made in the main thread (Python's rule for signal handlers), before the node. Once
     ``attach``-ed to the node, the first signal triggers a guard condition of the node,
-    which wakes an executor spinning it; ``close`` (before the node is destroyed) makes
-    later signals do nothing.
+    which wakes an executor spinning it, and calls ``interrupt`` from this thread: a search
+    running in an executor callback (which the executor cannot leave) ends then; ``close``
+    (before the node is destroyed) makes later signals do nothing.
     """
 
     def __init__(self) -> None:
@@ -42,6 +44,7 @@ class SignalWatch:
         self._lock = threading.Lock()
         self._closed = False
         self._wake: GuardCondition | None = None
+        self._interrupt: Callable[[], None] | None = None
         self._reader, self._writer = socket.socketpair()
         self._writer.setblocking(False)  # Python's handler must never block on it
         for signum in SIGNALS:
@@ -50,10 +53,11 @@ class SignalWatch:
         self._thread = threading.Thread(target=self._run, name='signals', daemon=True)
         self._thread.start()
 
-    def attach(self, node: Node) -> None:
-        """Wake executors spinning ``node`` on the first signal."""
+    def attach(self, node: Node, interrupt: Callable[[], None] | None = None) -> None:
+        """On the first signal: wake executors spinning ``node``, call ``interrupt``."""
         with self._lock:
             self._wake = node.create_guard_condition(lambda: None)
+            self._interrupt = interrupt
 
     def _run(self) -> None:
         while True:
@@ -69,6 +73,9 @@ class SignalWatch:
                 self.received = signal.Signals(data[0]).name
                 if self._wake is not None:
                     self._wake.trigger()
+                interrupt = self._interrupt
+            if interrupt is not None:
+                interrupt()
 
     def close(self) -> None:
         """Let later signals do nothing (the guard condition may go with the node)."""

@@ -24,7 +24,11 @@ fixed while configured.
 
 from __future__ import annotations
 
+import dataclasses
+import threading
+
 from cohab_core.errors import CohabError, SimulationError
+from cohab_core.search import DEFAULT_LIMITS, SearchInterruptedError
 from cohab_core.transition import NOOP
 from cohab_ros.convert.negotiation import answer_to_msg, request_from_msg
 from cohab_ros.convert.world import action_to_msg, step_from_msg
@@ -69,6 +73,7 @@ class HumanSim(AgentNode):
         self.add_on_set_parameters_callback(self._check_params)
         self._world: World | None = None
         self._model: HumanModel | None = None
+        self._stop = threading.Event()
         self._agent = ''
         self._in_sync = True
         self._decided: int | None = None  # the step the last submitted action was for
@@ -105,11 +110,13 @@ class HumanSim(AgentNode):
                     raise SimulationError(f'script[{i}]: {err}') from None
         model = HumanModel.for_world(world, agent, goal=goal, script=script,
                                      accept=self.get_parameter('accept').value,
-                                     seed=self.get_parameter('seed').value)
+                                     seed=self.get_parameter('seed').value,
+                                     limits=dataclasses.replace(DEFAULT_LIMITS, stop=self._stop))
         return world, model
 
     def configure(self, name: str) -> str:
         """Build the replica and the human; create publishers and subscriptions."""
+        self._stop = threading.Event()  # set by interrupt: the search at hand ends
         self._world, self._model = self._build()
         self._agent = self._model.agent
         self._in_sync, self._decided = True, None
@@ -130,6 +137,10 @@ class HumanSim(AgentNode):
         """Start acting: submit for the pending step if the world's step is known."""
         if self._seen and self._decided != self._world.current_step + 1:
             self._decide()
+
+    def interrupt(self) -> None:
+        """End the human's search at hand (the node is going)."""
+        self._stop.set()
 
     def teardown(self) -> None:
         """Forget the world and the human; destroy the entities made by configure."""
@@ -184,7 +195,10 @@ class HumanSim(AgentNode):
         if not self._active or world is None or model is None or self._outbox is None:
             return
         step = world.current_step + 1
-        op = model.next_action(world.state, step)
+        try:
+            op = model.next_action(world.state, step)
+        except SearchInterruptedError:
+            return  # interrupted: the node is going
         action, args = (NOOP, ()) if op is None else (op.schema, op.args)
         self._outbox.send(action_to_msg(self._agent, action, args, step))
         self._decided = step
