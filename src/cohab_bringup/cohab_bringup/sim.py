@@ -420,7 +420,7 @@ class SimRunner(Runner):
 
     def subscribe(self) -> None:
         """The four topics of the episode (volatile ones from before activation)."""
-        from cohab_ros.qos import EVENT_QOS, state_qos
+        from cohab_ros.qos import EVENT_QOS, STEP_HISTORY, state_qos
 
         from cohab_msgs.msg import (
             NegotiationRequest,
@@ -430,7 +430,8 @@ class SimRunner(Runner):
         )
 
         latched = state_qos(1)
-        self.node.create_subscription(WorldStep, '/world/steps', self._on_step, latched)
+        self.node.create_subscription(WorldStep, '/world/steps', self._on_step,
+                                      state_qos(STEP_HISTORY))  # every step, none lost
         self.node.create_subscription(RobotPlan, '/robot/plan', self._on_plan, latched)
         self.node.create_subscription(NegotiationRequest, '/robot/negotiation',
                                       self._on_request, EVENT_QOS)

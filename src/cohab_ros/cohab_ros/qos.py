@@ -40,3 +40,9 @@ overwrote what a burst of more than d samples brought in before the node took th
 reliable publisher matches it; one that must lose nothing at any rate uses it too (a keep_last
 writer of depth d drops its unacknowledged samples past d; a keep_all one blocks instead).
 """
+
+
+STEP_HISTORY = 64
+"""WorldSteps world_node keeps (latched) for a reader that wants every step, ``sim``'s
+record: with a history of 1 a step not yet acknowledged when the next one is published is
+lost. The agents read with depth 1 (the latest step)."""

@@ -52,7 +52,7 @@ from cohab_ros.params import (
     scenario_problem,
     string_array,
 )
-from cohab_ros.qos import STATE_QOS, event_qos
+from cohab_ros.qos import STATE_QOS, STEP_HISTORY, event_qos, state_qos
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.parameter import Parameter
 
@@ -70,7 +70,7 @@ OBSERVATION_QOS = event_qos(100)
 subscribes keep_all)."""
 
 STEP_QOS = STATE_QOS
-"""The latest step, latched: the clock a late agent starts from."""
+"""The latest step, latched: the clock a late agent starts from (the agents' subscriptions)."""
 
 LOCKSTEP_POLL = 0.05
 """Seconds between two checks of the lockstep clock's start conditions and timeout."""
@@ -155,7 +155,8 @@ class WorldNode(ScenarioLifecycleNode):
         self._actions = Submissions(world.agents)
         self._reached = {a for a in world.agents if world.reached(a)}
         self._stopped = False
-        self._step_pub = self.create_lifecycle_publisher(WorldStep, '/world/steps', STEP_QOS)
+        self._step_pub = self.create_lifecycle_publisher(WorldStep, '/world/steps',
+                                                         state_qos(STEP_HISTORY))
         self._obs_pub = self.create_lifecycle_publisher(HumanAction, '/human/observations',
                                                         OBSERVATION_QOS)
         self._sub = self.create_subscription(AgentAction, '/world/actions', self._on_action,
