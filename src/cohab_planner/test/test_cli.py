@@ -165,8 +165,8 @@ def test_scenario_parameter_errors_name_the_file(tmp_path, capsys, old, new, mes
 def test_time_limit_covers_recognition_and_the_solve(capsys, monkeypatch):
     """--time-limit S bounds the whole command.
 
-    Each prediction search and the solve get at most what is left of S (the searches
-    used to have their own 30 s).
+    Each prediction search and the solve get at most what is left of S, not the search's
+    own ``search_seconds`` (30 s).
     """
     from cohab_planner.replanning import Replanner
 
