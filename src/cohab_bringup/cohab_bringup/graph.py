@@ -267,7 +267,7 @@ class Runner:
 
     def subscribe(self) -> None:
         """Subscriptions for --print and --exit-after-plans."""
-        from cohab_ros.qos import EVENT_QOS, state_qos
+        from cohab_ros.qos import NEGOTIATION_QOS, state_qos
 
         from cohab_msgs.msg import (
             GoalDistribution,
@@ -277,7 +277,6 @@ class Runner:
         )
 
         latched = state_qos(10)  # /recognition/goals has one latched sample per human
-        events = EVENT_QOS
         self.node.create_subscription(RobotPlan, '/robot/plan', self._on_plan, latched)
         if self.args.print:
             self.node.create_subscription(GoalDistribution, '/recognition/goals',
@@ -286,7 +285,7 @@ class Runner:
                                           lambda m: self.out(format_profiles(m)), latched)
             self.node.create_subscription(NegotiationRequest, '/robot/negotiation',
                                           lambda m: self.out(f'negotiation: {m.sentence}'),
-                                          events)
+                                          NEGOTIATION_QOS)
 
     def _on_plan(self, msg: object) -> None:
         self.plans += 1

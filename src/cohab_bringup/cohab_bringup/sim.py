@@ -266,15 +266,20 @@ class Episode:
         return self.robot in reached and all(h in reached for h in self.humans)
 
     def on_request(self, request: NegotiationRequest) -> None:
-        """A NegotiationRequest."""
+        """A NegotiationRequest; a repeat of one still unanswered is the same negotiation."""
+        intervals = [(i.first, i.last) for i in request.intervals]
+        if any(n.accepted is None and (n.agent, n.resource, n.intervals)
+               == (request.agent, request.resource, intervals) for n in self.negotiations):
+            return
         self.negotiations.append(Negotiation(
             request.agent, request.resource, [(i.first, i.last) for i in request.intervals],
             request.sentence, self.last_step))
 
     def on_response(self, request: NegotiationRequest, answer: NegotiationAnswer) -> None:
-        """A NegotiationResponse: answers the oldest unanswered request of its agent."""
+        """A NegotiationResponse: answers the unanswered request it names; a repeat, none."""
+        key = (request.agent, request.resource, [(i.first, i.last) for i in request.intervals])
         for n in self.negotiations:
-            if n.accepted is None and n.agent == request.agent and n.resource == request.resource:
+            if n.accepted is None and (n.agent, n.resource, n.intervals) == key:
                 n.accepted, n.reason = answer.accepted, answer.reason
                 return
 
@@ -420,7 +425,7 @@ class SimRunner(Runner):
 
     def subscribe(self) -> None:
         """The four topics of the episode (volatile ones from before activation)."""
-        from cohab_ros.qos import EVENT_QOS, STEP_HISTORY, state_qos
+        from cohab_ros.qos import NEGOTIATION_QOS, STEP_HISTORY, state_qos
 
         from cohab_msgs.msg import (
             NegotiationRequest,
@@ -434,9 +439,9 @@ class SimRunner(Runner):
                                       state_qos(STEP_HISTORY))  # every step, none lost
         self.node.create_subscription(RobotPlan, '/robot/plan', self._on_plan, latched)
         self.node.create_subscription(NegotiationRequest, '/robot/negotiation',
-                                      self._on_request, EVENT_QOS)
+                                      self._on_request, NEGOTIATION_QOS)
         self.node.create_subscription(NegotiationResponse, '/human/negotiation_response',
-                                      self._on_response, EVENT_QOS)
+                                      self._on_response, NEGOTIATION_QOS)
         if self.args.plot:
             from cohab_msgs.msg import ResourceProfiles
             self.node.create_subscription(ResourceProfiles, '/recognition/profiles',

@@ -196,6 +196,56 @@ def test_planner_node_names_topic_and_field_of_bad_states_and_answers(graph, cap
     assert spin_until(executor, logged, timeout=30.0), err
 
 
+def test_planner_node_negotiation_survives_late_readers_and_repeats(graph, capfd) -> None:
+    """A request written before the human's reader matched still reaches him.
+
+    (The lockstep episode waited for ever on such a lost request.) A repeated answer counts once.
+    """
+    from cohab_planner.planner_node import PlannerNode
+    from cohab_ros.qos import NEGOTIATION_QOS
+
+    from cohab_msgs.msg import NegotiationRequest, NegotiationResponse
+
+    _, executor, probe, start = graph
+    plans: list[RobotPlan] = []
+    probe.create_subscription(RobotPlan, '/robot/plan', plans.append, STATE_QOS)
+    pub = probe.create_publisher(ResourceProfiles, '/recognition/profiles', STATE_QOS)
+    start(PlannerNode, behaviour='negotiation', horizon=12)
+    steps = range(14)  # the commander holds mk1 at 7..12 (section 3.3)
+    pub.publish(profiles_to_msg(ProfileSet(0, (
+        ResourceProfile('mk1', ProfileKind.USAGE, [float(7 <= t <= 12) for t in steps], None,
+                        'commander'),
+        ResourceProfile('mk1', ProfileKind.FLUENT, [float(t <= 6) for t in steps],
+                        Fact('at', ('mk1', 'room2')), 'commander'),
+        ResourceProfile('mk2', ProfileKind.FLUENT, [1.0] * 14, Fact('at', ('mk2', 'room3')),
+                        'commander')))))
+    assert spin_until(executor, lambda: plans, timeout=30.0)
+    assert plans[0].awaiting_answers == 1
+    requests: list[NegotiationRequest] = []  # the human's reader, matched after the request
+    probe.create_subscription(NegotiationRequest, '/robot/negotiation', requests.append,
+                              NEGOTIATION_QOS)
+    assert spin_until(executor, lambda: requests, timeout=30.0)
+    request = requests[0]
+    assert (request.agent, request.resource) == ('commander', 'mk1')
+    answers = probe.create_publisher(NegotiationResponse, '/human/negotiation_response',
+                                     NEGOTIATION_QOS)
+    answer = NegotiationResponse(agent=request.agent, resource=request.resource,
+                                 intervals=request.intervals, accepted=True, reason='ok')
+    answers.publish(answer)
+    assert spin_until(executor, lambda: len(plans) == 2, timeout=30.0)
+    assert plans[1].awaiting_answers == 0 and plans[1].status in ('OPTIMAL', 'FEASIBLE')
+    answers.publish(answer)  # a repeat (the human answered a repeated request)
+    err = ''
+
+    def ignored() -> bool:
+        nonlocal err
+        err += ''.join(capfd.readouterr())
+        return 'not awaited, ignored' in err
+    assert spin_until(executor, ignored, timeout=30.0), err
+    executor.spin_once(timeout_sec=0.2)
+    assert len(plans) == 2  # the repeat made no plan
+
+
 def call(executor: SingleThreadedExecutor, client: object, request: object) -> object:
     assert spin_until(executor, client.service_is_ready)
     future = client.call_async(request)

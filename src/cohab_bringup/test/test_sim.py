@@ -47,7 +47,13 @@ def test_replans_cost_conflicts_and_negotiation_are_recorded() -> None:
     ep.on_plan(_plan(1, ('pick', ('robot', 'mk1'), 3.0), solve=0.02))
     request = NegotiationRequest('mk1', (StepInterval(7, 9),), 'commander')
     ep.on_request(request)
+    ep.on_request(request)  # re-asked while unanswered: the same negotiation
+    other = NegotiationRequest('mk1', (StepInterval(3, 4),), 'commander')
+    ep.on_request(other)
     ep.on_response(request, NegotiationAnswer(False, 'busy'))
+    ep.on_response(request, NegotiationAnswer(True, ''))  # a repeat answers nothing
+    assert [(n.intervals, n.accepted) for n in ep.negotiations] == [([(7, 9)], False),
+                                                                   ([(3, 4)], None)]
     conflict = Conflict(2, 'mk1', ('commander', 'robot'))
     s2 = ep.on_step(*_step(2, [_outcome('commander', 'pick', 'commander', 'mk1', ok=False,
                                        reason='unmet (at mk1 r)'),

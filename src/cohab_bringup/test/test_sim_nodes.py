@@ -19,7 +19,7 @@ from cohab_core.pddl import load_task
 from cohab_core.scenario import load_scenario
 from cohab_core.search import astar
 from cohab_core.transition import run_plan
-from cohab_ros.qos import EVENT_QOS, STATE_QOS
+from cohab_ros.qos import NEGOTIATION_QOS, STATE_QOS
 from cohab_sim.world import World
 from cohab_testing.paper_plans import PLANS
 
@@ -73,7 +73,7 @@ def closed_loop(plan: list[str], world_params: list[str], until: int,
         plan_pub = probe.node.create_publisher(RobotPlan, '/robot/plan', STATE_QOS)
         plan_pub.publish(plan_msg(plan))
         nego_pub = probe.node.create_publisher(NegotiationRequest, '/robot/negotiation',
-                                               EVENT_QOS)
+                                               NEGOTIATION_QOS)
         procs = []
         try:
             for name, params in (('plan_executive', []), ('human_sim', ['agent:=commander']),

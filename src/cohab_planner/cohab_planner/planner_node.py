@@ -7,7 +7,8 @@ choice among optimal plans, the negotiation fall-back; ``triggers`` says when it
 (``clock``: wall, or lockstep in simulation, docs/closed_loop.md).
 
 Topics: ``recognition/profiles`` (ResourceProfiles, latched) in, ``robot/state`` (RobotState,
-latched) in, ``human/negotiation_response`` (NegotiationResponse) in; ``robot/plan``
+latched) in, ``human/negotiation_response`` (NegotiationResponse, latched with a history, as
+``robot/negotiation``: ``cohab_ros.qos.NEGOTIATION_QOS``) in; ``robot/plan``
 (RobotPlan, latched; ``awaiting_answers`` counts the requests asked and not answered) and
 ``robot/negotiation`` (NegotiationRequest, one per resource and human asked) out.
 
@@ -44,7 +45,7 @@ from cohab_ros.params import (
     one_of,
     scenario_problem,
 )
-from cohab_ros.qos import EVENT_QOS, STATE_QOS
+from cohab_ros.qos import NEGOTIATION_QOS, STATE_QOS
 from cohab_ros.service_thread import ServiceThread
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.parameter import Parameter
@@ -154,15 +155,15 @@ class PlannerNode(ScenarioLifecycleNode):
         self._configure_core(core)
         self._core = core
         self._plan_pub = self.create_lifecycle_publisher(RobotPlan, 'robot/plan', STATE_QOS)
-        self._nego_pub = self.create_lifecycle_publisher(NegotiationRequest,
-                                                         'robot/negotiation', EVENT_QOS)
+        self._nego_pub = self.create_lifecycle_publisher(
+            NegotiationRequest, 'robot/negotiation', NEGOTIATION_QOS)
         self._subs = [
             self.create_subscription(ResourceProfiles, 'recognition/profiles',
                                      self._on_profiles, STATE_QOS),
             self.create_subscription(RobotStateMsg, 'robot/state', self._on_robot_state,
                                      STATE_QOS),
             self.create_subscription(NegotiationResponse, 'human/negotiation_response',
-                                     self._on_answer, EVENT_QOS)]
+                                     self._on_answer, NEGOTIATION_QOS)]
         self._service = ServiceThread(self, PlanRequest, 'robot/plan_request',
                                       answer=self._answer_request, capacity=MAX_REQUESTS,
                                       thread_name='planner_plan_request', what='plan requests')
@@ -229,7 +230,10 @@ class PlannerNode(ScenarioLifecycleNode):
         except MessageError as err:
             self.get_logger().error(f'{self._subs[2].topic_name}: rejected: {err}')
             return
-        self._core.answer(request, answer.accepted)
+        if not self._core.answer(request, answer.accepted):  # a repeat, or not asked here
+            self.get_logger().info(f'negotiation: {answer_text(request, answer)}: '
+                                    'not awaited, ignored')
+            return
         self.get_logger().info(f'negotiation: {answer_text(request, answer)}')
         self._solve(self._triggers.on_answers(self._core.awaiting))
 

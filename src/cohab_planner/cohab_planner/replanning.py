@@ -172,9 +172,15 @@ class NegotiationLedger:
         """Requests asked and not answered yet."""
         return len(self.asked - self.answered)
 
-    def answer(self, request: NegotiationRequest, accepted: bool) -> None:
-        """Record a human's answer to ``request`` (absolute steps)."""
+    def answer(self, request: NegotiationRequest, accepted: bool) -> bool:
+        """Record a human's answer to ``request`` (absolute steps); whether it was awaited.
+
+        An answer to a request not asked, or already answered, changes nothing: the topic
+        repeats its history to a reader matched late, and a human may answer a repeat.
+        """
         key = request_key(request)
+        if key not in self.asked or key in self.answered:
+            return False
         self.answered.add(key)
         if accepted:
             self.accepted.add(key)
@@ -182,6 +188,7 @@ class NegotiationLedger:
                 t for i in request.intervals for t in range(i.first, i.last + 1))
         else:
             self.refused.add(request.resource)
+        return True
 
 
 # -- re-planning ------------------------------------------------------------------------------
@@ -315,10 +322,13 @@ class Replanner:
             self._status, self._state = status, state
         return reason
 
-    def answer(self, request: NegotiationRequest, accepted: bool) -> None:
-        """A human's answer to a request (absolute steps, ``agent`` = the human)."""
+    def answer(self, request: NegotiationRequest, accepted: bool) -> bool:
+        """A human's answer to a request (absolute steps); whether one was awaited.
+
+        ``NegotiationLedger.answer``: a repeat, or an answer to a request not asked, is ignored.
+        """
         with self._lock:
-            self._ledger.answer(request, accepted)
+            return self._ledger.answer(request, accepted)
 
     # -- problems and solves ----------------------------------------------------------------
     def problem(self, profiles: ProfileSet, settings: PlanSettings | None = None

@@ -154,11 +154,22 @@ def test_ledger_asks_once_and_grants_the_accepted_steps():
     assert asked == [request(7, 9)] and not agreed and ledger.awaiting == 1
     asked, agreed = ledger.to_ask([request(7, 9)])
     assert asked == [request(7, 9)] and ledger.awaiting == 1  # unanswered: asked again
-    ledger.answer(request(7, 9), True)
+    assert ledger.answer(request(7, 9), True)
     assert ledger.awaiting == 0 and ledger.granted == {('commander', 'mk1'): {7, 8, 9}}
     assert ledger.to_ask([request(7, 9)]) == ([], True)
-    ledger.answer(request(3, 4, 'mk2'), False)
+    ledger.to_ask([request(3, 4, 'mk2')])
+    assert ledger.answer(request(3, 4, 'mk2'), False)
     assert ledger.to_ask([request(5, 6, 'mk2')]) == ([], False)  # mk2 was refused
+
+
+def test_ledger_counts_an_answer_once_and_only_to_a_request_it_asked():
+    ledger = NegotiationLedger()
+    assert not ledger.answer(request(7, 9), False)  # never asked (an old episode's history)
+    assert ledger.refused == set() and ledger.answered == set()
+    ledger.to_ask([request(7, 9)])
+    assert ledger.answer(request(7, 9), True)
+    assert not ledger.answer(request(7, 9), False)  # a repeat: the first answer holds
+    assert ledger.refused == set() and ledger.granted == {('commander', 'mk1'): {7, 8, 9}}
 
 
 def test_negotiation_acts_only_on_an_accepted_request(usar):

@@ -2,8 +2,9 @@
 
 Node-side, like the ``*_node.py`` adapters: it imports rclpy, so the core modules never
 import it. State topics (belief, goals, profiles, plan) are reliable and transient_local
-("latched") on both ends, so late joiners get the latest sample; event streams
-(observations, negotiation requests) are reliable and volatile.
+("latched") on both ends, so late joiners get the latest sample; the observation stream is
+reliable and volatile; the negotiation topics are latched with a history
+(``NEGOTIATION_QOS``), so that no request or answer is lost to a reader matched late.
 """
 
 from __future__ import annotations
@@ -46,3 +47,15 @@ STEP_HISTORY = 64
 """WorldSteps world_node keeps (latched) for a reader that wants every step, ``sim``'s
 record: with a history of 1 a step not yet acknowledged when the next one is published is
 lost. The agents read with depth 1 (the latest step)."""
+
+
+NEGOTIATION_HISTORY = 16
+"""Requests (answers) a negotiation publisher keeps for a reader matched after it wrote."""
+
+NEGOTIATION_QOS = state_qos(NEGOTIATION_HISTORY)
+"""``/robot/negotiation`` and ``/human/negotiation_response``: reliable, transient_local,
+depth ``NEGOTIATION_HISTORY``, on both ends. A volatile event stream lost the request of step 0
+when the human's reader was discovered after the planner wrote it (the planner then waited
+for an answer for ever, on the lockstep clock). A volatile publisher does not match these
+readers: a human interface publishes its answers so too. Readers take a repeat as the same
+request (answer): the human answers it the same, the planner counts an answer once."""

@@ -35,7 +35,7 @@ from cohab_ros.convert.world import action_to_msg, step_from_msg
 from cohab_ros.lifecycle import run_node
 from cohab_ros.node_setup import scenario_logged
 from cohab_ros.params import UNCONFIGURED, scenario_problem, string_array
-from cohab_ros.qos import EVENT_QOS
+from cohab_ros.qos import NEGOTIATION_QOS
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.parameter import Parameter
 
@@ -122,11 +122,11 @@ class HumanSim(AgentNode):
         self._in_sync, self._decided = True, None
         self.open_outbox()
         self._answer_pub = self.create_lifecycle_publisher(
-            NegotiationResponse, '/human/negotiation_response', EVENT_QOS)
+            NegotiationResponse, '/human/negotiation_response', NEGOTIATION_QOS)
         self._step_sub = self.create_subscription(WorldStep, '/world/steps', self._on_step,
                                                   STEP_QOS)
         self._request_sub = self.create_subscription(
-            NegotiationRequest, '/robot/negotiation', self._on_request, EVENT_QOS)
+            NegotiationRequest, '/robot/negotiation', self._on_request, NEGOTIATION_QOS)
         model = self._model
         what = (f'script of {len(model.plan)} actions' if model.script is not None
                 else f'real goal {" & ".join(str(lit) for lit in model.goal)}')
