@@ -176,11 +176,11 @@ test-install: $(STAMPS)/venv
 	$(copy_build); \
 	$(copy_smoke)
 
-# The tests that start no DDS graph and are not slow, in-process against install/: a quick
-# answer while working (under 3 minutes).
+# The tests that start no DDS graph and are not slow, in-process against install/, on every
+# core (pytest-xdist): a quick answer while working (under 3 minutes).
 test-fast: bootstrap
 	HYPOTHESIS_STORAGE_DIRECTORY=$(CURDIR)/.hypothesis $(IN_FREE_DOMAIN) ./cohab pytest -q \
-	  -m 'not ros and not slow' src tests --ignore tests/test_install_smoke.py
+	  -n auto -m 'not ros and not slow' src tests --ignore tests/test_install_smoke.py
 
 # The tests that start a DDS graph, N times in a row (evidence of no flaky test): every run is
 # listed with its result, and the target fails if any run failed.
