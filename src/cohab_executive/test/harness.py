@@ -30,6 +30,10 @@ from cohab_msgs.msg import PlanStep, RobotPlan, RobotState
 WAIT = 30.0
 """Seconds to wait for what must happen (discovery on a loaded machine is slow)."""
 
+DRAIN = 20
+"""Executor turns without waiting at the end of a test, for the tasks already scheduled (an
+action server's execute coroutine never run warns "never awaited")."""
+
 
 def plan_msg(origin: int, *actions: str, awaiting: int = 0) -> RobotPlan:
     steps = [PlanStep(index=i, action=text.split()[0], arguments=text.split()[1:])
@@ -118,6 +122,8 @@ class Loop:
         return next((s for s in reversed(self.states) if s.step == step), None)
 
     def close(self) -> None:
+        for _ in range(DRAIN):  # goals ended or canceled last: their execute tasks run now
+            self.executor.spin_once(timeout_sec=0)
         for thing in reversed(self.made):
             if isinstance(thing, PlanExecutive):
                 thing.trigger_shutdown()
