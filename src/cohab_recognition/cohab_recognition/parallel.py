@@ -67,7 +67,10 @@ def drop_pool(jobs: int, kill: bool = False) -> None:
     """Forget a broken shared pool (the next use starts a new one); ``kill``: its processes.
 
     ProcessPoolExecutor has no public way to end busy workers before Python 3.14
-    (``kill_workers``): they are killed from its table of processes, ``_processes``.
+    (``kill_workers``): they are killed from its table of processes, ``_processes``. The
+    pool's manager thread is then joined (it ends as soon as it sees the dead workers): one
+    left running raced the interpreter's exit hook, which wrote to its closed wake-up pipe
+    ("Bad file descriptor", a traceback at exit; CPython gh-132969).
     """
     pool = _POOLS.pop(jobs, None)
     if pool is None:
@@ -75,7 +78,7 @@ def drop_pool(jobs: int, kill: bool = False) -> None:
     if kill:
         for process in list((pool._processes or {}).values()):
             process.kill()
-    pool.shutdown(wait=False, cancel_futures=True)
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 @atexit.register
