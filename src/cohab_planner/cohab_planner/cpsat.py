@@ -8,11 +8,13 @@ of every solver of the group that starts later. A solve's
 :class:`~cohab_planner.deadline.Deadline` given to :meth:`SolverGroup.watch` passes at
 ``stop``, so a model being built stops at its next check.
 
-A solve outside the main thread (the planner node's worker and plan-request threads) does
-not catch SIGINT (``catch_sigint_signal``): in a node process OR-tools' handler, installed
-for each search, aborted the process on a SIGINT during a search on a worker thread
-(``std::bad_function_call``) and left SIGINT at its default action after it, so that a
-later Ctrl-C killed the process (exit -2) instead of reaching the node's own handling.
+No solver catches SIGINT (``catch_sigint_signal`` off). OR-tools' handler, installed for
+each search, aborted a node process on a SIGINT during a search on a worker thread
+(``std::bad_function_call``) and left SIGINT at its default action after every search, so
+that a Ctrl-C between two searches killed the process (exit -2) instead of reaching its own
+handling. On the main thread (a CLI) the search runs on a helper thread while the main
+thread waits: a Ctrl-C raises KeyboardInterrupt there at once, which halts the search,
+waits for it to end and propagates.
 """
 
 from __future__ import annotations
@@ -33,6 +35,8 @@ _GROUP: ContextVar[SolverGroup | None] = ContextVar('cohab_planner_solver_group'
                                                     default=None)
 _WATCHED: ContextVar[list[int]] = ContextVar('cohab_planner_watched_deadlines')
 F = TypeVar('F', bound=Callable[..., Any])
+JOIN_POLL = 0.05
+"""Seconds between two looks of the main thread at a search on its helper thread."""
 
 
 class SolverGroup:
@@ -40,7 +44,7 @@ class SolverGroup:
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
-        self._searching: set[_GroupSolver] = set()
+        self._searching: set[_Solver] = set()
         self._deadlines: dict[int, Deadline] = {}  # id -> deadline of a running solve
         self._stopped = False
 
@@ -90,7 +94,7 @@ class SolverGroup:
             _GROUP.reset(token)
 
     @contextmanager
-    def _searching_with(self, solver: _GroupSolver) -> Iterator[None]:
+    def _searching_with(self, solver: _Solver) -> Iterator[None]:
         with self._lock:
             self._searching.add(solver)
             if self._stopped:
@@ -111,12 +115,13 @@ def solving_in_group(method: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-class _GroupSolver(cp_model.CpSolver):
-    """A CpSolver that its group can halt while (or before) it searches."""
+class _Solver(cp_model.CpSolver):
+    """A CpSolver that leaves SIGINT alone and that its group (if any) can halt."""
 
-    def __init__(self, group: SolverGroup) -> None:
+    def __init__(self, group: SolverGroup | None = None) -> None:
         super().__init__()
         self._group = group
+        self.parameters.catch_sigint_signal = False
 
     def halt(self) -> None:
         """End the search now, or as soon as it starts.
@@ -132,14 +137,45 @@ class _GroupSolver(cp_model.CpSolver):
     def solve(self, model: cp_model.CpModel,
               solution_callback: cp_model.CpSolverSolutionCallback | None = None) -> Any:
         """CP-SAT's solve, stoppable by the group (at once when it is stopped already)."""
+        def search() -> Any:
+            return cp_model.CpSolver.solve(self, model, solution_callback)
+        if self._group is None:
+            return self._interruptible(search)
         with self._group._searching_with(self):
-            return super().solve(model, solution_callback)
+            return self._interruptible(search)
+
+    def _interruptible(self, search: Callable[[], Any]) -> Any:
+        """``search()``; on the main thread, run by a helper thread (module docstring)."""
+        if threading.current_thread() is not threading.main_thread():
+            return search()
+        out: dict[str, Any] = {}
+        ended = threading.Event()
+
+        def run() -> None:
+            try:
+                out['result'] = search()
+            except BaseException as err:  # re-raised on the main thread
+                out['error'] = err
+            finally:
+                ended.set()
+
+        helper = threading.Thread(target=run, name='cohab-cpsat-search')
+        helper.start()
+        try:  # an Event, not Thread.join: a join cut short by Ctrl-C broke the exit (abort)
+            while not ended.wait(JOIN_POLL):
+                pass
+        except KeyboardInterrupt:
+            self.halt()
+            ended.wait()
+            raise
+        finally:
+            if ended.is_set():
+                helper.join()
+        if 'error' in out:
+            raise out['error']
+        return out['result']
 
 
 def new_solver() -> cp_model.CpSolver:
-    """A CpSolver: of the current SolverGroup if any; not catching SIGINT off the main thread."""
-    group = _GROUP.get()
-    solver = cp_model.CpSolver() if group is None else _GroupSolver(group)
-    if threading.current_thread() is not threading.main_thread():
-        solver.parameters.catch_sigint_signal = False
-    return solver
+    """A CpSolver of the current SolverGroup, if any (module docstring)."""
+    return _Solver(_GROUP.get())

@@ -1,17 +1,18 @@
 """``plan`` messages: a command-line weight is blamed on the command line; Ctrl-C is one line.
 
-Ctrl-C is SIGINT to the process group (what a terminal sends) of a ``plan`` busy predicting
-the profiles of a generated 200-room building (minutes of searches).
+Ctrl-C is SIGINT to the process group (what a terminal sends) of a ``plan`` on a generated
+200-room building, sent once its progress says that it predicts the human's plans, or that
+CP-SAT searches (about 2 s of the solve are left then).
 """
 
 from __future__ import annotations
 
 import os
+import select
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from cohab_core.building import BuildingSpec, generate, write
@@ -19,8 +20,6 @@ from cohab_planner.cli import main
 
 from .conftest import USAR
 
-BUSY_CPU = 3.0
-"""CPU seconds (its searches included) past which ``plan`` is busy with the building."""
 HANG_GUARD = 60.0
 
 
@@ -36,20 +35,22 @@ def test_a_bad_weight_is_blamed_on_the_command_line(capsys, args, message):
     assert 'scenario.yaml' not in err
 
 
-def group_cpu(pgid: int) -> float:
-    """CPU seconds of the processes of a group, with the children they have reaped."""
-    total = 0.0
-    for stat in Path('/proc').glob('[0-9]*/stat'):
-        try:
-            fields = stat.read_text().rsplit(')', 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if int(fields[2]) == pgid:
-            total += sum(int(f) for f in fields[11:15]) / os.sysconf('SC_CLK_TCK')
-    return total
+def read_until(proc: subprocess.Popen, stage: str, timeout: float) -> str:
+    """What ``proc`` wrote on stderr up to the line that says it started ``stage``."""
+    seen, deadline = '', time.monotonic() + timeout
+    while f': {stage}' not in seen:
+        left = deadline - time.monotonic()
+        assert left > 0, f'plan did not reach {stage!r}: {seen}'
+        if select.select([proc.stderr], [], [], min(left, 0.5))[0]:
+            line = proc.stderr.readline()
+            assert line, f'plan ended before {stage!r}: {seen}'
+            seen += line
+    return seen
 
 
-def test_ctrl_c_is_one_line_and_status_130(tmp_path):
+@pytest.mark.parametrize('stage', ['predicting the plans of goal', 'solving'])
+def test_ctrl_c_is_one_line_and_status_130(tmp_path, stage):
+    """Ctrl-C while plan predicts (Python searches) and while CP-SAT searches."""
     spec = BuildingSpec(rooms=200, resources=10, humans=1, seed=1)
     scenario = write(generate(spec), tmp_path / spec.name)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
@@ -57,17 +58,15 @@ def test_ctrl_c_is_one_line_and_status_130(tmp_path):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
                             start_new_session=True)
     try:
-        deadline = time.monotonic() + HANG_GUARD
-        while group_cpu(proc.pid) < BUSY_CPU and proc.poll() is None:
-            assert time.monotonic() < deadline, 'plan did not get busy'
-            time.sleep(0.1)
+        seen = read_until(proc, stage, HANG_GUARD)
         assert proc.poll() is None, proc.communicate()
         os.killpg(proc.pid, signal.SIGINT)
-        out, err = proc.communicate(timeout=HANG_GUARD)
+        out, rest = proc.communicate(timeout=HANG_GUARD)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
+    err = seen + rest
     assert proc.returncode == 130, err
     # the stages said so far (cohab_recognition.progress), then one line, no traceback
     assert err.endswith('plan: interrupted\n') and 'Traceback' not in err and out == ''
