@@ -76,7 +76,11 @@ def closed_loop(plan: list[str], world_params: list[str], until: int,
                                                NEGOTIATION_QOS)
         procs = []
         try:
-            for name, params in (('plan_executive', []), ('human_sim', ['agent:=commander']),
+            # the world's action server comes up last, after the human's answer: on a loaded
+            # machine later than the default 10 s, and with no planner here to re-plan, the
+            # executive would then wait for ever (a missing server fails the step)
+            for name, params in (('plan_executive', ['server_timeout:=120.0']),
+                                 ('human_sim', ['agent:=commander']),
                                  ('world_node', [f'step_period:={PERIOD}', *world_params])):
                 args = ['--ros-args', *(a for p in params for a in ('-p', p))]
                 proc = spawn(name, name, *args, domain=domain, echo=echo)
@@ -94,8 +98,13 @@ def closed_loop(plan: list[str], world_params: list[str], until: int,
                                      'human_sim subscribed to /robot/negotiation')
                     nego_pub.publish(request)
                     probe.spin_until(lambda: boxes['answers'].last, 10.0, 'the answer')
-            probe.spin_until(lambda: boxes['states'].last and boxes['states'].last.step >= until,
-                             until * PERIOD + 30.0, f'robot state at step {until}')
+            try:
+                probe.spin_until(lambda: (boxes['states'].last
+                                          and boxes['states'].last.step >= until),
+                                 until * PERIOD + 30.0, f'robot state at step {until}')
+            except TimeoutError as err:
+                raise TimeoutError(f'{err}\n' + '\n'.join(f'--- {p.name}:\n{p.tail()}'
+                                                          for p in procs)) from None
             boxes['procs'] = {p.name: p for p in procs}
             yield boxes
         finally:
