@@ -265,23 +265,25 @@ class Episode:
         reached = set(self.timeline[-1].goals_reached)
         return self.robot in reached and all(h in reached for h in self.humans)
 
+    def _unanswered(self, request: NegotiationRequest) -> Negotiation | None:
+        """The unanswered negotiation of ``request`` (agent, resource, intervals), if any."""
+        key = (request.agent, request.resource, [(i.first, i.last) for i in request.intervals])
+        return next((n for n in self.negotiations if n.accepted is None
+                     and (n.agent, n.resource, n.intervals) == key), None)
+
     def on_request(self, request: NegotiationRequest) -> None:
         """A NegotiationRequest; a repeat of one still unanswered is the same negotiation."""
-        intervals = [(i.first, i.last) for i in request.intervals]
-        if any(n.accepted is None and (n.agent, n.resource, n.intervals)
-               == (request.agent, request.resource, intervals) for n in self.negotiations):
-            return
-        self.negotiations.append(Negotiation(
-            request.agent, request.resource, [(i.first, i.last) for i in request.intervals],
-            request.sentence, self.last_step))
+        if self._unanswered(request) is None:
+            self.negotiations.append(Negotiation(
+                request.agent, request.resource,
+                [(i.first, i.last) for i in request.intervals], request.sentence,
+                self.last_step))
 
     def on_response(self, request: NegotiationRequest, answer: NegotiationAnswer) -> None:
         """A NegotiationResponse: answers the unanswered request it names; a repeat, none."""
-        key = (request.agent, request.resource, [(i.first, i.last) for i in request.intervals])
-        for n in self.negotiations:
-            if n.accepted is None and (n.agent, n.resource, n.intervals) == key:
-                n.accepted, n.reason = answer.accepted, answer.reason
-                return
+        negotiation = self._unanswered(request)
+        if negotiation is not None:
+            negotiation.accepted, negotiation.reason = answer.accepted, answer.reason
 
     def record(self, title: str = '') -> EpisodeRecord:
         """The timeline as ``cohab_viz.plots`` draws it (every plan after the first a re-plan)."""

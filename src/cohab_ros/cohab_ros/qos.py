@@ -54,8 +54,8 @@ NEGOTIATION_HISTORY = 16
 
 NEGOTIATION_QOS = state_qos(NEGOTIATION_HISTORY)
 """``/robot/negotiation`` and ``/human/negotiation_response``: reliable, transient_local,
-depth ``NEGOTIATION_HISTORY``, on both ends. A volatile event stream lost the request of step 0
-when the human's reader was discovered after the planner wrote it (the planner then waited
-for an answer for ever, on the lockstep clock). A volatile publisher does not match these
-readers: a human interface publishes its answers so too. Readers take a repeat as the same
+depth ``NEGOTIATION_HISTORY``, on both ends: a request or answer written before its reader
+was discovered still reaches it (on the lockstep clock an unanswered request stops the
+robot). A volatile publisher does not match these readers: a human interface publishes its
+answers so too. Readers take a repeat as the same
 request (answer): the human answers it the same, the planner counts an answer once."""
