@@ -176,19 +176,21 @@ class EpisodeStep:
 class Negotiation:
     """A negotiation request and its answer (None: none arrived)."""
 
-    agent: str
-    resource: str
-    intervals: list[tuple[int, int]]
-    sentence: str
+    request: NegotiationRequest
     step: int  # the last world step before the request arrived
     accepted: bool | None = None
     reason: str = ''
 
+    @property
+    def intervals(self) -> list[tuple[int, int]]:
+        """The request's intervals as (first, last) steps."""
+        return [(i.first, i.last) for i in self.request.intervals]
+
     def as_dict(self) -> dict[str, Any]:
         """The summary's view."""
         answer = {None: 'no answer', True: 'accepted', False: 'refused'}[self.accepted]
-        return {'agent': self.agent, 'resource': self.resource,
-                'intervals': [list(i) for i in self.intervals], 'sentence': self.sentence,
+        return {'agent': self.request.agent, 'resource': self.request.resource,
+                'intervals': [list(i) for i in self.intervals], 'sentence': self.request.sentence,
                 'step': self.step, 'answer': answer, 'reason': self.reason}
 
 
@@ -266,18 +268,14 @@ class Episode:
         return self.robot in reached and all(h in reached for h in self.humans)
 
     def _unanswered(self, request: NegotiationRequest) -> Negotiation | None:
-        """The unanswered negotiation of ``request`` (agent, resource, intervals), if any."""
-        key = (request.agent, request.resource, [(i.first, i.last) for i in request.intervals])
-        return next((n for n in self.negotiations if n.accepted is None
-                     and (n.agent, n.resource, n.intervals) == key), None)
+        """The unanswered negotiation of ``request`` (same agent, resource, intervals), if any."""
+        return next((n for n in self.negotiations
+                     if n.accepted is None and n.request == request), None)
 
     def on_request(self, request: NegotiationRequest) -> None:
         """A NegotiationRequest; a repeat of one still unanswered is the same negotiation."""
         if self._unanswered(request) is None:
-            self.negotiations.append(Negotiation(
-                request.agent, request.resource,
-                [(i.first, i.last) for i in request.intervals], request.sentence,
-                self.last_step))
+            self.negotiations.append(Negotiation(request, self.last_step))
 
     def on_response(self, request: NegotiationRequest, answer: NegotiationAnswer) -> None:
         """A NegotiationResponse: answers the unanswered request it names; a repeat, none."""

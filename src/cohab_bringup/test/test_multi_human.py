@@ -43,10 +43,14 @@ class Graph:
     plans: Inbox
 
     def belief_nodes(self, expected: set[str]) -> set[str]:
-        """Namespaces of the belief nodes in the graph, once ``expected`` are discovered."""
+        """Namespaces of the belief nodes in the graph, once ``expected`` are discovered.
+
+        A multi-human graph puts each belief node in its human's namespace: one in ``/`` is a
+        single-human graph's, not this one's.
+        """
         def found() -> set[str]:
             return {ns for name, ns in self.probe.node.get_node_names_and_namespaces()
-                    if name == 'belief_node'}
+                    if name == 'belief_node' and ns != '/'}
         self.probe.spin_until(lambda: expected <= found(), DISCOVERY, f'belief nodes {expected}')
         self.probe.spin_for(0.3)  # any further one
         return found()
@@ -147,7 +151,7 @@ def uses_a_medkit(profiles: ResourceProfiles, agent: str) -> bool:
 
 
 def test_each_human_has_a_belief_node_and_profiles(graph: Graph) -> None:
-    assert graph.belief_nodes({'/commander', '/medic'}) - {'/'} == {'/commander', '/medic'}
+    assert graph.belief_nodes({'/commander', '/medic'}) == {'/commander', '/medic'}
     t0 = graph.wait_goals({'commander': 0, 'medic': 0})
     profiles = graph.profiles_at(t0)
     assert sources(profiles) == {a: {p} for a, p in PRIORITY.items()}
@@ -188,9 +192,7 @@ def test_each_belief_node_takes_only_its_humans_observations(graph: Graph) -> No
 
 @pytest.mark.parametrize('graph_args', [['--agents', 'medic']])
 def test_agents_chooses_the_belief_nodes(graph: Graph) -> None:
-    # the humans' namespaces only: a belief node of another graph (namespace '/') seen once in
-    # this test's domain is not this graph's
-    assert graph.belief_nodes({'/medic'}) & {'/commander', '/medic'} == {'/medic'}
+    assert graph.belief_nodes({'/medic'}) == {'/medic'}
     graph.wait_goals({'medic': 0})
     graph.observe(OBSERVATIONS, subscribers=1)
     t0 = graph.wait_goals({'medic': 1})
